@@ -1,0 +1,62 @@
+//! Errors reading and writing files: each names the file and, where it can,
+//! the line.
+
+use std::path::PathBuf;
+
+use crate::optics::LensError;
+
+/// A problem with a file.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The text is not in the expected format.
+    #[error("{path}:{line}: {message}")]
+    Parse {
+        /// The file (or a name for embedded text).
+        path: PathBuf,
+        /// 1-based line number (0 when unknown).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file parsed but describes an invalid lens.
+    #[error("{path}: {source}")]
+    InvalidLens {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with the lens.
+        source: LensError,
+    },
+    /// The format is not known from the file name.
+    #[error("{path}: unknown lens file type (expected .ron or .dat)")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A glass named in a lens file is in no catalog.
+    #[error("{path}: surface {surface}: glass {glass:?} is not in {where_}")]
+    UnknownGlass {
+        /// The file.
+        path: PathBuf,
+        /// Surface number, 1-based.
+        surface: usize,
+        /// The name given.
+        glass: String,
+        /// Which catalogs were searched.
+        where_: String,
+    },
+}
+
+impl FileError {
+    /// A parse error at `line` of `path`.
+    pub fn parse(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {
+        Self::Parse { path: path.into(), line, message: message.into() }
+    }
+}

@@ -1,0 +1,168 @@
+//! Real-ray aiming: find the object-space ray that passes a given point of
+//! the real aperture stop (not the paraxial pupil). Chief rays, ray fans and
+//! spot diagrams all start here.
+
+use glam::{DVec2, DVec3};
+
+use super::paraxial::{Abcd, ParaxialModel};
+use super::trace::{Outcome, Ray, TraceOptions, TraceSystem};
+
+/// Newton stops when the miss at the stop is below this, mm.
+const AIM_TOLERANCE_MM: f64 = 1e-11;
+/// Newton iterations allowed.
+const MAX_AIM_STEPS: usize = 40;
+/// Steps of field continuation when a direct solve fails.
+const CONTINUATION_STEPS: usize = 16;
+
+/// Where the light comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ObjectPoint {
+    /// A point at infinity; rays travel along (0, sin θ, cos θ), so a
+    /// positive field angle θ gives a positive image height in an ordinary
+    /// (inverting) lens.
+    AtInfinity {
+        /// Field angle θ in radians.
+        field_rad: f64,
+    },
+    /// A point at a finite position in the lens frame (z < 0, mm).
+    At {
+        /// The point, mm.
+        position_mm: DVec3,
+    },
+}
+
+/// Aims rays through the real stop of one traced system.
+#[derive(Clone, Debug)]
+pub struct Aimer<'a> {
+    system: &'a TraceSystem,
+    stop: usize,
+    to_stop: Abcd,
+    start_z_mm: f64,
+}
+
+impl<'a> Aimer<'a> {
+    /// An aimer for `system`, with `model` for the first guesses.
+    #[must_use]
+    pub fn new(system: &'a TraceSystem, model: &ParaxialModel) -> Self {
+        Self {
+            system,
+            stop: model.stop,
+            to_stop: model.matrix_to_stop(),
+            start_z_mm: -(system.max_semi_aperture_mm() + 1.0),
+        }
+    }
+
+    /// The object-space ray from `object` through point `entry` of the
+    /// first vertex plane (z = 0).
+    #[must_use]
+    pub fn ray_through(&self, object: ObjectPoint, entry: DVec2) -> Ray {
+        let at_vertex = DVec3::new(entry.x, entry.y, 0.0);
+        match object {
+            ObjectPoint::AtInfinity { field_rad } => {
+                let d = DVec3::new(0.0, field_rad.sin(), field_rad.cos());
+                Ray { origin: at_vertex + d * (self.start_z_mm / d.z), direction: d }
+            }
+            ObjectPoint::At { position_mm } => Ray::new(position_mm, at_vertex - position_mm),
+        }
+    }
+
+    /// Where the ray through `entry` meets the stop surface, ignoring
+    /// apertures.
+    #[must_use]
+    pub fn stop_point(&self, object: ObjectPoint, entry: DVec2) -> Option<DVec2> {
+        let ray = self.ray_through(object, entry);
+        let before = match self.system.trace_range(ray, TraceOptions::GEOMETRIC, 0, self.stop) {
+            Outcome::Passed { ray, .. } => ray,
+            Outcome::Blocked { .. } => return None,
+        };
+        self.system.point_on_surface(self.stop, before).map(|p| DVec2::new(p.x, p.y))
+    }
+
+    /// The paraxial guess for the entry point that reaches `target` on the
+    /// stop.
+    fn paraxial_guess(&self, object: ObjectPoint, target: DVec2) -> DVec2 {
+        let Abcd { a, b, .. } = self.to_stop;
+        let a = if a.abs() < 1e-12 { 1.0 } else { a };
+        match object {
+            ObjectPoint::AtInfinity { field_rad } => {
+                let slope = field_rad.tan();
+                DVec2::new(target.x / a, (target.y - b * slope) / a)
+            }
+            ObjectPoint::At { position_mm } => {
+                // Ray from the object to (x0, y0): slope (x0 - px) / -pz.
+                let dz = -position_mm.z;
+                let s = |p: f64, t: f64| (t * dz + b * p) / (a * dz + b);
+                DVec2::new(s(position_mm.x, target.x), s(position_mm.y, target.y))
+            }
+        }
+    }
+
+    /// Finds the entry point whose ray meets the stop at `target` (mm in the
+    /// stop plane), starting from `guess` or the paraxial estimate.
+    #[must_use]
+    pub fn aim(&self, object: ObjectPoint, target: DVec2, guess: Option<DVec2>) -> Option<DVec2> {
+        let start = guess.unwrap_or_else(|| self.paraxial_guess(object, target));
+        newton_2d(|e| self.stop_point(object, e).map(|p| p - target), start)
+    }
+
+    /// Like [`Self::aim`], for a ray at infinity, walking the field angle up
+    /// from the axis when the direct solve fails (wide-angle lenses, where
+    /// the paraxial guess is far off).
+    #[must_use]
+    pub fn aim_with_continuation(&self, object: ObjectPoint, target: DVec2) -> Option<DVec2> {
+        if let Some(hit) = self.aim(object, target, None) {
+            return Some(hit);
+        }
+        let ObjectPoint::AtInfinity { field_rad } = object else {
+            return None;
+        };
+        let mut guess = None;
+        for k in 1..=CONTINUATION_STEPS {
+            let step = ObjectPoint::AtInfinity { field_rad: field_rad * k as f64 / CONTINUATION_STEPS as f64 };
+            guess = Some(self.aim(step, target, guess)?);
+        }
+        guess
+    }
+
+    /// The traced system.
+    #[must_use]
+    pub fn system(&self) -> &TraceSystem {
+        self.system
+    }
+}
+
+/// Damped Newton on a map R^2 -> R^2 with a finite-difference Jacobian.
+fn newton_2d(f: impl Fn(DVec2) -> Option<DVec2>, start: DVec2) -> Option<DVec2> {
+    let mut x = start;
+    let mut fx = f(x)?;
+    for _ in 0..MAX_AIM_STEPS {
+        if fx.length() < AIM_TOLERANCE_MM {
+            return Some(x);
+        }
+        let h = 1e-6 * (1.0 + x.length());
+        let jx = (f(x + DVec2::new(h, 0.0))? - fx) / h;
+        let jy = (f(x + DVec2::new(0.0, h))? - fx) / h;
+        let det = jx.x * jy.y - jy.x * jx.y;
+        if det.abs() < 1e-18 {
+            return None;
+        }
+        let step = DVec2::new(jy.y * fx.x - jy.x * fx.y, -jx.y * fx.x + jx.x * fx.y) / det;
+        // Backtrack while the trial point misses or makes things worse.
+        let mut scale = 1.0;
+        loop {
+            let trial = x - step * scale;
+            if let Some(ft) = f(trial) {
+                if ft.length() < fx.length() || scale < 1e-3 {
+                    x = trial;
+                    fx = ft;
+                    break;
+                }
+            }
+            scale *= 0.5;
+            if scale < 1e-6 {
+                return None;
+            }
+        }
+    }
+    (fx.length() < 1e3 * AIM_TOLERANCE_MM).then_some(x)
+}

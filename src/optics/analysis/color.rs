@@ -1,0 +1,31 @@
+//! Chromatic aberration: longitudinal (axial focus shift) and lateral
+//! (chief-ray height difference) between the F and C lines.
+
+use super::Analyzer;
+use super::chief::chief_ray;
+use crate::optics::error::LensError;
+use crate::optics::lens::Lens;
+use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
+
+/// Chromatic aberration of a lens.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChromaticAberration {
+    /// Paraxial BFL at F minus BFL at C, mm (negative: blue focuses short,
+    /// an undercorrected lens).
+    pub longitudinal_mm: f64,
+    /// Field angle of the lateral colour, degrees.
+    pub field_deg: f64,
+    /// Real chief-ray height at F minus at C, on the primary paraxial focal
+    /// plane, mm.
+    pub lateral_mm: f64,
+}
+
+/// Longitudinal colour and the lateral colour at `field_rad`, with the
+/// image plane at the paraxial focus of `primary`.
+pub fn chromatic_aberration(lens: &Lens, primary: &Analyzer, field_rad: f64) -> Result<ChromaticAberration, LensError> {
+    let f = Analyzer::new(lens, F_LINE_UM)?;
+    let c = Analyzer::new(lens, C_LINE_UM)?;
+    let z = primary.paraxial_focus_z_mm();
+    let lateral_mm = chief_ray(&f, field_rad, z)?.image_height_mm - chief_ray(&c, field_rad, z)?.image_height_mm;
+    Ok(ChromaticAberration { longitudinal_mm: f.first.bfl_mm - c.first.bfl_mm, field_deg: field_rad.to_degrees(), lateral_mm })
+}

@@ -1,0 +1,97 @@
+//! Transverse ray fans: ey against the pupil's y (tangential) and ex against
+//! the pupil's x (sagittal), relative to the chief ray.
+
+use glam::DVec2;
+
+use super::Analyzer;
+use super::chief::chief_ray;
+use crate::optics::aim::ObjectPoint;
+use crate::optics::error::LensError;
+use crate::optics::trace::{Outcome, TraceOptions};
+
+/// Which pupil axis a fan runs along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FanAxis {
+    /// Tangential: pupil y, plotting ey.
+    Tangential,
+    /// Sagittal: pupil x, plotting ex.
+    Sagittal,
+}
+
+/// One ray of a fan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FanPoint {
+    /// Normalised pupil coordinate in -1..1 (fraction of the real stop's
+    /// semi-aperture).
+    pub pupil: f64,
+    /// Transverse aberration along the fan's axis, mm; None when the ray is
+    /// blocked (clipped, TIR) or cannot be aimed.
+    pub error_mm: Option<f64>,
+}
+
+/// A ray fan for one field and wavelength.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RayFan {
+    /// Field angle, degrees.
+    pub field_deg: f64,
+    /// Wavelength, um.
+    pub wavelength_um: f64,
+    /// Which axis.
+    pub axis: FanAxis,
+    /// The rays, from pupil -1 to 1.
+    pub points: Vec<FanPoint>,
+}
+
+/// Settings of a fan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FanSpec {
+    /// Field angle, radians (object at infinity).
+    pub field_rad: f64,
+    /// Which pupil axis.
+    pub axis: FanAxis,
+    /// Number of rays (at least 3; odd puts one on the chief ray).
+    pub rays: usize,
+    /// Image plane, z in the lens frame, mm.
+    pub image_z_mm: f64,
+    /// Reference image point (x, y) in mm, normally the chief ray of the
+    /// primary wavelength; None uses this wavelength's own chief ray.
+    pub reference_mm: Option<DVec2>,
+    /// Whether clear apertures and the stop vignette the fan.
+    pub clip: bool,
+}
+
+/// Traces a ray fan. Rays are aimed at points of the real stop.
+pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> {
+    let chief = chief_ray(analyzer, spec.field_rad, spec.image_z_mm)?;
+    let reference = spec.reference_mm.unwrap_or(DVec2::new(0.0, chief.image_height_mm));
+    let aimer = analyzer.aimer();
+    let object = ObjectPoint::AtInfinity { field_rad: spec.field_rad };
+    let stop_radius = analyzer.model.stop_semi_aperture_mm;
+    let options = if spec.clip { TraceOptions { clip: true, fresnel: false } } else { TraceOptions::GEOMETRIC };
+    let n = spec.rays.max(3);
+    let mut guess = Some(chief.entry_mm);
+    let points = (0..n)
+        .map(|i| {
+            let pupil = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+            let target = match spec.axis {
+                FanAxis::Tangential => DVec2::new(0.0, pupil * stop_radius),
+                FanAxis::Sagittal => DVec2::new(pupil * stop_radius, 0.0),
+            };
+            let entry = aimer.aim(object, target, guess);
+            guess = entry.or(guess);
+            let error_mm = entry.and_then(|e| {
+                let ray = analyzer.system.trace(aimer.ray_through(object, e), options);
+                let hit = match ray {
+                    Outcome::Passed { ray, .. } => ray.at_z(spec.image_z_mm)?,
+                    Outcome::Blocked { .. } => return None,
+                };
+                Some(match spec.axis {
+                    FanAxis::Tangential => hit.y - reference.y,
+                    FanAxis::Sagittal => hit.x - reference.x,
+                })
+            });
+            FanPoint { pupil, error_mm }
+        })
+        .collect();
+    Ok(RayFan { field_deg: spec.field_rad.to_degrees(), wavelength_um: analyzer.system.wavelength_um(), axis: spec.axis, points })
+}

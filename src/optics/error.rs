@@ -1,0 +1,116 @@
+//! Errors for invalid lenses and impossible requests. A ray that is blocked
+//! is not an error: see [`crate::optics::trace::Outcome`].
+
+/// Why a lens or a request on it is invalid. Surface numbers are 1-based, as
+/// in every prescription table.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LensError {
+    /// The lens has no surfaces.
+    #[error("the lens has no surfaces")]
+    Empty,
+    /// No surface is marked as the aperture stop.
+    #[error("no surface is marked as the aperture stop")]
+    NoStop,
+    /// More than one surface is marked as the stop.
+    #[error("surfaces {first} and {second} are both marked as the aperture stop")]
+    SeveralStops {
+        /// First stop surface.
+        first: usize,
+        /// Second stop surface.
+        second: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("surface {surface}: {field} is not a finite number")]
+    NotFinite {
+        /// Surface number.
+        surface: usize,
+        /// Which value.
+        field: &'static str,
+    },
+    /// A semi-aperture is zero or negative.
+    #[error("surface {surface}: clear semi-aperture {semi_aperture_mm} mm must be positive")]
+    BadAperture {
+        /// Surface number.
+        surface: usize,
+        /// The value given.
+        semi_aperture_mm: f64,
+    },
+    /// A medium has an index below 1 (or none) somewhere in the visible.
+    #[error("surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um} um, below 1")]
+    IndexBelowOne {
+        /// Surface number.
+        surface: usize,
+        /// Label of the medium.
+        medium: String,
+        /// The offending index (NaN when the formula has no real value).
+        index: f64,
+        /// Where.
+        wavelength_um: f64,
+    },
+    /// The clear aperture is larger than the surface can be.
+    #[error("surface {surface}: clear semi-aperture {semi_aperture_mm} mm is larger than the surface allows ({limit_mm:.4} mm)")]
+    ApertureBeyondSurface {
+        /// Surface number.
+        surface: usize,
+        /// The clear semi-aperture.
+        semi_aperture_mm: f64,
+        /// The largest radius with a real surface (|R| for a sphere).
+        limit_mm: f64,
+    },
+    /// Two neighbouring surfaces cross inside their clear apertures.
+    #[error("surfaces {surface} and {next} cross each other {height_mm:.3} mm from the axis (gap {gap_mm:.4} mm)")]
+    SurfacesCross {
+        /// The first surface.
+        surface: usize,
+        /// The one after it.
+        next: usize,
+        /// Height at which the gap is most negative.
+        height_mm: f64,
+        /// The (negative) gap there.
+        gap_mm: f64,
+    },
+    /// The film must sit in air.
+    #[error("surface {surface}: the medium after the last surface must be air (the film sits in air), not {medium}")]
+    ImageSpaceNotAir {
+        /// The last surface.
+        surface: usize,
+        /// Label of the medium found.
+        medium: String,
+    },
+    /// A wavelength outside the supported range.
+    #[error("wavelength {wavelength_um} um is outside 0.36-0.83 um")]
+    WavelengthOutOfRange {
+        /// The wavelength asked for.
+        wavelength_um: f64,
+    },
+    /// The lens has no power (or the paraxial trace degenerates).
+    #[error("the lens is afocal or degenerate: {0}")]
+    Afocal(&'static str),
+    /// The requested focus is closer than the lens can reach.
+    #[error("focus distance {requested_m} m is closer than this lens can focus (minimum {minimum_m:.4} m, object plane to film)")]
+    FocusTooClose {
+        /// Distance asked for, object plane to film.
+        requested_m: f64,
+        /// The closest the lens can focus.
+        minimum_m: f64,
+    },
+    /// A focus distance that is not a positive number.
+    #[error("focus distance {0} m must be a positive number of metres (or infinity)")]
+    BadFocusDistance(f64),
+    /// An f-number faster than the lens opens, or not positive.
+    #[error("f-number {requested} is not reachable: the lens opens to f/{wide_open:.3} at most")]
+    FStopTooFast {
+        /// The f-number asked for.
+        requested: f64,
+        /// The wide-open f-number.
+        wide_open: f64,
+    },
+    /// A field angle the lens cannot image (the chief ray fails).
+    #[error("no real chief ray at {field_deg} deg: {reason}")]
+    NoChiefRay {
+        /// Field angle in degrees.
+        field_deg: f64,
+        /// What went wrong.
+        reason: String,
+    },
+}

@@ -1,0 +1,222 @@
+//! Ray-surface intersection, refraction (Snell) and Fresnel transmittance
+//! for one surface, in the surface's local frame (vertex at the origin).
+
+use glam::DVec3;
+
+/// Newton iterations allowed for an asphere.
+const MAX_NEWTON_STEPS: usize = 32;
+/// Newton stops when the axial miss is below this, in mm.
+const NEWTON_TOLERANCE_MM: f64 = 1e-12;
+
+/// The shape data one intersection needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shape {
+    /// Curvature, 1/mm.
+    pub c: f64,
+    /// Conic constant.
+    pub k: f64,
+    /// Even-asphere coefficients A_2..A_16.
+    pub asphere: [f64; 8],
+    /// Whether any asphere coefficient is non-zero.
+    pub has_asphere: bool,
+}
+
+/// Why an intersection failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Miss {
+    /// The ray does not meet the surface (or only its far sheet).
+    NoHit,
+    /// The asphere's Newton iteration did not converge.
+    NoConvergence,
+}
+
+impl Shape {
+    /// Intersects the ray `p + t d` (local frame, `d` unit) with the surface,
+    /// returning the hit point. The root nearest the vertex plane is taken,
+    /// which is the physical sheet of a lens surface.
+    pub fn intersect(&self, p: DVec3, d: DVec3) -> Result<DVec3, Miss> {
+        if d.z == 0.0 {
+            return Err(Miss::NoHit);
+        }
+        // Move to the vertex plane first: short, well-conditioned roots.
+        let q = p - d * (p.z / d.z);
+        let hit = self.intersect_conic(q, d)?;
+        if self.has_asphere { self.newton(hit, d) } else { Ok(hit) }
+    }
+
+    /// Conic intersection, from a point `q` on the vertex plane.
+    fn intersect_conic(&self, q: DVec3, d: DVec3) -> Result<DVec3, Miss> {
+        let c = self.c;
+        if c == 0.0 {
+            return Ok(q);
+        }
+        // F = c (x^2 + y^2) + c (1 + k) z^2 - 2 z = 0, with q.z = 0.
+        let ck = c * (1.0 + self.k);
+        let a = c * (d.x * d.x + d.y * d.y) + ck * d.z * d.z;
+        let b = c * (q.x * d.x + q.y * d.y) - d.z;
+        let cc = c * (q.x * q.x + q.y * q.y);
+        let disc = b * b - a * cc;
+        if disc < 0.0 {
+            return Err(Miss::NoHit);
+        }
+        let denom = b + b.signum() * disc.sqrt();
+        if denom == 0.0 {
+            return Err(Miss::NoHit);
+        }
+        let t = -cc / denom;
+        let hit = q + d * t;
+        // The near sheet has 1 - c (1 + k) z > 0 (z below the apex sheet).
+        if 1.0 - ck * hit.z <= 0.0 {
+            return Err(Miss::NoHit);
+        }
+        Ok(hit)
+    }
+
+    /// Newton iteration on the asphere from a starting point on the ray.
+    fn newton(&self, start: DVec3, d: DVec3) -> Result<DVec3, Miss> {
+        let mut p = start;
+        for _ in 0..MAX_NEWTON_STEPS {
+            let r2 = p.x * p.x + p.y * p.y;
+            let (Some(z), Some(s)) = (self.sag(r2), self.slope_over_r(r2)) else {
+                return Err(Miss::NoHit);
+            };
+            let g = p.z - z;
+            if g.abs() < NEWTON_TOLERANCE_MM {
+                return Ok(p);
+            }
+            let dg = d.z - s * (p.x * d.x + p.y * d.y);
+            if dg == 0.0 || !dg.is_finite() {
+                return Err(Miss::NoConvergence);
+            }
+            p -= d * (g / dg);
+        }
+        Err(Miss::NoConvergence)
+    }
+
+    /// Sag at r^2; see [`crate::optics::surface`].
+    #[must_use]
+    pub fn sag(&self, r2: f64) -> Option<f64> {
+        let arg = 1.0 - (1.0 + self.k) * self.c * self.c * r2;
+        if arg < 0.0 {
+            return None;
+        }
+        let base = self.c * r2 / (1.0 + arg.sqrt());
+        Some(base + self.asphere.iter().rev().fold(0.0, |acc, &a| (acc + a) * r2))
+    }
+
+    /// dz/dr / r at r^2.
+    #[must_use]
+    pub fn slope_over_r(&self, r2: f64) -> Option<f64> {
+        let arg = 1.0 - (1.0 + self.k) * self.c * self.c * r2;
+        if arg <= 0.0 && self.c != 0.0 {
+            return None;
+        }
+        let base = if self.c == 0.0 { 0.0 } else { self.c / arg.sqrt() };
+        let poly =
+            self.asphere.iter().enumerate().rev().fold(0.0, |acc, (i, &a)| acc * r2 + 2.0 * (i as f64 + 1.0) * a);
+        Some(base + poly)
+    }
+
+    /// Unit surface normal at a point on the surface, pointing toward -z.
+    #[must_use]
+    pub fn normal(&self, p: DVec3) -> DVec3 {
+        let r2 = p.x * p.x + p.y * p.y;
+        let s = if self.c == 0.0 && !self.has_asphere { 0.0 } else { self.slope_over_r(r2).unwrap_or(0.0) };
+        DVec3::new(p.x * s, p.y * s, -1.0).normalize()
+    }
+}
+
+/// The result of refracting at an interface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refracted {
+    /// The new unit direction.
+    pub direction: DVec3,
+    /// Unpolarised Fresnel power transmittance of the interface.
+    pub transmittance: f64,
+}
+
+/// Refracts unit direction `d` at unit normal `n` going from index `n1` to
+/// `n2`; None on total internal reflection. The normal may face either way.
+#[must_use]
+pub fn try_refract(d: DVec3, n: DVec3, n1: f64, n2: f64, fresnel: bool) -> Option<Refracted> {
+    let mut cos_i = -n.dot(d);
+    let normal = if cos_i < 0.0 {
+        cos_i = -cos_i;
+        -n
+    } else {
+        n
+    };
+    let eta = n1 / n2;
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t > 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let direction = d * eta + normal * (eta * cos_i - cos_t);
+    let transmittance = if fresnel && n1 != n2 { fresnel_transmittance(cos_i, cos_t, n1, n2) } else { 1.0 };
+    Some(Refracted { direction, transmittance })
+}
+
+/// Unpolarised Fresnel power transmittance, 1 - (Rs + Rp) / 2.
+#[must_use]
+pub fn fresnel_transmittance(cos_i: f64, cos_t: f64, n1: f64, n2: f64) -> f64 {
+    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+    let rp = (n2 * cos_i - n1 * cos_t) / (n2 * cos_i + n1 * cos_t);
+    1.0 - 0.5 * (rs * rs + rp * rp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sphere(r: f64) -> Shape {
+        Shape { c: 1.0 / r, k: 0.0, asphere: [0.0; 8], has_asphere: false }
+    }
+
+    #[test]
+    fn hits_sphere_on_near_sheet_from_both_sides() {
+        for r in [10.0, -10.0] {
+            let s = sphere(r);
+            for dir in [1.0, -1.0] {
+                let p = DVec3::new(0.0, 6.0, -5.0 * dir);
+                let hit = s.intersect(p, DVec3::new(0.0, 0.0, dir)).unwrap();
+                let expected = r.signum() * (10.0 - 8.0);
+                assert!((hit.z - expected).abs() < 1e-12, "r {r} dir {dir}: {hit}");
+            }
+        }
+    }
+
+    #[test]
+    fn misses_beyond_the_sphere() {
+        assert_eq!(sphere(5.0).intersect(DVec3::new(0.0, 6.0, -1.0), DVec3::Z), Err(Miss::NoHit));
+    }
+
+    #[test]
+    fn asphere_newton_lands_on_the_sag() {
+        let s = Shape { c: 0.02, k: -0.5, asphere: [0.0, 2e-5, -1e-8, 0.0, 0.0, 0.0, 0.0, 0.0], has_asphere: true };
+        let d = DVec3::new(0.05, -0.1, 1.0).normalize();
+        let hit = s.intersect(DVec3::new(1.0, 4.0, -3.0), d).unwrap();
+        let r2 = hit.x * hit.x + hit.y * hit.y;
+        assert!((hit.z - s.sag(r2).unwrap()).abs() < 1e-11);
+    }
+
+    #[test]
+    fn snell_law_and_normal_incidence_fresnel() {
+        let n = DVec3::new(0.0, 0.0, -1.0);
+        let theta: f64 = 0.4;
+        let d = DVec3::new(theta.sin(), 0.0, theta.cos());
+        let r = try_refract(d, n, 1.0, 1.5, true).unwrap();
+        assert!((r.direction.x - theta.sin() / 1.5).abs() < 1e-15, "n1 sin = n2 sin");
+        assert!((r.direction.length() - 1.0).abs() < 1e-15);
+        let normal = try_refract(DVec3::Z, n, 1.0, 1.5, true).unwrap();
+        let reflect = (0.5f64 / 2.5).powi(2);
+        assert!((normal.transmittance - (1.0 - reflect)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn total_internal_reflection_is_none() {
+        let theta: f64 = 0.8; // beyond asin(1/1.5) = 0.7297
+        let d = DVec3::new(theta.sin(), 0.0, theta.cos());
+        assert!(try_refract(d, DVec3::NEG_Z, 1.5, 1.0, true).is_none());
+    }
+}

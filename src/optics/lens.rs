@@ -1,0 +1,162 @@
+//! A lens prescription: surfaces from the object side to the film, plus the
+//! camera metadata that travels with it.
+
+use super::medium::D_LINE_UM;
+use super::surface::Surface;
+
+/// The shape of the aperture stop's opening.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopShape {
+    /// A round opening of the stop's semi-aperture.
+    Circular,
+    /// A regular polygon of `blades` sides inscribed in the stop's circle
+    /// (its vertices lie on the semi-aperture), rotated by `rotation_rad`
+    /// counter-clockwise from a vertex on +x.
+    Polygon {
+        /// Number of blades (sides), at least 3.
+        blades: u32,
+        /// Rotation of the polygon in radians.
+        rotation_rad: f64,
+    },
+}
+
+impl StopShape {
+    /// True when a point (x, y) in the stop plane, in units of the stop's
+    /// semi-aperture, lies inside the opening.
+    #[must_use]
+    pub fn contains_normalized(&self, x: f64, y: f64) -> bool {
+        let r2 = x * x + y * y;
+        if r2 > 1.0 {
+            return false;
+        }
+        match *self {
+            Self::Circular => true,
+            Self::Polygon { blades, rotation_rad } => {
+                let n = f64::from(blades.max(3));
+                let sector = std::f64::consts::TAU / n;
+                // Angle from the nearest edge's normal, which sits halfway
+                // between two vertices.
+                let phi = (y.atan2(x) - rotation_rad).rem_euclid(sector) - 0.5 * sector;
+                let apothem = (0.5 * sector).cos();
+                r2.sqrt() * phi.cos() <= apothem
+            }
+        }
+    }
+
+    /// Area of the opening as a fraction of the full circle's area.
+    #[must_use]
+    pub fn area_fraction(&self) -> f64 {
+        match *self {
+            Self::Circular => 1.0,
+            Self::Polygon { blades, .. } => {
+                let n = f64::from(blades.max(3));
+                n * (std::f64::consts::TAU / n).sin() / std::f64::consts::TAU
+            }
+        }
+    }
+}
+
+/// Film (sensor) size in mm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilmSize {
+    /// Width in mm.
+    pub width_mm: f64,
+    /// Height in mm.
+    pub height_mm: f64,
+}
+
+impl FilmSize {
+    /// The 36 x 24 mm full frame.
+    pub const FULL_FRAME: Self = Self { width_mm: 36.0, height_mm: 24.0 };
+
+    /// Half the diagonal, the largest image height on the film, in mm.
+    #[must_use]
+    pub fn half_diagonal_mm(&self) -> f64 {
+        0.5 * self.width_mm.hypot(self.height_mm)
+    }
+}
+
+impl Default for FilmSize {
+    fn default() -> Self {
+        Self::FULL_FRAME
+    }
+}
+
+/// A complete lens: prescription and metadata.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lens {
+    /// Display name.
+    pub name: String,
+    /// Free text: source, patent, what was changed.
+    pub notes: String,
+    /// Surfaces in object-to-film order.
+    pub surfaces: Vec<Surface>,
+    /// The stop's opening shape.
+    pub stop_shape: StopShape,
+    /// Film (sensor) size.
+    pub film: FilmSize,
+    /// Focus distance from the object plane to the film in metres; None is
+    /// infinity.
+    pub focus_distance_m: Option<f64>,
+    /// Working f-number; None keeps the stop's semi-aperture as given (wide
+    /// open). See [`Lens::stopped_down`].
+    pub f_stop: Option<f64>,
+    /// Design (primary) wavelength in um.
+    pub design_wavelength_um: f64,
+}
+
+impl Lens {
+    /// A lens with default metadata around `surfaces`.
+    #[must_use]
+    pub fn new(name: impl Into<String>, surfaces: Vec<Surface>) -> Self {
+        Self {
+            name: name.into(),
+            notes: String::new(),
+            surfaces,
+            stop_shape: StopShape::Circular,
+            film: FilmSize::default(),
+            focus_distance_m: None,
+            f_stop: None,
+            design_wavelength_um: D_LINE_UM,
+        }
+    }
+
+    /// Index (0-based) of the stop surface, if there is exactly one.
+    #[must_use]
+    pub fn stop_index(&self) -> Option<usize> {
+        let mut stops = self.surfaces.iter().enumerate().filter(|(_, s)| s.is_stop);
+        match (stops.next(), stops.next()) {
+            (Some((i, _)), None) => Some(i),
+            _ => None,
+        }
+    }
+
+    /// Axial positions of every vertex in mm, the first at 0.
+    #[must_use]
+    pub fn vertex_positions_mm(&self) -> Vec<f64> {
+        let mut z = 0.0;
+        self.surfaces
+            .iter()
+            .map(|s| {
+                let here = z;
+                z += s.thickness_mm;
+                here
+            })
+            .collect()
+    }
+
+    /// Distance from the first to the last vertex in mm.
+    #[must_use]
+    pub fn length_mm(&self) -> f64 {
+        let n = self.surfaces.len();
+        self.surfaces.iter().take(n.saturating_sub(1)).map(|s| s.thickness_mm).sum()
+    }
+
+    /// Refractive index of the medium before each surface and after the last,
+    /// at `wavelength_um`: element 0 is object space (air), element i + 1 the
+    /// medium after surface i.
+    #[must_use]
+    pub fn indices_at(&self, wavelength_um: f64) -> Vec<f64> {
+        std::iter::once(1.0).chain(self.surfaces.iter().map(|s| s.medium.index_at(wavelength_um))).collect()
+    }
+}

@@ -1,0 +1,197 @@
+//! Optical media: air, constant indices, model glasses and catalog glasses.
+//!
+//! Every index is relative to air (the glass-catalog convention), so air is
+//! exactly 1. Wavelengths are vacuum wavelengths in micrometres.
+
+/// Fraunhofer d line (helium), the usual design wavelength, in um.
+pub const D_LINE_UM: f64 = 0.587_561_8;
+/// Fraunhofer F line (hydrogen), in um.
+pub const F_LINE_UM: f64 = 0.486_132_7;
+/// Fraunhofer C line (hydrogen), in um.
+pub const C_LINE_UM: f64 = 0.656_272_5;
+/// The visible range the media are meant to be evaluated over, in um.
+pub const VISIBLE_RANGE_UM: (f64, f64) = (0.36, 0.83);
+
+/// A dispersion formula, exactly as glass makers publish it.
+///
+/// Each formula gives n^2 as a function of the wavelength in um.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dispersion {
+    /// Sellmeier with three terms (Schott, Ohara; Zemax "Sellmeier 1"):
+    /// n^2 = 1 + sum B_i λ^2 / (λ^2 - C_i), with C_i in um^2.
+    Sellmeier3 {
+        /// B1, B2, B3 (dimensionless).
+        b: [f64; 3],
+        /// C1, C2, C3 in um^2.
+        c: [f64; 3],
+    },
+    /// The Schott power series (CDGM, Hoya, Sumita; Zemax "Schott"):
+    /// n^2 = A0 + A1 λ^2 + A2 λ^-2 + A3 λ^-4 + A4 λ^-6 + A5 λ^-8.
+    Power6([f64; 6]),
+    /// Hikari's nine-term series:
+    /// n^2 = A0 + A1 λ^2 + A2 λ^4 + A3 λ^-2 + ... + A8 λ^-12.
+    Power9([f64; 9]),
+}
+
+impl Dispersion {
+    /// Refractive index at `wavelength_um`. NaN when the formula has no real
+    /// index there (far outside its range); callers validate.
+    #[must_use]
+    pub fn index_at(&self, wavelength_um: f64) -> f64 {
+        let l2 = wavelength_um * wavelength_um;
+        let n2 = match self {
+            Self::Sellmeier3 { b, c } => {
+                1.0 + b[0] * l2 / (l2 - c[0]) + b[1] * l2 / (l2 - c[1]) + b[2] * l2 / (l2 - c[2])
+            }
+            Self::Power6(a) => {
+                let inv = 1.0 / l2;
+                a[0] + a[1] * l2 + inv * (a[2] + inv * (a[3] + inv * (a[4] + inv * a[5])))
+            }
+            Self::Power9(a) => {
+                let inv = 1.0 / l2;
+                a[0] + l2 * (a[1] + l2 * a[2])
+                    + inv * (a[3] + inv * (a[4] + inv * (a[5] + inv * (a[6] + inv * (a[7] + inv * a[8])))))
+            }
+        };
+        n2.sqrt()
+    }
+}
+
+/// A glass from a maker's catalog. Names are only meaningful with the maker:
+/// "F2" from Schott is not "F2" from CDGM.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Glass {
+    /// The maker as the catalog names it, e.g. "SCHOTT".
+    pub maker: String,
+    /// The glass name as the maker spells it, e.g. "N-BK7".
+    pub name: String,
+    /// The maker's dispersion formula.
+    pub dispersion: Dispersion,
+    /// Catalog nd (d line), for display and search.
+    pub nd: f64,
+    /// Catalog Abbe number Vd, for display and search.
+    pub vd: f64,
+}
+
+/// The medium that fills the space after a surface.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Medium {
+    /// Air: index exactly 1 at every wavelength.
+    Air,
+    /// A constant index with no dispersion (pbrt lens files).
+    Constant {
+        /// The index at every wavelength.
+        index: f64,
+    },
+    /// A model glass given by nd and Vd.
+    ///
+    /// Dispersion model: a two-term Cauchy fit n(λ) = A + B/λ^2 through nd at
+    /// the d line with n_F - n_C = (nd - 1)/Vd. This is the usual
+    /// optical-design "model glass" to first order; it ignores partial
+    /// dispersion. `vd` infinite (or zero) means no dispersion.
+    Model {
+        /// Index at the d line.
+        nd: f64,
+        /// Abbe number.
+        vd: f64,
+    },
+    /// A catalog glass with the maker's dispersion formula.
+    Glass(Box<Glass>),
+}
+
+impl Medium {
+    /// Refractive index at `wavelength_um`, relative to air.
+    #[must_use]
+    pub fn index_at(&self, wavelength_um: f64) -> f64 {
+        match self {
+            Self::Air => 1.0,
+            Self::Constant { index } => *index,
+            Self::Model { nd, vd } => model_index(*nd, *vd, wavelength_um),
+            Self::Glass(glass) => glass.dispersion.index_at(wavelength_um),
+        }
+    }
+
+    /// True for air (or a constant index of exactly 1).
+    #[must_use]
+    pub fn is_air(&self) -> bool {
+        match self {
+            Self::Air => true,
+            Self::Constant { index } => *index == 1.0,
+            _ => false,
+        }
+    }
+
+    /// A short label for tables: "air", "1.6700", "1.670/47.1", "SCHOTT N-BK7".
+    #[must_use]
+    pub fn label(&self) -> String {
+        match self {
+            Self::Air => "air".to_owned(),
+            Self::Constant { index } => format!("{index:.4}"),
+            Self::Model { nd, vd } => format!("{nd:.4}/{vd:.1}"),
+            Self::Glass(g) => format!("{} {}", g.maker, g.name),
+        }
+    }
+}
+
+/// Index of the Cauchy model glass through (nd, Vd); see [`Medium::Model`].
+fn model_index(nd: f64, vd: f64, wavelength_um: f64) -> f64 {
+    if !vd.is_finite() || vd == 0.0 {
+        return nd;
+    }
+    let inv2 = |l: f64| 1.0 / (l * l);
+    let b = (nd - 1.0) / vd / (inv2(F_LINE_UM) - inv2(C_LINE_UM));
+    nd + b * (inv2(wavelength_um) - inv2(D_LINE_UM))
+}
+
+/// Abbe number Vd computed from a medium's own formula at d, F and C.
+/// Infinite for a medium without dispersion.
+#[must_use]
+pub fn abbe_number(medium: &Medium) -> f64 {
+    let nd = medium.index_at(D_LINE_UM);
+    let df = medium.index_at(F_LINE_UM) - medium.index_at(C_LINE_UM);
+    if df == 0.0 { f64::INFINITY } else { (nd - 1.0) / df }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn n_bk7() -> Medium {
+        // Schott N-BK7 coefficients from the Schott datasheet.
+        Medium::Glass(Box::new(Glass {
+            maker: "SCHOTT".into(),
+            name: "N-BK7".into(),
+            dispersion: Dispersion::Sellmeier3 {
+                b: [1.03961212, 0.231792344, 1.01046945],
+                c: [0.00600069867, 0.0200179144, 103.560653],
+            },
+            nd: 1.5168,
+            vd: 64.17,
+        }))
+    }
+
+    #[test]
+    fn sellmeier_matches_schott_datasheet_values() {
+        // Schott N-BK7 datasheet: nd 1.51680, nF 1.52238, nC 1.51432.
+        let g = n_bk7();
+        assert!((g.index_at(D_LINE_UM) - 1.51680).abs() < 5e-6);
+        assert!((g.index_at(F_LINE_UM) - 1.52238).abs() < 5e-6);
+        assert!((g.index_at(C_LINE_UM) - 1.51432).abs() < 5e-6);
+        assert!((abbe_number(&g) - 64.17).abs() < 0.02);
+    }
+
+    #[test]
+    fn model_glass_reproduces_nd_and_vd() {
+        let m = Medium::Model { nd: 1.67, vd: 47.1 };
+        assert!((m.index_at(D_LINE_UM) - 1.67).abs() < 1e-12);
+        assert!((abbe_number(&m) - 47.1).abs() < 1e-9);
+        assert!(m.index_at(0.4) > m.index_at(0.7), "normal dispersion");
+    }
+
+    #[test]
+    fn constant_and_air_do_not_disperse() {
+        assert_eq!(Medium::Air.index_at(0.4), 1.0);
+        assert_eq!(Medium::Constant { index: 1.5 }.index_at(0.8), 1.5);
+        assert!(abbe_number(&Medium::Constant { index: 1.5 }).is_infinite());
+    }
+}

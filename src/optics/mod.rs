@@ -1,0 +1,25 @@
+//! The optics core: prescriptions, media, paraxial and exact tracing, focus
+//! and analyses. Pure f64 math: no UI, GPU, files or threads, so every
+//! number the app shows can be computed and tested headless.
+
+pub mod aim;
+pub mod analysis;
+pub mod error;
+pub mod intersect;
+pub mod lens;
+pub mod medium;
+pub mod paraxial;
+pub mod quadrature;
+pub mod seidel;
+pub mod surface;
+pub mod thick_lens;
+pub mod focus;
+pub mod trace;
+pub mod validate;
+
+pub use error::LensError;
+pub use lens::{FilmSize, Lens, StopShape};
+pub use medium::{Dispersion, Glass, Medium};
+pub use paraxial::{FirstOrder, ParaxialModel};
+pub use surface::Surface;
+pub use trace::{BlockReason, Outcome, Ray, TraceOptions, TraceSystem};

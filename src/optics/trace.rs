@@ -1,0 +1,291 @@
+//! Exact (real) 3D ray tracing through a lens at one wavelength, f64.
+//!
+//! Lens frame: z along the optical axis, positive toward the film, the first
+//! surface's vertex at z = 0; x and y transverse, in mm. Directions are unit
+//! vectors. A blocked ray is a value ([`Outcome::Blocked`]), not an error.
+
+use glam::DVec3;
+
+use super::intersect::{Miss, Shape, try_refract};
+use super::lens::{Lens, StopShape};
+
+/// A ray: a point and a unit direction, in the lens frame (mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// A point on the ray, mm.
+    pub origin: DVec3,
+    /// Unit direction.
+    pub direction: DVec3,
+}
+
+impl Ray {
+    /// A ray from `origin` along `direction` (normalised here).
+    #[must_use]
+    pub fn new(origin: DVec3, direction: DVec3) -> Self {
+        Self { origin, direction: direction.normalize() }
+    }
+
+    /// The point where the ray crosses the plane z = `z_mm`, if it does.
+    #[must_use]
+    pub fn at_z(&self, z_mm: f64) -> Option<DVec3> {
+        (self.direction.z != 0.0).then(|| self.origin + self.direction * ((z_mm - self.origin.z) / self.direction.z))
+    }
+}
+
+/// Why a ray did not get through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BlockReason {
+    /// Outside the surface's clear aperture.
+    Aperture,
+    /// Outside the stop's opening (circle or blade polygon).
+    Stop,
+    /// The ray does not meet the surface.
+    Missed,
+    /// Total internal reflection.
+    TotalInternalReflection,
+    /// An asphere intersection did not converge.
+    NoConvergence,
+}
+
+/// The result of tracing one ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    /// The ray left the last surface.
+    Passed {
+        /// The ray after the last surface (origin on that surface).
+        ray: Ray,
+        /// Product of the Fresnel transmittances (1 without Fresnel losses).
+        transmittance: f64,
+    },
+    /// The ray was stopped.
+    Blocked {
+        /// The surface number (1-based, as in the prescription table).
+        surface: usize,
+        /// Why.
+        reason: BlockReason,
+    },
+}
+
+impl Outcome {
+    /// The emerging ray, if it passed.
+    #[must_use]
+    pub fn ray(&self) -> Option<Ray> {
+        match self {
+            Self::Passed { ray, .. } => Some(*ray),
+            Self::Blocked { .. } => None,
+        }
+    }
+}
+
+/// Switches for a trace.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TraceOptions {
+    /// Stop rays outside clear apertures and the stop's opening.
+    pub clip: bool,
+    /// Multiply in unpolarised Fresnel transmittance at every interface.
+    pub fresnel: bool,
+}
+
+impl TraceOptions {
+    /// Clipping and Fresnel losses on: what a real lens does.
+    pub const PHYSICAL: Self = Self { clip: true, fresnel: true };
+    /// Pure geometry: no clipping, no losses (design analyses).
+    pub const GEOMETRIC: Self = Self { clip: false, fresnel: false };
+}
+
+/// Which way a ray travels through the lens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// From the object side toward the film.
+    ObjectToFilm,
+    /// From the film toward the object side.
+    FilmToObject,
+}
+
+/// One surface, prepared for tracing at one wavelength.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Prepared {
+    shape: Shape,
+    vertex_z_mm: f64,
+    semi_aperture2: f64,
+    semi_aperture_mm: f64,
+    n_before: f64,
+    n_after: f64,
+    is_stop: bool,
+}
+
+/// A lens prepared for exact tracing at one wavelength.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceSystem {
+    surfaces: Vec<Prepared>,
+    stop_shape: StopShape,
+    wavelength_um: f64,
+}
+
+impl TraceSystem {
+    /// Prepares `lens` (assumed valid) at `wavelength_um`.
+    #[must_use]
+    pub fn new(lens: &Lens, wavelength_um: f64) -> Self {
+        let indices = lens.indices_at(wavelength_um);
+        let z = lens.vertex_positions_mm();
+        let surfaces = lens
+            .surfaces
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Prepared {
+                shape: s.shape(),
+                vertex_z_mm: z[i],
+                semi_aperture2: s.semi_aperture_mm * s.semi_aperture_mm,
+                semi_aperture_mm: s.semi_aperture_mm,
+                n_before: indices[i],
+                n_after: indices[i + 1],
+                is_stop: s.is_stop,
+            })
+            .collect();
+        Self { surfaces, stop_shape: lens.stop_shape, wavelength_um }
+    }
+
+    /// The wavelength this system was prepared for, um.
+    #[must_use]
+    pub fn wavelength_um(&self) -> f64 {
+        self.wavelength_um
+    }
+
+    /// Number of surfaces.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.surfaces.len()
+    }
+
+    /// True when there are no surfaces.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.surfaces.is_empty()
+    }
+
+    /// Axial position of the last vertex, mm.
+    #[must_use]
+    pub fn last_vertex_z_mm(&self) -> f64 {
+        self.surfaces.last().map_or(0.0, |s| s.vertex_z_mm)
+    }
+
+    /// Axial position of surface `index`'s vertex (0-based), mm.
+    #[must_use]
+    pub fn vertex_z_mm(&self, index: usize) -> f64 {
+        self.surfaces[index].vertex_z_mm
+    }
+
+    /// Traces from the object side to the film.
+    #[must_use]
+    pub fn trace(&self, ray: Ray, options: TraceOptions) -> Outcome {
+        self.trace_range(ray, options, 0, self.surfaces.len())
+    }
+
+    /// Traces from the film toward the object side.
+    #[must_use]
+    pub fn trace_reverse(&self, ray: Ray, options: TraceOptions) -> Outcome {
+        let mut current = ray;
+        let mut transmittance = 1.0;
+        for i in (0..self.surfaces.len()).rev() {
+            let s = &self.surfaces[i];
+            match self.step(s, current, options, s.n_after, s.n_before) {
+                Ok((next, t)) => {
+                    current = next;
+                    transmittance *= t;
+                }
+                Err(reason) => return Outcome::Blocked { surface: i + 1, reason },
+            }
+        }
+        Outcome::Passed { ray: current, transmittance }
+    }
+
+    /// Traces object-to-film through surfaces `from..to` (0-based, `to`
+    /// exclusive), e.g. up to the stop for ray aiming.
+    #[must_use]
+    pub fn trace_range(&self, ray: Ray, options: TraceOptions, from: usize, to: usize) -> Outcome {
+        let mut current = ray;
+        let mut transmittance = 1.0;
+        for (i, s) in self.surfaces.iter().enumerate().take(to).skip(from) {
+            match self.step(s, current, options, s.n_before, s.n_after) {
+                Ok((next, t)) => {
+                    current = next;
+                    transmittance *= t;
+                }
+                Err(reason) => return Outcome::Blocked { surface: i + 1, reason },
+            }
+        }
+        Outcome::Passed { ray: current, transmittance }
+    }
+
+    /// Like [`Self::trace`] but records every surface hit, for drawing. The
+    /// path holds the start point and each hit in order.
+    #[must_use]
+    pub fn trace_path(&self, ray: Ray, options: TraceOptions) -> (Vec<DVec3>, Outcome) {
+        let mut path = vec![ray.origin];
+        let mut current = ray;
+        let mut transmittance = 1.0;
+        for (i, s) in self.surfaces.iter().enumerate() {
+            match self.step(s, current, options, s.n_before, s.n_after) {
+                Ok((next, t)) => {
+                    path.push(next.origin);
+                    current = next;
+                    transmittance *= t;
+                }
+                Err(reason) => {
+                    if let Some(hit) = self.hit_point(s, current) {
+                        path.push(hit);
+                    }
+                    return (path, Outcome::Blocked { surface: i + 1, reason });
+                }
+            }
+        }
+        (path, Outcome::Passed { ray: current, transmittance })
+    }
+
+    /// Where `ray` meets surface `index` (0-based), ignoring apertures.
+    #[must_use]
+    pub fn point_on_surface(&self, index: usize, ray: Ray) -> Option<DVec3> {
+        self.hit_point(&self.surfaces[index], ray)
+    }
+
+    /// Largest clear semi-aperture of any surface, mm.
+    #[must_use]
+    pub fn max_semi_aperture_mm(&self) -> f64 {
+        self.surfaces.iter().map(|s| s.semi_aperture_mm).fold(0.0, f64::max)
+    }
+
+    /// Where a ray meets surface `s`, ignoring apertures (for drawing).
+    fn hit_point(&self, s: &Prepared, ray: Ray) -> Option<DVec3> {
+        let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
+        s.shape.intersect(ray.origin - offset, ray.direction).ok().map(|p| p + offset)
+    }
+
+    /// Intersect, clip and refract at one surface.
+    #[inline]
+    fn step(&self, s: &Prepared, ray: Ray, options: TraceOptions, n1: f64, n2: f64) -> Result<(Ray, f64), BlockReason> {
+        let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
+        let local = s.shape.intersect(ray.origin - offset, ray.direction).map_err(|m| match m {
+            Miss::NoHit => BlockReason::Missed,
+            Miss::NoConvergence => BlockReason::NoConvergence,
+        })?;
+        if options.clip {
+            self.clip(s, local)?;
+        }
+        let normal = s.shape.normal(local);
+        let refracted =
+            try_refract(ray.direction, normal, n1, n2, options.fresnel).ok_or(BlockReason::TotalInternalReflection)?;
+        Ok((Ray { origin: local + offset, direction: refracted.direction }, refracted.transmittance))
+    }
+
+    fn clip(&self, s: &Prepared, local: DVec3) -> Result<(), BlockReason> {
+        let r2 = local.x * local.x + local.y * local.y;
+        if s.is_stop {
+            let inside = match self.stop_shape {
+                StopShape::Circular => r2 <= s.semi_aperture2,
+                shape => shape.contains_normalized(local.x / s.semi_aperture_mm, local.y / s.semi_aperture_mm),
+            };
+            return if inside { Ok(()) } else { Err(BlockReason::Stop) };
+        }
+        if r2 > s.semi_aperture2 { Err(BlockReason::Aperture) } else { Ok(()) }
+    }
+}

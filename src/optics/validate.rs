@@ -1,0 +1,149 @@
+//! Lens validation: every check names the surface and the reason, and never
+//! panics, whatever numbers it is given.
+
+use super::error::LensError;
+use super::lens::Lens;
+use super::medium::VISIBLE_RANGE_UM;
+use super::surface::Surface;
+
+/// Wavelengths at which media are checked to have an index of at least 1.
+const CHECK_WAVELENGTHS_UM: [f64; 5] = [VISIBLE_RANGE_UM.0, 0.4861327, 0.5875618, 0.6562725, VISIBLE_RANGE_UM.1];
+/// Heights sampled per surface pair when looking for crossings.
+const CROSSING_SAMPLES: usize = 48;
+/// Surfaces may touch (edge contact) within this tolerance, in mm.
+const CROSSING_TOLERANCE_MM: f64 = 1e-9;
+
+/// Checks that `lens` can be traced; the first problem found is returned.
+pub fn validate(lens: &Lens) -> Result<(), LensError> {
+    if lens.surfaces.is_empty() {
+        return Err(LensError::Empty);
+    }
+    check_stop(lens)?;
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        check_surface(i + 1, s)?;
+    }
+    check_media(lens)?;
+    check_crossings(lens)
+}
+
+fn check_stop(lens: &Lens) -> Result<(), LensError> {
+    let stops: Vec<usize> = lens.surfaces.iter().enumerate().filter(|(_, s)| s.is_stop).map(|(i, _)| i + 1).collect();
+    match stops.as_slice() {
+        [] => Err(LensError::NoStop),
+        [_] => Ok(()),
+        [first, second, ..] => Err(LensError::SeveralStops { first: *first, second: *second }),
+    }
+}
+
+fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
+    let finite = |field: &'static str, v: f64| {
+        if v.is_finite() { Ok(()) } else { Err(LensError::NotFinite { surface: number, field }) }
+    };
+    finite("curvature", s.curvature_per_mm)?;
+    finite("conic constant", s.conic)?;
+    finite("thickness", s.thickness_mm)?;
+    finite("clear semi-aperture", s.semi_aperture_mm)?;
+    for a in s.asphere {
+        finite("asphere coefficient", a)?;
+    }
+    if s.semi_aperture_mm <= 0.0 {
+        return Err(LensError::BadAperture { surface: number, semi_aperture_mm: s.semi_aperture_mm });
+    }
+    if let Some(limit_mm) = conic_limit_mm(s) {
+        if s.semi_aperture_mm > limit_mm {
+            return Err(LensError::ApertureBeyondSurface {
+                surface: number,
+                semi_aperture_mm: s.semi_aperture_mm,
+                limit_mm,
+            });
+        }
+    }
+    if s.sag(s.semi_aperture_mm.powi(2)).is_none_or(|z| !z.is_finite()) {
+        return Err(LensError::NotFinite { surface: number, field: "sag at the clear aperture" });
+    }
+    Ok(())
+}
+
+/// The largest radius at which a conic surface exists (|R| for a sphere), or
+/// None when it exists at every radius.
+fn conic_limit_mm(s: &Surface) -> Option<f64> {
+    let q = (1.0 + s.conic) * s.curvature_per_mm * s.curvature_per_mm;
+    (q > 0.0).then(|| 1.0 / q.sqrt())
+}
+
+fn check_media(lens: &Lens) -> Result<(), LensError> {
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        for wavelength_um in CHECK_WAVELENGTHS_UM {
+            let index = s.medium.index_at(wavelength_um);
+            if index.is_nan() || index < 1.0 {
+                return Err(LensError::IndexBelowOne {
+                    surface: i + 1,
+                    medium: s.medium.label(),
+                    index,
+                    wavelength_um,
+                });
+            }
+        }
+    }
+    let last = lens.surfaces.len();
+    let medium = &lens.surfaces[last - 1].medium;
+    if medium.index_at(lens.design_wavelength_um) != 1.0 {
+        return Err(LensError::ImageSpaceNotAir { surface: last, medium: medium.label() });
+    }
+    Ok(())
+}
+
+fn check_crossings(lens: &Lens) -> Result<(), LensError> {
+    for (i, pair) in lens.surfaces.windows(2).enumerate() {
+        let (a, b) = (&pair[0], &pair[1]);
+        let r_max = a.semi_aperture_mm.min(b.semi_aperture_mm);
+        let worst = (0..=CROSSING_SAMPLES)
+            .map(|k| {
+                let r = r_max * k as f64 / CROSSING_SAMPLES as f64;
+                let gap = a.thickness_mm + b.sag(r * r).unwrap_or(0.0) - a.sag(r * r).unwrap_or(0.0);
+                (r, gap)
+            })
+            .fold((0.0, f64::INFINITY), |w, c| if c.1 < w.1 { c } else { w });
+        if worst.1 < -CROSSING_TOLERANCE_MM {
+            return Err(LensError::SurfacesCross { surface: i + 1, next: i + 2, height_mm: worst.0, gap_mm: worst.1 });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optics::medium::Medium;
+
+    fn singlet() -> Lens {
+        let mut front = Surface::spherical(50.0, 5.0, Medium::Constant { index: 1.5 }, 10.0);
+        front.is_stop = true;
+        Lens::new("singlet", vec![front, Surface::spherical(-50.0, 0.0, Medium::Air, 10.0)])
+    }
+
+    fn check(edit: impl FnOnce(&mut Lens), expected: &str) {
+        let mut lens = singlet();
+        edit(&mut lens);
+        let err = validate(&lens).expect_err("lens should be invalid").to_string();
+        assert!(err.contains(expected), "message {err:?} should contain {expected:?}");
+    }
+
+    #[test]
+    fn valid_singlet_passes() {
+        validate(&singlet()).expect("valid");
+    }
+
+    #[test]
+    fn each_problem_names_its_surface() {
+        check(|l| l.surfaces[0].is_stop = false, "no surface is marked");
+        check(|l| l.surfaces[1].is_stop = true, "surfaces 1 and 2 are both");
+        check(|l| l.surfaces[1].thickness_mm = f64::NAN, "surface 2: thickness");
+        check(|l| l.surfaces[0].medium = Medium::Constant { index: 0.9 }, "surface 1: the medium");
+        check(|l| l.surfaces[1].semi_aperture_mm = 60.0, "surface 2: clear semi-aperture 60");
+        check(|l| l.surfaces[0].semi_aperture_mm = -1.0, "must be positive");
+        check(|l| l.surfaces[0].thickness_mm = 0.5, "surfaces 1 and 2 cross");
+        check(|l| l.surfaces[1].medium = Medium::Constant { index: 1.2 }, "must be air");
+        check(|l| l.surfaces.clear(), "no surfaces");
+    }
+}

@@ -1,0 +1,199 @@
+//! The `analyze` report: first-order data, chief rays and distortion, the
+//! on-axis spot, colour, Seidel sums and focus, as plain serialisable data.
+//! The CLI prints it; tests compare it with reference numbers.
+
+use serde::Serialize;
+
+use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
+use crate::optics::focus::focus_with;
+use crate::optics::seidel::SeidelSums;
+use crate::optics::{Lens, LensError};
+
+/// Pupil rings for the on-axis RMS spot (Gauss-Legendre in rho^2).
+const SPOT_RINGS: usize = 32;
+
+/// What to analyse.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnalyzeOptions {
+    /// Wavelength, um (None: the lens's design wavelength).
+    pub wavelength_um: Option<f64>,
+    /// Field angles for chief rays, degrees (None: 0.7 and 1.0 of the half
+    /// field, plus a third at 0.3).
+    pub fields_deg: Option<Vec<f64>>,
+    /// Focus distance, object plane to film, m (None: the lens's own).
+    pub focus_m: Option<f64>,
+}
+
+/// One chief ray in the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChiefRayReport {
+    /// Field angle, degrees.
+    pub field_deg: f64,
+    /// Real chief-ray height on the paraxial focal plane, mm.
+    pub image_height_mm: f64,
+    /// 100 (y - f tan θ) / (f tan θ).
+    pub distortion_percent: f64,
+    /// 100 (y - f θ) / (f θ), for fisheyes.
+    pub ftheta_distortion_percent: f64,
+}
+
+/// Seidel sums in the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeidelReport {
+    /// Field the sums are for, degrees.
+    pub field_deg: f64,
+    /// S_I..S_V, mm.
+    pub spherical: f64,
+    /// S_II.
+    pub coma: f64,
+    /// S_III.
+    pub astigmatism: f64,
+    /// S_IV.
+    pub petzval: f64,
+    /// S_V.
+    pub distortion: f64,
+}
+
+/// Focus data in the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FocusReport {
+    /// Object plane to film, m; null for infinity.
+    pub distance_m: Option<f64>,
+    /// Object plane to first vertex, mm; null for infinity.
+    pub object_distance_mm: Option<f64>,
+    /// Last vertex to film (real-ray best focus), mm.
+    pub film_distance_mm: f64,
+    /// Last vertex to paraxial image, mm.
+    pub paraxial_film_distance_mm: f64,
+    /// Paraxial magnification.
+    pub magnification: f64,
+    /// Paraxial working f-number.
+    pub working_f_number: f64,
+}
+
+/// The whole report. Lengths in mm along the axis, positive toward the film.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// Lens name.
+    pub name: String,
+    /// Wavelength of every number, um.
+    pub wavelength_um: f64,
+    /// Effective focal length.
+    pub efl_mm: f64,
+    /// Last vertex to rear focal point.
+    pub bfl_mm: f64,
+    /// First vertex to front focal point, signed.
+    pub ffl_mm: f64,
+    /// Entrance pupil from the first vertex.
+    pub entrance_pupil_position_mm: f64,
+    /// Entrance pupil diameter.
+    pub entrance_pupil_diameter_mm: f64,
+    /// Exit pupil from the last vertex.
+    pub exit_pupil_position_mm: f64,
+    /// Exit pupil diameter.
+    pub exit_pupil_diameter_mm: f64,
+    /// Front principal plane from the first vertex.
+    pub front_principal_plane_mm: f64,
+    /// Rear principal plane from the last vertex.
+    pub rear_principal_plane_mm: f64,
+    /// Front nodal point from the first vertex.
+    pub front_nodal_point_mm: f64,
+    /// Rear nodal point from the last vertex.
+    pub rear_nodal_point_mm: f64,
+    /// EFL / EPD.
+    pub f_number: f64,
+    /// First to last vertex.
+    pub lens_length_mm: f64,
+    /// First vertex to paraxial focus.
+    pub total_track_mm: f64,
+    /// Petzval sum, 1/mm.
+    pub petzval_sum_per_mm: f64,
+    /// Half field that fills the film diagonal (or the widest real chief
+    /// ray), degrees.
+    pub half_field_deg: f64,
+    /// Chief rays at the requested fields.
+    pub chief_rays: Vec<ChiefRayReport>,
+    /// On-axis RMS spot radius at the paraxial focus, um (paraxial entrance
+    /// pupil uniformly filled, centroid reference, no clipping).
+    pub rms_spot_um_on_axis: f64,
+    /// On-axis geometric (largest) spot radius there, um.
+    pub geometric_spot_um_on_axis: f64,
+    /// Paraxial BFL(F) - BFL(C), mm.
+    pub longitudinal_color_mm: f64,
+    /// Chief-ray height at F minus C at the half field, mm.
+    pub lateral_color_mm: Option<f64>,
+    /// Seidel sums at the half field.
+    pub seidel: SeidelReport,
+    /// Focus at the requested distance.
+    pub focus: FocusReport,
+}
+
+/// Builds the report for `lens`.
+pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensError> {
+    let wavelength_um = options.wavelength_um.unwrap_or(lens.design_wavelength_um);
+    let an = Analyzer::new(lens, wavelength_um)?;
+    let fo = &an.first;
+    let z_focus = an.paraxial_focus_z_mm();
+    let half_field = max_field_rad(&an, lens.film.half_diagonal_mm());
+    let fields_deg = options.fields_deg.clone().unwrap_or_else(|| {
+        let h = half_field.to_degrees();
+        vec![0.3 * h, 0.7 * h, h]
+    });
+    let chief_rays = fields_deg
+        .iter()
+        .map(|&field_deg| {
+            let c = chief_ray(&an, field_deg.to_radians(), z_focus)?;
+            Ok(ChiefRayReport {
+                field_deg,
+                image_height_mm: c.image_height_mm,
+                distortion_percent: c.distortion_percent(fo.efl_mm, DistortionMapping::FTanTheta),
+                ftheta_distortion_percent: c.distortion_percent(fo.efl_mm, DistortionMapping::FTheta),
+            })
+        })
+        .collect::<Result<Vec<_>, LensError>>()?;
+    let spot = on_axis_rms_spot(&an, z_focus, SPOT_RINGS);
+    let color = analysis::chromatic_aberration(lens, &an, half_field).ok();
+    let seidel = SeidelSums::compute(lens, &an.model, fo, half_field);
+    let focus = focus_with(&an, options.focus_m.or(lens.focus_distance_m))?;
+    Ok(Report {
+        name: lens.name.clone(),
+        wavelength_um,
+        efl_mm: fo.efl_mm,
+        bfl_mm: fo.bfl_mm,
+        ffl_mm: fo.ffl_mm,
+        entrance_pupil_position_mm: fo.entrance_pupil_position_mm,
+        entrance_pupil_diameter_mm: fo.entrance_pupil_diameter_mm,
+        exit_pupil_position_mm: fo.exit_pupil_position_mm,
+        exit_pupil_diameter_mm: fo.exit_pupil_diameter_mm,
+        front_principal_plane_mm: fo.front_principal_plane_mm,
+        rear_principal_plane_mm: fo.rear_principal_plane_mm,
+        front_nodal_point_mm: fo.front_nodal_point_mm,
+        rear_nodal_point_mm: fo.rear_nodal_point_mm,
+        f_number: fo.f_number,
+        lens_length_mm: fo.lens_length_mm,
+        total_track_mm: fo.total_track_mm,
+        petzval_sum_per_mm: fo.petzval_sum_per_mm,
+        half_field_deg: half_field.to_degrees(),
+        chief_rays,
+        rms_spot_um_on_axis: spot.rms_radius_mm * 1000.0,
+        geometric_spot_um_on_axis: spot.geometric_radius_mm * 1000.0,
+        longitudinal_color_mm: color.map_or(0.0, |c| c.longitudinal_mm),
+        lateral_color_mm: color.map(|c| c.lateral_mm),
+        seidel: SeidelReport {
+            field_deg: half_field.to_degrees(),
+            spherical: seidel.spherical,
+            coma: seidel.coma,
+            astigmatism: seidel.astigmatism,
+            petzval: seidel.petzval,
+            distortion: seidel.distortion,
+        },
+        focus: FocusReport {
+            distance_m: focus.distance_m,
+            object_distance_mm: focus.object_distance_mm,
+            film_distance_mm: focus.film_distance_mm,
+            paraxial_film_distance_mm: focus.paraxial_film_distance_mm,
+            magnification: focus.magnification,
+            working_f_number: focus.working_f_number,
+        },
+    })
+}
