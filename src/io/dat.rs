@@ -69,13 +69,13 @@ pub fn write_dat(lens: &Lens, wavelength_um: f64) -> Result<String, String> {
         if s.conic != 0.0 || s.has_asphere() {
             return Err(format!("surface {}: pbrt lens files cannot hold conics or aspheres", i + 1));
         }
-        if s.is_stop && s.curvature_per_mm != 0.0 {
+        if s.is_stop && s.curvature_per_mm() != 0.0 {
             return Err(format!("surface {}: a pbrt stop is flat; this one is curved", i + 1));
         }
-        if !s.is_stop && s.curvature_per_mm == 0.0 {
+        if !s.is_stop && s.curvature_per_mm() == 0.0 {
             return Err(format!("surface {}: pbrt lens files have no flat surfaces other than the stop", i + 1));
         }
-        let radius = if s.is_stop { 0.0 } else { s.radius_mm() };
+        let radius = if s.is_stop { 0.0 } else { s.radius_mm };
         let n = s.medium.index_at(wavelength_um);
         let n = if s.is_stop && n == 1.0 { 0.0 } else { n };
         out.push_str(&format!("{radius}\t{}\t{n}\t{}\n", s.thickness_mm, 2.0 * s.semi_aperture_mm));
@@ -101,7 +101,7 @@ mod tests {
         assert_eq!(lens.stop_index(), Some(1));
         assert_eq!(lens.surfaces[0].medium, Medium::Constant { index: 1.5 });
         assert_eq!(lens.surfaces[1].semi_aperture_mm, 5.0);
-        assert_eq!(lens.surfaces[2].curvature_per_mm, -1.0 / 50.0);
+        assert_eq!(lens.surfaces[2].curvature_per_mm(), -1.0 / 50.0);
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! File formats at the edge of the library: lens files (our RON, pbrt
 //! `.dat`), glass catalogs, and the embedded lens library.
 
+pub mod catalog;
 pub mod dat;
 pub mod error;
+pub mod glass_csv;
 
 use std::path::Path;
 

@@ -350,7 +350,10 @@ mod tests {
         let model = ParaxialModel::new(&lens, 0.5875618).unwrap();
         let fo = FirstOrder::from_model(&model, lens.length_mm(), 0.5875618).unwrap();
         let far = working_f_number(&model, &fo, 1e9);
-        close(far, fo.f_number);
-        assert!(working_f_number(&model, &fo, 4.0 * fo.efl_mm) > 1.5 * fo.f_number);
+        assert!((far - fo.f_number).abs() < 1e-6 * fo.f_number, "{far} vs {}", fo.f_number);
+        // At unit magnification (object 2f before the front principal
+        // plane) N_w = N (1 + |m| / m_p) with m_p the pupil magnification.
+        let at_unit = working_f_number(&model, &fo, 2.0 * fo.efl_mm - fo.front_principal_plane_mm);
+        close(at_unit, fo.f_number * (1.0 + 1.0 / fo.pupil_magnification()));
     }
 }

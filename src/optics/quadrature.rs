@@ -20,7 +20,7 @@ pub fn gauss_legendre_unit(n: usize) -> Vec<(f64, f64)> {
                 }
             }
             let w = 2.0 / ((1.0 - x * x) * dp * dp);
-            (0.5 * (1.0 - x), 0.25 * w)
+            (0.5 * (1.0 - x), 0.5 * w)
         })
         .collect()
 }

@@ -54,7 +54,7 @@ impl SeidelSums {
             let s4 = -lagrange * lagrange * c * (1.0 / n2 - 1.0 / n);
             let s5 = if a == 0.0 { 0.0 } else { abar / a * (s3 + s4) };
             // Fourth-order sag beyond the paraxial sphere of curvature c.
-            let c0 = surface.curvature_per_mm;
+            let c0 = surface.curvature_per_mm();
             let quartic = c0.powi(3) * (1.0 + surface.conic) / 8.0 + surface.asphere[1] - c.powi(3) / 8.0;
             let k = 8.0 * quartic * (n2 - n);
             let (y, yb) = (m.y, ch.y);

@@ -18,9 +18,10 @@ pub const ASPHERE_TERMS: usize = 8;
 /// A surface and the gap after it, in object-to-film order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Surface {
-    /// Curvature 1/R in 1/mm; 0 for a flat surface. Positive when the centre
-    /// of curvature is on the film side.
-    pub curvature_per_mm: f64,
+    /// Signed radius of curvature R in mm; infinite for a flat surface.
+    /// Positive when the centre of curvature is on the film side. Kept as
+    /// given (not as 1/R) so files round-trip exactly.
+    pub radius_mm: f64,
     /// Conic constant k (0 sphere, -1 paraboloid, < -1 hyperboloid).
     pub conic: f64,
     /// Even-asphere coefficients A_2, A_4, ..., A_16 (mm^(1-2i)).
@@ -41,7 +42,7 @@ impl Surface {
     #[must_use]
     pub fn spherical(radius_mm: f64, thickness_mm: f64, medium: Medium, semi_aperture_mm: f64) -> Self {
         Self {
-            curvature_per_mm: curvature_from_radius(radius_mm),
+            radius_mm: if radius_mm == 0.0 { f64::INFINITY } else { radius_mm },
             conic: 0.0,
             asphere: [0.0; ASPHERE_TERMS],
             thickness_mm,
@@ -57,10 +58,10 @@ impl Surface {
         Self { is_stop: true, ..Self::spherical(0.0, thickness_mm, Medium::Air, semi_aperture_mm) }
     }
 
-    /// Radius of curvature in mm; infinite for a flat surface.
+    /// Curvature 1/R in 1/mm; 0 for a flat surface.
     #[must_use]
-    pub fn radius_mm(&self) -> f64 {
-        if self.curvature_per_mm == 0.0 { f64::INFINITY } else { 1.0 / self.curvature_per_mm }
+    pub fn curvature_per_mm(&self) -> f64 {
+        curvature_from_radius(self.radius_mm)
     }
 
     /// True when any asphere coefficient is non-zero.
@@ -72,13 +73,13 @@ impl Surface {
     /// Curvature seen by paraxial rays: c + 2 A_2.
     #[must_use]
     pub fn paraxial_curvature(&self) -> f64 {
-        self.curvature_per_mm + 2.0 * self.asphere[0]
+        self.curvature_per_mm() + 2.0 * self.asphere[0]
     }
 
     /// The shape data used by the exact trace.
     #[must_use]
     pub fn shape(&self) -> Shape {
-        Shape { c: self.curvature_per_mm, k: self.conic, asphere: self.asphere, has_asphere: self.has_asphere() }
+        Shape { c: self.curvature_per_mm(), k: self.conic, asphere: self.asphere, has_asphere: self.has_asphere() }
     }
 
     /// Sag z(r^2) in mm, or None where the conic has no real surface.
@@ -148,6 +149,7 @@ mod tests {
     fn flat_and_infinite_radius() {
         assert_eq!(curvature_from_radius(0.0), 0.0);
         assert_eq!(curvature_from_radius(f64::INFINITY), 0.0);
-        assert!(Surface::stop(1.0, 2.0).radius_mm().is_infinite());
+        assert!(Surface::stop(1.0, 2.0).radius_mm.is_infinite());
+        assert_eq!(Surface::stop(1.0, 2.0).curvature_per_mm(), 0.0);
     }
 }

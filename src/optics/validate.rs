@@ -39,7 +39,9 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
     let finite = |field: &'static str, v: f64| {
         if v.is_finite() { Ok(()) } else { Err(LensError::NotFinite { surface: number, field }) }
     };
-    finite("curvature", s.curvature_per_mm)?;
+    if s.radius_mm.is_nan() || s.radius_mm == 0.0 {
+        return Err(LensError::NotFinite { surface: number, field: "radius (use infinity for flat)" });
+    }
     finite("conic constant", s.conic)?;
     finite("thickness", s.thickness_mm)?;
     finite("clear semi-aperture", s.semi_aperture_mm)?;
@@ -67,7 +69,7 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
 /// The largest radius at which a conic surface exists (|R| for a sphere), or
 /// None when it exists at every radius.
 fn conic_limit_mm(s: &Surface) -> Option<f64> {
-    let q = (1.0 + s.conic) * s.curvature_per_mm * s.curvature_per_mm;
+    let q = (1.0 + s.conic) * s.curvature_per_mm() * s.curvature_per_mm();
     (q > 0.0).then(|| 1.0 / q.sqrt())
 }
 

@@ -1,0 +1,176 @@
+//! Glass catalogs: the built-in vendor catalogs (Schott, Ohara, Hikari,
+//! CDGM, Hoya, Sumita, embedded from assets/glass) and name lookup.
+//!
+//! Names match exactly within one maker's catalog, ignoring case and spaces
+//! (Ohara writes "S-BSL 7"); never fuzzily, and never across makers unless
+//! the name is unique among all of them.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use super::glass_csv::parse_glass_csv;
+use crate::optics::Glass;
+
+/// The embedded vendor CSVs: (maker, file name, text).
+const BUILTIN: [(&str, &str); 6] = [
+    ("schott.csv", include_str!("../../assets/glass/schott.csv")),
+    ("ohara.csv", include_str!("../../assets/glass/ohara.csv")),
+    ("hikari.csv", include_str!("../../assets/glass/hikari.csv")),
+    ("cdgm.csv", include_str!("../../assets/glass/cdgm.csv")),
+    ("hoya.csv", include_str!("../../assets/glass/hoya.csv")),
+    ("sumita.csv", include_str!("../../assets/glass/sumita.csv")),
+];
+
+/// Why a glass lookup failed.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LookupError {
+    /// No catalog has that name.
+    #[error("glass {name:?} is not in {searched}")]
+    NotFound {
+        /// The name asked for.
+        name: String,
+        /// What was searched.
+        searched: String,
+    },
+    /// The name exists at several makers and none was given.
+    #[error("glass {name:?} is made by {makers}: name the maker")]
+    Ambiguous {
+        /// The name asked for.
+        name: String,
+        /// The makers that have it.
+        makers: String,
+    },
+}
+
+/// A set of glasses from one or more makers.
+#[derive(Clone, Debug, Default)]
+pub struct GlassCatalog {
+    glasses: Vec<Glass>,
+}
+
+/// Case- and space-insensitive form of a glass or maker name.
+#[must_use]
+pub fn normalize_name(name: &str) -> String {
+    name.chars().filter(|c| !c.is_whitespace()).flat_map(char::to_uppercase).collect()
+}
+
+impl GlassCatalog {
+    /// A catalog of `glasses`.
+    #[must_use]
+    pub fn new(glasses: Vec<Glass>) -> Self {
+        Self { glasses }
+    }
+
+    /// The built-in catalogs, parsed once.
+    ///
+    /// # Panics
+    /// Never for the shipped data; a test parses every embedded file.
+    pub fn builtin() -> &'static Self {
+        static CATALOG: OnceLock<GlassCatalog> = OnceLock::new();
+        CATALOG.get_or_init(|| {
+            let glasses = BUILTIN
+                .iter()
+                .flat_map(|(file, text)| parse_glass_csv(text, Path::new(file)).expect("embedded glass catalog parses"))
+                .collect();
+            Self { glasses }
+        })
+    }
+
+    /// Every glass.
+    #[must_use]
+    pub fn glasses(&self) -> &[Glass] {
+        &self.glasses
+    }
+
+    /// The makers present, in catalog order.
+    #[must_use]
+    pub fn makers(&self) -> Vec<&str> {
+        let mut makers: Vec<&str> = Vec::new();
+        for g in &self.glasses {
+            if !makers.contains(&g.maker.as_str()) {
+                makers.push(&g.maker);
+            }
+        }
+        makers
+    }
+
+    /// Finds `name` at `maker`, or among all makers when `maker` is None
+    /// (then the name must be unique).
+    pub fn find(&self, maker: Option<&str>, name: &str) -> Result<&Glass, LookupError> {
+        let key = normalize_name(name);
+        let maker_key = maker.map(normalize_name);
+        let hits: Vec<&Glass> = self
+            .glasses
+            .iter()
+            .filter(|g| normalize_name(&g.name) == key)
+            .filter(|g| maker_key.as_ref().is_none_or(|m| normalize_name(&g.maker) == *m))
+            .collect();
+        match hits.as_slice() {
+            [one] => Ok(one),
+            [] => Err(LookupError::NotFound {
+                name: name.to_owned(),
+                searched: maker.map_or_else(|| "any built-in catalog".to_owned(), |m| format!("the {m} catalog")),
+            }),
+            many => Err(LookupError::Ambiguous {
+                name: name.to_owned(),
+                makers: many.iter().map(|g| g.maker.as_str()).collect::<Vec<_>>().join(", "),
+            }),
+        }
+    }
+
+    /// Glasses ordered by closeness to (nd, vd): distance sqrt((dnd/0.01)^2
+    /// + (dvd/1)^2), so 0.01 in index weighs like 1 in Abbe number.
+    #[must_use]
+    pub fn nearest(&self, nd: f64, vd: f64, count: usize) -> Vec<(&Glass, f64)> {
+        let mut all: Vec<(&Glass, f64)> =
+            self.glasses.iter().map(|g| (g, ((g.nd - nd) / 0.01).hypot(g.vd - vd))).collect();
+        all.sort_by(|a, b| a.1.total_cmp(&b.1));
+        all.truncate(count);
+        all
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optics::medium::{C_LINE_UM, D_LINE_UM, F_LINE_UM};
+
+    #[test]
+    fn builtin_has_all_makers_and_the_schott_glasses() {
+        let cat = GlassCatalog::builtin();
+        assert_eq!(cat.makers(), ["SCHOTT", "OHARA", "HIKARI", "CDGM", "HOYA", "SUMITA"]);
+        assert_eq!(cat.glasses().len(), 1004);
+        for name in ["N-BK7", "N-SK16", "N-SF5", "F2", "SF10", "N-LAK9", "N-SSK2", "N-SK2", "F5"] {
+            cat.find(Some("SCHOTT"), name).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+
+    #[test]
+    fn lookup_is_exact_within_a_maker() {
+        let cat = GlassCatalog::builtin();
+        assert_eq!(cat.find(Some("ohara"), "s-bsl7").unwrap().name, "S-BSL 7");
+        assert!(matches!(cat.find(None, "F2"), Err(LookupError::Ambiguous { .. })));
+        assert_eq!(cat.find(Some("CDGM"), "F2").unwrap().maker, "CDGM");
+        assert!(matches!(cat.find(Some("SCHOTT"), "N-BK8"), Err(LookupError::NotFound { .. })));
+        assert!(matches!(cat.find(Some("HIKARI"), "N-BK7"), Err(LookupError::NotFound { .. })));
+    }
+
+    #[test]
+    fn every_glass_reproduces_its_catalog_nd_and_vd() {
+        // The vendors' own fits against their printed nd and vd; the rows
+        // the vendors' data itself flags (CDGM, Sumita rounding) get the
+        // looser bound the catalog README gives.
+        for g in GlassCatalog::builtin().glasses() {
+            let n = |l| g.dispersion.index_at(l);
+            let vd = (n(D_LINE_UM) - 1.0) / (n(F_LINE_UM) - n(C_LINE_UM));
+            let (dn, dv) = ((n(D_LINE_UM) - g.nd).abs(), (vd - g.vd).abs());
+            assert!(dn < 2.5e-5 && dv < 0.25, "{} {}: dnd {dn:e} dvd {dv}", g.maker, g.name);
+        }
+    }
+
+    #[test]
+    fn nearest_finds_n_bk7_by_its_numbers() {
+        let best = GlassCatalog::builtin().nearest(1.5168, 64.17, 3);
+        assert!(best.iter().any(|(g, d)| g.name == "N-BK7" && *d < 1e-9));
+    }
+}
