@@ -4,6 +4,6 @@
 //! Layers: [`optics`] (pure math) is used by everything else; [`io`] reads
 //! and writes lens files and glass catalogs.
 
-pub mod optics;
 pub mod io;
+pub mod optics;
 pub mod report;

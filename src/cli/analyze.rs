@@ -1,17 +1,16 @@
 //! `lensbench analyze LENS [--json] [--wavelength-um W] [--fields-deg A,B,C] [--focus-m D]`.
 
-use std::path::PathBuf;
-
-use anyhow::Context;
 use clap::Args;
-use lensbench::io::load_lens;
 use lensbench::report::{AnalyzeOptions, Report, analyze};
+
+use super::resolve_lens;
 
 /// Arguments of `analyze`.
 #[derive(Debug, Default, Args)]
 pub struct AnalyzeArgs {
-    /// A lens file (.ron or .dat); the default lens when omitted.
-    pub lens: Option<PathBuf>,
+    /// A lens file (.ron or .dat) or a shipped lens id (see `lensbench
+    /// lenses`); the default lens when omitted.
+    pub lens: Option<String>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -19,25 +18,23 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub wavelength_um: Option<f64>,
     /// Field angles for chief rays, degrees, comma separated.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub fields_deg: Option<Vec<f64>>,
-    /// Focus distance, object plane to film, in metres.
+    /// Focus distance, object plane to film, in metres (default: the lens
+    /// file's, else infinity).
     #[arg(long)]
     pub focus_m: Option<f64>,
 }
 
 /// Runs `analyze`.
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
-    let Some(path) = &args.lens else {
-        anyhow::bail!("no lens given");
-    };
-    let lens = load_lens(path)?;
+    let (source, lens) = resolve_lens(args.lens.as_deref())?;
     let options = AnalyzeOptions {
         wavelength_um: args.wavelength_um,
         fields_deg: args.fields_deg.clone(),
         focus_m: args.focus_m,
     };
-    let report = analyze(&lens, &options).with_context(|| format!("{}: analysis failed", path.display()))?;
+    let report = analyze(&lens, &options).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -47,6 +44,83 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
 }
 
 fn print_table(r: &Report) {
-    println!("{} at {} um", r.name, r.wavelength_um);
-    println!("  EFL {:.6} mm   BFL {:.6} mm   FFL {:.6} mm   f/{:.4}", r.efl_mm, r.bfl_mm, r.ffl_mm, r.f_number);
+    println!("{}  (wavelength {} um)", r.name, r.wavelength_um);
+    println!();
+    let rows = [
+        ("EFL", r.efl_mm, "mm"),
+        ("BFL (last vertex to F')", r.bfl_mm, "mm"),
+        ("FFL (first vertex to F)", r.ffl_mm, "mm"),
+        (
+            "front principal plane (from first vertex)",
+            r.front_principal_plane_mm,
+            "mm",
+        ),
+        (
+            "rear principal plane (from last vertex)",
+            r.rear_principal_plane_mm,
+            "mm",
+        ),
+        (
+            "entrance pupil position (from first vertex)",
+            r.entrance_pupil_position_mm,
+            "mm",
+        ),
+        (
+            "entrance pupil diameter",
+            r.entrance_pupil_diameter_mm,
+            "mm",
+        ),
+        (
+            "exit pupil position (from last vertex)",
+            r.exit_pupil_position_mm,
+            "mm",
+        ),
+        ("exit pupil diameter", r.exit_pupil_diameter_mm, "mm"),
+        ("f-number (infinity)", r.f_number, ""),
+        ("lens length", r.lens_length_mm, "mm"),
+        ("total track", r.total_track_mm, "mm"),
+        ("Petzval sum", r.petzval_sum_per_mm, "1/mm"),
+        ("half field (film diagonal)", r.half_field_deg, "deg"),
+        (
+            "on-axis RMS spot (paraxial focus)",
+            r.rms_spot_um_on_axis,
+            "um",
+        ),
+        ("longitudinal colour F-C", r.longitudinal_color_mm, "mm"),
+    ];
+    for (label, value, unit) in rows {
+        println!("  {label:<46} {value:>14.6} {unit}");
+    }
+    if let Some(lat) = r.lateral_color_mm {
+        println!(
+            "  {:<46} {:>14.6} mm",
+            format!("lateral colour F-C at {:.2} deg", r.seidel.field_deg),
+            lat
+        );
+    }
+    println!();
+    println!(
+        "  {:>10} {:>16} {:>16} {:>16}",
+        "field deg", "height mm", "dist. % f.tan", "dist. % f.theta"
+    );
+    for c in &r.chief_rays {
+        println!(
+            "  {:>10.4} {:>16.6} {:>16.5} {:>16.5}",
+            c.field_deg, c.image_height_mm, c.distortion_percent, c.ftheta_distortion_percent
+        );
+    }
+    let s = &r.seidel;
+    println!();
+    println!(
+        "  Seidel sums at {:.2} deg (mm): SI {:.6}  SII {:.6}  SIII {:.6}  SIV {:.6}  SV {:.6}",
+        s.field_deg, s.spherical, s.coma, s.astigmatism, s.petzval, s.distortion
+    );
+    let f = &r.focus;
+    let at = f
+        .distance_m
+        .map_or_else(|| "infinity".to_owned(), |d| format!("{d} m"));
+    println!(
+        "  focus at {at}: film {:.6} mm behind the last vertex (paraxial {:.6}), magnification {:.5}, working f/{:.4}",
+        f.film_distance_mm, f.paraxial_film_distance_mm, f.magnification, f.working_f_number
+    );
 }

@@ -1,9 +1,15 @@
-//! The headless command line: `analyze` (and, until the desktop app exists,
-//! the default command).
+//! The headless command line over the library: `analyze`, `lenses`; with no
+//! command, `analyze` on the default lens (until the desktop app exists).
 
 mod analyze;
 
+use std::path::Path;
+
+use anyhow::Context;
 use clap::{Parser, Subcommand};
+use lensbench::io::library::{DEFAULT_LENS_ID, SHIPPED, find_shipped};
+use lensbench::io::load_lens;
+use lensbench::optics::Lens;
 
 /// lensbench: see how a real camera lens behaves.
 #[derive(Debug, Parser)]
@@ -17,14 +23,47 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// First-order data, chief rays, distortion, spot and colour of a lens.
+    /// First-order data, chief rays, distortion, spot, colour and focus.
     Analyze(analyze::AnalyzeArgs),
+    /// List the shipped lenses.
+    Lenses,
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
+        Some(Command::Lenses) => {
+            list_lenses();
+            Ok(())
+        }
         None => analyze::run(&analyze::AnalyzeArgs::default()),
+    }
+}
+
+/// Loads a lens named on the command line: a file path, else a shipped id;
+/// None is the default lens. Returns a label for messages and the lens.
+pub fn resolve_lens(arg: Option<&str>) -> anyhow::Result<(String, Lens)> {
+    let name = arg.unwrap_or(DEFAULT_LENS_ID);
+    let path = Path::new(name);
+    if arg.is_some() && (path.exists() || path.extension().is_some()) {
+        return Ok((name.to_owned(), load_lens(path)?));
+    }
+    let shipped = find_shipped(name).with_context(|| {
+        let ids: Vec<&str> = SHIPPED.iter().map(|l| l.id).collect();
+        format!(
+            "{name}: no such file, and not a shipped lens ({})",
+            ids.join(", ")
+        )
+    })?;
+    Ok((format!("lenses/{}.ron", shipped.id), shipped.load()?))
+}
+
+fn list_lenses() {
+    for shipped in &SHIPPED {
+        match shipped.load() {
+            Ok(lens) => println!("{:<20} {}", shipped.id, lens.name),
+            Err(e) => println!("{:<20} (invalid: {e})", shipped.id),
+        }
     }
 }

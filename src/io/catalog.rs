@@ -51,7 +51,10 @@ pub struct GlassCatalog {
 /// Case- and space-insensitive form of a glass or maker name.
 #[must_use]
 pub fn normalize_name(name: &str) -> String {
-    name.chars().filter(|c| !c.is_whitespace()).flat_map(char::to_uppercase).collect()
+    name.chars()
+        .filter(|c| !c.is_whitespace())
+        .flat_map(char::to_uppercase)
+        .collect()
 }
 
 impl GlassCatalog {
@@ -70,7 +73,9 @@ impl GlassCatalog {
         CATALOG.get_or_init(|| {
             let glasses = BUILTIN
                 .iter()
-                .flat_map(|(file, text)| parse_glass_csv(text, Path::new(file)).expect("embedded glass catalog parses"))
+                .flat_map(|(file, text)| {
+                    parse_glass_csv(text, Path::new(file)).expect("embedded glass catalog parses")
+                })
                 .collect();
             Self { glasses }
         })
@@ -103,17 +108,28 @@ impl GlassCatalog {
             .glasses
             .iter()
             .filter(|g| normalize_name(&g.name) == key)
-            .filter(|g| maker_key.as_ref().is_none_or(|m| normalize_name(&g.maker) == *m))
+            .filter(|g| {
+                maker_key
+                    .as_ref()
+                    .is_none_or(|m| normalize_name(&g.maker) == *m)
+            })
             .collect();
         match hits.as_slice() {
             [one] => Ok(one),
             [] => Err(LookupError::NotFound {
                 name: name.to_owned(),
-                searched: maker.map_or_else(|| "any built-in catalog".to_owned(), |m| format!("the {m} catalog")),
+                searched: maker.map_or_else(
+                    || "any built-in catalog".to_owned(),
+                    |m| format!("the {m} catalog"),
+                ),
             }),
             many => Err(LookupError::Ambiguous {
                 name: name.to_owned(),
-                makers: many.iter().map(|g| g.maker.as_str()).collect::<Vec<_>>().join(", "),
+                makers: many
+                    .iter()
+                    .map(|g| g.maker.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             }),
         }
     }
@@ -122,8 +138,11 @@ impl GlassCatalog {
     /// + (dvd/1)^2), so 0.01 in index weighs like 1 in Abbe number.
     #[must_use]
     pub fn nearest(&self, nd: f64, vd: f64, count: usize) -> Vec<(&Glass, f64)> {
-        let mut all: Vec<(&Glass, f64)> =
-            self.glasses.iter().map(|g| (g, ((g.nd - nd) / 0.01).hypot(g.vd - vd))).collect();
+        let mut all: Vec<(&Glass, f64)> = self
+            .glasses
+            .iter()
+            .map(|g| (g, ((g.nd - nd) / 0.01).hypot(g.vd - vd)))
+            .collect();
         all.sort_by(|a, b| a.1.total_cmp(&b.1));
         all.truncate(count);
         all
@@ -138,10 +157,16 @@ mod tests {
     #[test]
     fn builtin_has_all_makers_and_the_schott_glasses() {
         let cat = GlassCatalog::builtin();
-        assert_eq!(cat.makers(), ["SCHOTT", "OHARA", "HIKARI", "CDGM", "HOYA", "SUMITA"]);
+        assert_eq!(
+            cat.makers(),
+            ["SCHOTT", "OHARA", "HIKARI", "CDGM", "HOYA", "SUMITA"]
+        );
         assert_eq!(cat.glasses().len(), 1004);
-        for name in ["N-BK7", "N-SK16", "N-SF5", "F2", "SF10", "N-LAK9", "N-SSK2", "N-SK2", "F5"] {
-            cat.find(Some("SCHOTT"), name).unwrap_or_else(|e| panic!("{e}"));
+        for name in [
+            "N-BK7", "N-SK16", "N-SF5", "F2", "SF10", "N-LAK9", "N-SSK2", "N-SK2", "F5",
+        ] {
+            cat.find(Some("SCHOTT"), name)
+                .unwrap_or_else(|e| panic!("{e}"));
         }
     }
 
@@ -149,10 +174,19 @@ mod tests {
     fn lookup_is_exact_within_a_maker() {
         let cat = GlassCatalog::builtin();
         assert_eq!(cat.find(Some("ohara"), "s-bsl7").unwrap().name, "S-BSL 7");
-        assert!(matches!(cat.find(None, "F2"), Err(LookupError::Ambiguous { .. })));
+        assert!(matches!(
+            cat.find(None, "F2"),
+            Err(LookupError::Ambiguous { .. })
+        ));
         assert_eq!(cat.find(Some("CDGM"), "F2").unwrap().maker, "CDGM");
-        assert!(matches!(cat.find(Some("SCHOTT"), "N-BK8"), Err(LookupError::NotFound { .. })));
-        assert!(matches!(cat.find(Some("HIKARI"), "N-BK7"), Err(LookupError::NotFound { .. })));
+        assert!(matches!(
+            cat.find(Some("SCHOTT"), "N-BK8"),
+            Err(LookupError::NotFound { .. })
+        ));
+        assert!(matches!(
+            cat.find(Some("HIKARI"), "N-BK7"),
+            Err(LookupError::NotFound { .. })
+        ));
     }
 
     #[test]
@@ -164,7 +198,12 @@ mod tests {
             let n = |l| g.dispersion.index_at(l);
             let vd = (n(D_LINE_UM) - 1.0) / (n(F_LINE_UM) - n(C_LINE_UM));
             let (dn, dv) = ((n(D_LINE_UM) - g.nd).abs(), (vd - g.vd).abs());
-            assert!(dn < 2.5e-5 && dv < 0.25, "{} {}: dnd {dn:e} dvd {dv}", g.maker, g.name);
+            assert!(
+                dn < 2.5e-5 && dv < 0.25,
+                "{} {}: dnd {dn:e} dvd {dv}",
+                g.maker,
+                g.name
+            );
         }
     }
 

@@ -31,19 +31,36 @@ pub fn parse_dat(text: &str, path: &Path) -> Result<Lens, FileError> {
         surfaces.push(parse_line(line, i + 1, path)?);
     }
     if surfaces.is_empty() {
-        return Err(FileError::parse(path, 0, "no surfaces: expected lines of radius, thickness, index, aperture"));
+        return Err(FileError::parse(
+            path,
+            0,
+            "no surfaces: expected lines of radius, thickness, index, aperture",
+        ));
     }
-    let name = path.file_stem().map_or_else(|| "pbrt lens".to_owned(), |s| s.to_string_lossy().into_owned());
+    let name = path.file_stem().map_or_else(
+        || "pbrt lens".to_owned(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     let mut lens = Lens::new(name, surfaces);
     lens.notes = notes.join("\n");
-    validate(&lens).map_err(|source| FileError::InvalidLens { path: path.to_owned(), source })?;
+    validate(&lens).map_err(|source| FileError::InvalidLens {
+        path: path.to_owned(),
+        source,
+    })?;
     Ok(lens)
 }
 
 fn parse_line(line: &str, number: usize, path: &Path) -> Result<Surface, FileError> {
     let fields: Vec<&str> = line.split_whitespace().collect();
     if fields.len() != 4 {
-        return Err(FileError::parse(path, number, format!("expected 4 numbers (radius, thickness, index, aperture), found {}", fields.len())));
+        return Err(FileError::parse(
+            path,
+            number,
+            format!(
+                "expected 4 numbers (radius, thickness, index, aperture), found {}",
+                fields.len()
+            ),
+        ));
     }
     let mut v = [0.0; 4];
     for (k, (slot, text)) in v.iter_mut().zip(&fields).enumerate() {
@@ -52,10 +69,20 @@ fn parse_line(line: &str, number: usize, path: &Path) -> Result<Surface, FileErr
             .parse::<f64>()
             .ok()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| FileError::parse(path, number, format!("{name} {text:?} is not a finite number")))?;
+            .ok_or_else(|| {
+                FileError::parse(
+                    path,
+                    number,
+                    format!("{name} {text:?} is not a finite number"),
+                )
+            })?;
     }
     let [radius, thickness, index, diameter] = v;
-    let medium = if index == 0.0 || index == 1.0 { Medium::Air } else { Medium::Constant { index } };
+    let medium = if index == 0.0 || index == 1.0 {
+        Medium::Air
+    } else {
+        Medium::Constant { index }
+    };
     let mut surface = Surface::spherical(radius, thickness, medium, 0.5 * diameter);
     surface.is_stop = radius == 0.0;
     Ok(surface)
@@ -67,18 +94,31 @@ pub fn write_dat(lens: &Lens, wavelength_um: f64) -> Result<String, String> {
     let mut out = format!("# {}\n#    radius\tthickness\tindex\taperture\n", lens.name);
     for (i, s) in lens.surfaces.iter().enumerate() {
         if s.conic != 0.0 || s.has_asphere() {
-            return Err(format!("surface {}: pbrt lens files cannot hold conics or aspheres", i + 1));
+            return Err(format!(
+                "surface {}: pbrt lens files cannot hold conics or aspheres",
+                i + 1
+            ));
         }
         if s.is_stop && s.curvature_per_mm() != 0.0 {
-            return Err(format!("surface {}: a pbrt stop is flat; this one is curved", i + 1));
+            return Err(format!(
+                "surface {}: a pbrt stop is flat; this one is curved",
+                i + 1
+            ));
         }
         if !s.is_stop && s.curvature_per_mm() == 0.0 {
-            return Err(format!("surface {}: pbrt lens files have no flat surfaces other than the stop", i + 1));
+            return Err(format!(
+                "surface {}: pbrt lens files have no flat surfaces other than the stop",
+                i + 1
+            ));
         }
         let radius = if s.is_stop { 0.0 } else { s.radius_mm };
         let n = s.medium.index_at(wavelength_um);
         let n = if s.is_stop && n == 1.0 { 0.0 } else { n };
-        out.push_str(&format!("{radius}\t{}\t{n}\t{}\n", s.thickness_mm, 2.0 * s.semi_aperture_mm));
+        out.push_str(&format!(
+            "{radius}\t{}\t{n}\t{}\n",
+            s.thickness_mm,
+            2.0 * s.semi_aperture_mm
+        ));
     }
     Ok(out)
 }
@@ -88,13 +128,22 @@ mod tests {
     use super::*;
 
     fn check_err(text: &str, expected: &str) {
-        let err = parse_dat(text, Path::new("x.dat")).expect_err("should fail").to_string();
-        assert!(err.contains(expected), "{err:?} should contain {expected:?}");
+        let err = parse_dat(text, Path::new("x.dat"))
+            .expect_err("should fail")
+            .to_string();
+        assert!(
+            err.contains(expected),
+            "{err:?} should contain {expected:?}"
+        );
     }
 
     #[test]
     fn parses_columns_and_stop() {
-        let lens = parse_dat("# a lens\n50 5 1.5 20\n0 2 0 10\n-50 0 1 20\n", Path::new("a.dat")).unwrap();
+        let lens = parse_dat(
+            "# a lens\n50 5 1.5 20\n0 2 0 10\n-50 0 1 20\n",
+            Path::new("a.dat"),
+        )
+        .unwrap();
         assert_eq!(lens.name, "a");
         assert_eq!(lens.notes, "a lens");
         assert_eq!(lens.surfaces.len(), 3);
@@ -109,7 +158,10 @@ mod tests {
         check_err("50 5 1.5 20\n0 2 0\n", "x.dat:2: expected 4 numbers");
         check_err("50 5 abc 20\n", "x.dat:1: index \"abc\"");
         check_err("# only comments\n", "no surfaces");
-        check_err("50 5 1.5 20\n-50 0 1 20\n", "no surface is marked as the aperture stop");
+        check_err(
+            "50 5 1.5 20\n-50 0 1 20\n",
+            "no surface is marked as the aperture stop",
+        );
         check_err("50 5 1.5 20\n0 2 0 10\n-50 0 1 inf\n", "aperture \"inf\"");
     }
 

@@ -57,6 +57,10 @@ pub enum FileError {
 impl FileError {
     /// A parse error at `line` of `path`.
     pub fn parse(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {
-        Self::Parse { path: path.into(), line, message: message.into() }
+        Self::Parse {
+            path: path.into(),
+            line,
+            message: message.into(),
+        }
     }
 }

@@ -15,7 +15,13 @@ pub fn parse_glass_csv(text: &str, path: &Path) -> Result<Vec<Glass>, FileError>
     let mut lines = text.lines().enumerate();
     match lines.next() {
         Some((_, header)) if header.starts_with(HEADER_START) => {}
-        _ => return Err(FileError::parse(path, 1, format!("expected a header starting {HEADER_START:?}"))),
+        _ => {
+            return Err(FileError::parse(
+                path,
+                1,
+                format!("expected a header starting {HEADER_START:?}"),
+            ));
+        }
     }
     lines
         .filter(|(_, l)| !l.trim().is_empty())
@@ -32,22 +38,43 @@ fn parse_row(line: &str) -> Result<Glass, String> {
         if cols[i].is_empty() {
             return Ok(0.0); // an unused term inside the formula's arity
         }
-        cols[i].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("column {} {:?} is not a number", i + 1, cols[i]))
+        cols[i]
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("column {} {:?} is not a number", i + 1, cols[i]))
     };
-    let coeffs = |n: usize| (0..n).map(|k| num(3 + k)).collect::<Result<Vec<f64>, String>>();
+    let coeffs = |n: usize| {
+        (0..n)
+            .map(|k| num(3 + k))
+            .collect::<Result<Vec<f64>, String>>()
+    };
     let dispersion = match cols[2] {
         "sellmeier3" => {
             let c = coeffs(6)?;
-            Dispersion::Sellmeier3 { b: [c[0], c[1], c[2]], c: [c[3], c[4], c[5]] }
+            Dispersion::Sellmeier3 {
+                b: [c[0], c[1], c[2]],
+                c: [c[3], c[4], c[5]],
+            }
         }
         "power6" => Dispersion::Power6(to_array(&coeffs(6)?)),
         "power9" => Dispersion::Power9(to_array(&coeffs(9)?)),
-        other => return Err(format!("unknown formula {other:?} (expected sellmeier3, power6 or power9)")),
+        other => {
+            return Err(format!(
+                "unknown formula {other:?} (expected sellmeier3, power6 or power9)"
+            ));
+        }
     };
     if cols[1].is_empty() {
         return Err("empty glass name".to_owned());
     }
-    Ok(Glass { maker: cols[0].to_owned(), name: cols[1].to_owned(), dispersion, nd: num(13)?, vd: num(14)? })
+    Ok(Glass {
+        maker: cols[0].to_owned(),
+        name: cols[1].to_owned(),
+        dispersion,
+        nd: num(13)?,
+        vd: num(14)?,
+    })
 }
 
 fn to_array<const N: usize>(v: &[f64]) -> [f64; N] {
@@ -73,16 +100,26 @@ mod tests {
         assert_eq!(glasses.len(), 3);
         assert!((glasses[0].dispersion.index_at(0.5875618) - 1.5168).abs() < 5e-6);
         assert!((glasses[1].dispersion.index_at(0.5) - 2f64.sqrt()).abs() < 1e-15);
-        assert!((glasses[2].dispersion.index_at(0.5) - 1.5).abs() < 1e-15, "blank term counts as 0");
+        assert!(
+            (glasses[2].dispersion.index_at(0.5) - 1.5).abs() < 1e-15,
+            "blank term counts as 0"
+        );
     }
 
     #[test]
     fn errors_name_the_line() {
         let bad = format!("{HEADER}SCHOTT,N-BK7,sellmeier9,1,1,1,1,1,1,,,,,1.5,64,1.5,64,,,,ok\n");
-        let err = parse_glass_csv(&bad, Path::new("t.csv")).unwrap_err().to_string();
+        let err = parse_glass_csv(&bad, Path::new("t.csv"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("t.csv:2: unknown formula"), "{err}");
         let short = format!("{HEADER}SCHOTT,N-BK7\n");
-        assert!(parse_glass_csv(&short, Path::new("t.csv")).unwrap_err().to_string().contains("t.csv:2: expected 21"));
+        assert!(
+            parse_glass_csv(&short, Path::new("t.csv"))
+                .unwrap_err()
+                .to_string()
+                .contains("t.csv:2: expected 21")
+        );
         assert!(parse_glass_csv("nonsense", Path::new("t.csv")).is_err());
     }
 }

@@ -60,7 +60,10 @@ impl<'a> Aimer<'a> {
         match object {
             ObjectPoint::AtInfinity { field_rad } => {
                 let d = DVec3::new(0.0, field_rad.sin(), field_rad.cos());
-                Ray { origin: at_vertex + d * (self.start_z_mm / d.z), direction: d }
+                Ray {
+                    origin: at_vertex + d * (self.start_z_mm / d.z),
+                    direction: d,
+                }
             }
             ObjectPoint::At { position_mm } => Ray::new(position_mm, at_vertex - position_mm),
         }
@@ -71,11 +74,16 @@ impl<'a> Aimer<'a> {
     #[must_use]
     pub fn stop_point(&self, object: ObjectPoint, entry: DVec2) -> Option<DVec2> {
         let ray = self.ray_through(object, entry);
-        let before = match self.system.trace_range(ray, TraceOptions::GEOMETRIC, 0, self.stop) {
+        let before = match self
+            .system
+            .trace_range(ray, TraceOptions::GEOMETRIC, 0, self.stop)
+        {
             Outcome::Passed { ray, .. } => ray,
             Outcome::Blocked { .. } => return None,
         };
-        self.system.point_on_surface(self.stop, before).map(|p| DVec2::new(p.x, p.y))
+        self.system
+            .point_on_surface(self.stop, before)
+            .map(|p| DVec2::new(p.x, p.y))
     }
 
     /// The paraxial guess for the entry point that reaches `target` on the
@@ -118,7 +126,9 @@ impl<'a> Aimer<'a> {
         };
         let mut guess = None;
         for k in 1..=CONTINUATION_STEPS {
-            let step = ObjectPoint::AtInfinity { field_rad: field_rad * k as f64 / CONTINUATION_STEPS as f64 };
+            let step = ObjectPoint::AtInfinity {
+                field_rad: field_rad * k as f64 / CONTINUATION_STEPS as f64,
+            };
             guess = Some(self.aim(step, target, guess)?);
         }
         guess

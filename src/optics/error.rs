@@ -36,7 +36,9 @@ pub enum LensError {
         semi_aperture_mm: f64,
     },
     /// A medium has an index below 1 (or none) somewhere in the visible.
-    #[error("surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um} um, below 1")]
+    #[error(
+        "surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um} um, below 1"
+    )]
     IndexBelowOne {
         /// Surface number.
         surface: usize,
@@ -48,7 +50,9 @@ pub enum LensError {
         wavelength_um: f64,
     },
     /// The clear aperture is larger than the surface can be.
-    #[error("surface {surface}: clear semi-aperture {semi_aperture_mm} mm is larger than the surface allows ({limit_mm:.4} mm)")]
+    #[error(
+        "surface {surface}: clear semi-aperture {semi_aperture_mm} mm is larger than the surface allows ({limit_mm:.4} mm)"
+    )]
     ApertureBeyondSurface {
         /// Surface number.
         surface: usize,
@@ -58,7 +62,9 @@ pub enum LensError {
         limit_mm: f64,
     },
     /// Two neighbouring surfaces cross inside their clear apertures.
-    #[error("surfaces {surface} and {next} cross each other {height_mm:.3} mm from the axis (gap {gap_mm:.4} mm)")]
+    #[error(
+        "surfaces {surface} and {next} cross each other {height_mm:.3} mm from the axis (gap {gap_mm:.4} mm)"
+    )]
     SurfacesCross {
         /// The first surface.
         surface: usize,
@@ -70,7 +76,9 @@ pub enum LensError {
         gap_mm: f64,
     },
     /// The film must sit in air.
-    #[error("surface {surface}: the medium after the last surface must be air (the film sits in air), not {medium}")]
+    #[error(
+        "surface {surface}: the medium after the last surface must be air (the film sits in air), not {medium}"
+    )]
     ImageSpaceNotAir {
         /// The last surface.
         surface: usize,
@@ -87,7 +95,9 @@ pub enum LensError {
     #[error("the lens is afocal or degenerate: {0}")]
     Afocal(&'static str),
     /// The requested focus is closer than the lens can reach.
-    #[error("focus distance {requested_m} m is closer than this lens can focus (minimum {minimum_m:.4} m, object plane to film)")]
+    #[error(
+        "focus distance {requested_m} m is closer than this lens can focus (minimum {minimum_m:.4} m, object plane to film)"
+    )]
     FocusTooClose {
         /// Distance asked for, object plane to film.
         requested_m: f64,

@@ -65,14 +65,20 @@ pub fn focus_with(analyzer: &Analyzer, distance_m: Option<f64>) -> Result<Focus,
     let minimum_m = (4.0 * f + thick.hiatus_mm() + 1e-9) / 1000.0;
     let sum = d_m * 1000.0 - thick.hiatus_mm();
     if f <= 0.0 || sum < 4.0 * f {
-        return Err(LensError::FocusTooClose { requested_m: d_m, minimum_m: minimum_m.max(0.0) });
+        return Err(LensError::FocusTooClose {
+            requested_m: d_m,
+            minimum_m: minimum_m.max(0.0),
+        });
     }
     // a + b = sum, 1/a + 1/b = 1/f: the root with the image near f.
     let b = 0.5 * (sum - (sum * sum - 4.0 * f * sum).sqrt());
     let a = sum - b;
     let object_mm = a - thick.front_principal_z_mm;
     if object_mm <= 0.0 {
-        return Err(LensError::FocusTooClose { requested_m: d_m, minimum_m });
+        return Err(LensError::FocusTooClose {
+            requested_m: d_m,
+            minimum_m,
+        });
     }
     let paraxial_film_distance_mm = b + first.rear_principal_plane_mm;
     // Refine: the lens moves, so the object distance follows the film.
@@ -115,14 +121,28 @@ pub fn best_focus_offset_mm(analyzer: &Analyzer, object_mm: Option<f64>) -> Opti
     for (s, w) in gauss_legendre_unit(FOCUS_RINGS) {
         let h = s.sqrt() * epr;
         let ray = match object_mm {
-            None => Ray { origin: DVec3::new(0.0, h, -1.0), direction: DVec3::Z },
+            None => Ray {
+                origin: DVec3::new(0.0, h, -1.0),
+                direction: DVec3::Z,
+            },
             Some(o) => {
                 let origin = DVec3::new(0.0, 0.0, -o);
-                Ray::new(origin, DVec3::new(0.0, h, first.entrance_pupil_position_mm) - origin)
+                Ray::new(
+                    origin,
+                    DVec3::new(0.0, h, first.entrance_pupil_position_mm) - origin,
+                )
             }
         };
-        if let Outcome::Passed { ray, .. } = analyzer.system.trace(ray, TraceOptions { clip: true, fresnel: false }) {
-            let Some(at_vertex) = ray.at_z(z_last) else { continue };
+        if let Outcome::Passed { ray, .. } = analyzer.system.trace(
+            ray,
+            TraceOptions {
+                clip: true,
+                fresnel: false,
+            },
+        ) {
+            let Some(at_vertex) = ray.at_z(z_last) else {
+                continue;
+            };
             let m = ray.direction.y / ray.direction.z;
             num += w * at_vertex.y * m;
             den += w * m * m;
@@ -140,7 +160,10 @@ mod tests {
     fn singlet() -> Lens {
         let mut front = Surface::spherical(51.68, 4.0, Medium::Constant { index: 1.5168 }, 6.0);
         front.is_stop = true;
-        Lens::new("s", vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 6.0)])
+        Lens::new(
+            "s",
+            vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 6.0)],
+        )
     }
 
     #[test]
@@ -168,6 +191,9 @@ mod tests {
         let err = focus(&singlet(), Some(0.1), 0.5875618).unwrap_err();
         assert!(matches!(err, LensError::FocusTooClose { .. }), "{err}");
         assert!(err.to_string().contains("closer than this lens can focus"));
-        assert!(matches!(focus(&singlet(), Some(-1.0), 0.5875618), Err(LensError::BadFocusDistance(_))));
+        assert!(matches!(
+            focus(&singlet(), Some(-1.0), 0.5875618),
+            Err(LensError::BadFocusDistance(_))
+        ));
     }
 }

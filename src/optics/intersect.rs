@@ -41,7 +41,11 @@ impl Shape {
         // Move to the vertex plane first: short, well-conditioned roots.
         let q = p - d * (p.z / d.z);
         let hit = self.intersect_conic(q, d)?;
-        if self.has_asphere { self.newton(hit, d) } else { Ok(hit) }
+        if self.has_asphere {
+            self.newton(hit, d)
+        } else {
+            Ok(hit)
+        }
     }
 
     /// Conic intersection, from a point `q` on the vertex plane.
@@ -101,7 +105,13 @@ impl Shape {
             return None;
         }
         let base = self.c * r2 / (1.0 + arg.sqrt());
-        Some(base + self.asphere.iter().rev().fold(0.0, |acc, &a| (acc + a) * r2))
+        Some(
+            base + self
+                .asphere
+                .iter()
+                .rev()
+                .fold(0.0, |acc, &a| (acc + a) * r2),
+        )
     }
 
     /// dz/dr / r at r^2.
@@ -111,9 +121,17 @@ impl Shape {
         if arg <= 0.0 && self.c != 0.0 {
             return None;
         }
-        let base = if self.c == 0.0 { 0.0 } else { self.c / arg.sqrt() };
-        let poly =
-            self.asphere.iter().enumerate().rev().fold(0.0, |acc, (i, &a)| acc * r2 + 2.0 * (i as f64 + 1.0) * a);
+        let base = if self.c == 0.0 {
+            0.0
+        } else {
+            self.c / arg.sqrt()
+        };
+        let poly = self
+            .asphere
+            .iter()
+            .enumerate()
+            .rev()
+            .fold(0.0, |acc, (i, &a)| acc * r2 + 2.0 * (i as f64 + 1.0) * a);
         Some(base + poly)
     }
 
@@ -121,7 +139,11 @@ impl Shape {
     #[must_use]
     pub fn normal(&self, p: DVec3) -> DVec3 {
         let r2 = p.x * p.x + p.y * p.y;
-        let s = if self.c == 0.0 && !self.has_asphere { 0.0 } else { self.slope_over_r(r2).unwrap_or(0.0) };
+        let s = if self.c == 0.0 && !self.has_asphere {
+            0.0
+        } else {
+            self.slope_over_r(r2).unwrap_or(0.0)
+        };
         DVec3::new(p.x * s, p.y * s, -1.0).normalize()
     }
 }
@@ -153,8 +175,15 @@ pub fn try_refract(d: DVec3, n: DVec3, n1: f64, n2: f64, fresnel: bool) -> Optio
     }
     let cos_t = (1.0 - sin2_t).sqrt();
     let direction = d * eta + normal * (eta * cos_i - cos_t);
-    let transmittance = if fresnel && n1 != n2 { fresnel_transmittance(cos_i, cos_t, n1, n2) } else { 1.0 };
-    Some(Refracted { direction, transmittance })
+    let transmittance = if fresnel && n1 != n2 {
+        fresnel_transmittance(cos_i, cos_t, n1, n2)
+    } else {
+        1.0
+    };
+    Some(Refracted {
+        direction,
+        transmittance,
+    })
 }
 
 /// Unpolarised Fresnel power transmittance, 1 - (Rs + Rp) / 2.
@@ -170,7 +199,12 @@ mod tests {
     use super::*;
 
     fn sphere(r: f64) -> Shape {
-        Shape { c: 1.0 / r, k: 0.0, asphere: [0.0; 8], has_asphere: false }
+        Shape {
+            c: 1.0 / r,
+            k: 0.0,
+            asphere: [0.0; 8],
+            has_asphere: false,
+        }
     }
 
     #[test]
@@ -188,12 +222,20 @@ mod tests {
 
     #[test]
     fn misses_beyond_the_sphere() {
-        assert_eq!(sphere(5.0).intersect(DVec3::new(0.0, 6.0, -1.0), DVec3::Z), Err(Miss::NoHit));
+        assert_eq!(
+            sphere(5.0).intersect(DVec3::new(0.0, 6.0, -1.0), DVec3::Z),
+            Err(Miss::NoHit)
+        );
     }
 
     #[test]
     fn asphere_newton_lands_on_the_sag() {
-        let s = Shape { c: 0.02, k: -0.5, asphere: [0.0, 2e-5, -1e-8, 0.0, 0.0, 0.0, 0.0, 0.0], has_asphere: true };
+        let s = Shape {
+            c: 0.02,
+            k: -0.5,
+            asphere: [0.0, 2e-5, -1e-8, 0.0, 0.0, 0.0, 0.0, 0.0],
+            has_asphere: true,
+        };
         let d = DVec3::new(0.05, -0.1, 1.0).normalize();
         let hit = s.intersect(DVec3::new(1.0, 4.0, -3.0), d).unwrap();
         let r2 = hit.x * hit.x + hit.y * hit.y;
@@ -206,7 +248,10 @@ mod tests {
         let theta: f64 = 0.4;
         let d = DVec3::new(theta.sin(), 0.0, theta.cos());
         let r = try_refract(d, n, 1.0, 1.5, true).unwrap();
-        assert!((r.direction.x - theta.sin() / 1.5).abs() < 1e-15, "n1 sin = n2 sin");
+        assert!(
+            (r.direction.x - theta.sin() / 1.5).abs() < 1e-15,
+            "n1 sin = n2 sin"
+        );
         assert!((r.direction.length() - 1.0).abs() < 1e-15);
         let normal = try_refract(DVec3::Z, n, 1.0, 1.5, true).unwrap();
         let reflect = (0.5f64 / 2.5).powi(2);

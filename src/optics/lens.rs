@@ -31,7 +31,10 @@ impl StopShape {
         }
         match *self {
             Self::Circular => true,
-            Self::Polygon { blades, rotation_rad } => {
+            Self::Polygon {
+                blades,
+                rotation_rad,
+            } => {
                 let n = f64::from(blades.max(3));
                 let sector = std::f64::consts::TAU / n;
                 // Angle from the nearest edge's normal, which sits halfway
@@ -67,7 +70,10 @@ pub struct FilmSize {
 
 impl FilmSize {
     /// The 36 x 24 mm full frame.
-    pub const FULL_FRAME: Self = Self { width_mm: 36.0, height_mm: 24.0 };
+    pub const FULL_FRAME: Self = Self {
+        width_mm: 36.0,
+        height_mm: 24.0,
+    };
 
     /// Half the diagonal, the largest image height on the film, in mm.
     #[must_use]
@@ -149,7 +155,11 @@ impl Lens {
     #[must_use]
     pub fn length_mm(&self) -> f64 {
         let n = self.surfaces.len();
-        self.surfaces.iter().take(n.saturating_sub(1)).map(|s| s.thickness_mm).sum()
+        self.surfaces
+            .iter()
+            .take(n.saturating_sub(1))
+            .map(|s| s.thickness_mm)
+            .sum()
     }
 
     /// Refractive index of the medium before each surface and after the last,
@@ -157,6 +167,12 @@ impl Lens {
     /// medium after surface i.
     #[must_use]
     pub fn indices_at(&self, wavelength_um: f64) -> Vec<f64> {
-        std::iter::once(1.0).chain(self.surfaces.iter().map(|s| s.medium.index_at(wavelength_um))).collect()
+        std::iter::once(1.0)
+            .chain(
+                self.surfaces
+                    .iter()
+                    .map(|s| s.medium.index_at(wavelength_um)),
+            )
+            .collect()
     }
 }

@@ -5,6 +5,7 @@
 pub mod aim;
 pub mod analysis;
 pub mod error;
+pub mod focus;
 pub mod intersect;
 pub mod lens;
 pub mod medium;
@@ -13,7 +14,6 @@ pub mod quadrature;
 pub mod seidel;
 pub mod surface;
 pub mod thick_lens;
-pub mod focus;
 pub mod trace;
 pub mod validate;
 

@@ -28,7 +28,12 @@ pub struct Abcd {
 
 impl Abcd {
     /// The identity.
-    pub const IDENTITY: Self = Self { a: 1.0, b: 0.0, c: 0.0, d: 1.0 };
+    pub const IDENTITY: Self = Self {
+        a: 1.0,
+        b: 0.0,
+        c: 0.0,
+        d: 1.0,
+    };
 
     /// `self` applied after `first`.
     #[must_use]
@@ -42,11 +47,17 @@ impl Abcd {
     }
 
     fn refraction(power: f64) -> Self {
-        Self { c: -power, ..Self::IDENTITY }
+        Self {
+            c: -power,
+            ..Self::IDENTITY
+        }
     }
 
     fn transfer(reduced_thickness: f64) -> Self {
-        Self { b: reduced_thickness, ..Self::IDENTITY }
+        Self {
+            b: reduced_thickness,
+            ..Self::IDENTITY
+        }
     }
 }
 
@@ -84,8 +95,16 @@ impl ParaxialModel {
         validate(lens)?;
         check_wavelength(wavelength_um)?;
         let indices = lens.indices_at(wavelength_um);
-        let curvatures: Vec<f64> = lens.surfaces.iter().map(|s| s.paraxial_curvature()).collect();
-        let powers = curvatures.iter().enumerate().map(|(i, c)| (indices[i + 1] - indices[i]) * c).collect();
+        let curvatures: Vec<f64> = lens
+            .surfaces
+            .iter()
+            .map(|s| s.paraxial_curvature())
+            .collect();
+        let powers = curvatures
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (indices[i + 1] - indices[i]) * c)
+            .collect();
         let stop = lens.stop_index().ok_or(LensError::NoStop)?;
         Ok(Self {
             powers,
@@ -145,7 +164,11 @@ impl ParaxialModel {
                 y += self.thicknesses_mm[i - 1] * nu / self.indices[i];
             }
             let nu_after = nu - y * self.powers[i];
-            out.push(ParaxialRayAt { y, nu_before: nu, nu_after });
+            out.push(ParaxialRayAt {
+                y,
+                nu_before: nu,
+                nu_after,
+            });
             nu = nu_after;
         }
         out
@@ -213,7 +236,11 @@ impl FirstOrder {
     }
 
     /// Computes the first-order data from a prepared model.
-    pub fn from_model(model: &ParaxialModel, lens_length_mm: f64, wavelength_um: f64) -> Result<Self, LensError> {
+    pub fn from_model(
+        model: &ParaxialModel,
+        lens_length_mm: f64,
+        wavelength_um: f64,
+    ) -> Result<Self, LensError> {
         let n_image = model.indices[model.len()];
         let sys = model.matrix(0, model.len() - 1);
         let power = -sys.c;
@@ -230,13 +257,17 @@ impl FirstOrder {
         let nodal_shift = (n_image - 1.0) / power;
         let to_stop = model.matrix_to_stop();
         if to_stop.a.abs() < 1e-15 {
-            return Err(LensError::Afocal("the stop is imaged to infinity in object space"));
+            return Err(LensError::Afocal(
+                "the stop is imaged to infinity in object space",
+            ));
         }
         let entrance_pupil_position_mm = to_stop.b / to_stop.a;
         let entrance_pupil_diameter_mm = 2.0 * model.stop_semi_aperture_mm / to_stop.a.abs();
         let from_stop = model.matrix(model.stop, model.len() - 1);
         if from_stop.d.abs() < 1e-15 {
-            return Err(LensError::Afocal("the stop is imaged to infinity in image space"));
+            return Err(LensError::Afocal(
+                "the stop is imaged to infinity in image space",
+            ));
         }
         let exit_pupil_position_mm = -from_stop.b * n_image / from_stop.d;
         let exit_pupil_diameter_mm = 2.0 * model.stop_semi_aperture_mm / from_stop.d.abs();
@@ -296,7 +327,10 @@ mod tests {
     fn singlet(r1: f64, r2: f64, t: f64, n: f64) -> Lens {
         let mut front = Surface::spherical(r1, t, Medium::Constant { index: n }, 5.0);
         front.is_stop = true;
-        Lens::new("singlet", vec![front, Surface::spherical(r2, 0.0, Medium::Air, 5.0)])
+        Lens::new(
+            "singlet",
+            vec![front, Surface::spherical(r2, 0.0, Medium::Air, 5.0)],
+        )
     }
 
     fn close(a: f64, b: f64) {
@@ -341,7 +375,10 @@ mod tests {
     #[test]
     fn afocal_system_is_an_error() {
         let lens = singlet(0.0, 0.0, 5.0, 1.5);
-        assert!(matches!(FirstOrder::compute(&lens, 0.5875618), Err(LensError::Afocal(_))));
+        assert!(matches!(
+            FirstOrder::compute(&lens, 0.5875618),
+            Err(LensError::Afocal(_))
+        ));
     }
 
     #[test]
@@ -350,10 +387,17 @@ mod tests {
         let model = ParaxialModel::new(&lens, 0.5875618).unwrap();
         let fo = FirstOrder::from_model(&model, lens.length_mm(), 0.5875618).unwrap();
         let far = working_f_number(&model, &fo, 1e9);
-        assert!((far - fo.f_number).abs() < 1e-6 * fo.f_number, "{far} vs {}", fo.f_number);
+        assert!(
+            (far - fo.f_number).abs() < 1e-6 * fo.f_number,
+            "{far} vs {}",
+            fo.f_number
+        );
         // At unit magnification (object 2f before the front principal
         // plane) N_w = N (1 + |m| / m_p) with m_p the pupil magnification.
         let at_unit = working_f_number(&model, &fo, 2.0 * fo.efl_mm - fo.front_principal_plane_mm);
-        close(at_unit, fo.f_number * (1.0 + 1.0 / fo.pupil_magnification()));
+        close(
+            at_unit,
+            fo.f_number * (1.0 + 1.0 / fo.pupil_magnification()),
+        );
     }
 }

@@ -40,9 +40,18 @@ pub struct Surface {
 impl Surface {
     /// A spherical (or flat, for `radius_mm` = 0 or infinite) surface.
     #[must_use]
-    pub fn spherical(radius_mm: f64, thickness_mm: f64, medium: Medium, semi_aperture_mm: f64) -> Self {
+    pub fn spherical(
+        radius_mm: f64,
+        thickness_mm: f64,
+        medium: Medium,
+        semi_aperture_mm: f64,
+    ) -> Self {
         Self {
-            radius_mm: if radius_mm == 0.0 { f64::INFINITY } else { radius_mm },
+            radius_mm: if radius_mm == 0.0 {
+                f64::INFINITY
+            } else {
+                radius_mm
+            },
             conic: 0.0,
             asphere: [0.0; ASPHERE_TERMS],
             thickness_mm,
@@ -55,7 +64,10 @@ impl Surface {
     /// A flat aperture stop in air.
     #[must_use]
     pub fn stop(thickness_mm: f64, semi_aperture_mm: f64) -> Self {
-        Self { is_stop: true, ..Self::spherical(0.0, thickness_mm, Medium::Air, semi_aperture_mm) }
+        Self {
+            is_stop: true,
+            ..Self::spherical(0.0, thickness_mm, Medium::Air, semi_aperture_mm)
+        }
     }
 
     /// Curvature 1/R in 1/mm; 0 for a flat surface.
@@ -79,7 +91,12 @@ impl Surface {
     /// The shape data used by the exact trace.
     #[must_use]
     pub fn shape(&self) -> Shape {
-        Shape { c: self.curvature_per_mm(), k: self.conic, asphere: self.asphere, has_asphere: self.has_asphere() }
+        Shape {
+            c: self.curvature_per_mm(),
+            k: self.conic,
+            asphere: self.asphere,
+            has_asphere: self.has_asphere(),
+        }
     }
 
     /// Sag z(r^2) in mm, or None where the conic has no real surface.
@@ -100,7 +117,11 @@ impl Surface {
 /// Curvature 1/R from a radius, with 0 and infinity meaning flat.
 #[must_use]
 pub fn curvature_from_radius(radius_mm: f64) -> f64 {
-    if radius_mm == 0.0 || radius_mm.is_infinite() { 0.0 } else { 1.0 / radius_mm }
+    if radius_mm == 0.0 || radius_mm.is_infinite() {
+        0.0
+    } else {
+        1.0 / radius_mm
+    }
 }
 
 #[cfg(test)]
@@ -109,7 +130,10 @@ mod tests {
 
     fn check_sag(s: &Surface, r: f64, expected: f64) {
         let got = s.sag(r * r).expect("surface exists");
-        assert!((got - expected).abs() < 1e-12, "sag({r}) = {got}, expected {expected}");
+        assert!(
+            (got - expected).abs() < 1e-12,
+            "sag({r}) = {got}, expected {expected}"
+        );
     }
 
     #[test]
@@ -139,7 +163,8 @@ mod tests {
         s.asphere = [0.002, -1e-4, 3e-6, 0.0, 0.0, 0.0, 0.0, 1e-14];
         for r in [0.3, 1.0, 3.0, 4.5] {
             let h = 1e-6;
-            let fd = (s.sag((r + h) * (r + h)).unwrap() - s.sag((r - h) * (r - h)).unwrap()) / (2.0 * h);
+            let fd =
+                (s.sag((r + h) * (r + h)).unwrap() - s.sag((r - h) * (r - h)).unwrap()) / (2.0 * h);
             let an = s.slope_over_r(r * r).unwrap() * r;
             assert!((fd - an).abs() < 1e-8, "r {r}: fd {fd} analytic {an}");
         }

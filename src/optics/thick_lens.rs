@@ -75,7 +75,10 @@ mod tests {
     fn matches_a_paraxial_trace_of_a_thick_singlet() {
         let mut front = Surface::spherical(30.0, 8.0, Medium::Constant { index: 1.6 }, 6.0);
         front.is_stop = true;
-        let lens = Lens::new("s", vec![front, Surface::spherical(-80.0, 0.0, Medium::Air, 6.0)]);
+        let lens = Lens::new(
+            "s",
+            vec![front, Surface::spherical(-80.0, 0.0, Medium::Air, 6.0)],
+        );
         let model = ParaxialModel::new(&lens, 0.5875618).unwrap();
         let first = FirstOrder::from_model(&model, lens.length_mm(), 0.5875618).unwrap();
         let thick = ThickLens::from_first_order(&first);
@@ -91,14 +94,26 @@ mod tests {
         let (y2, u2) = trace(0.01);
         let z = -(y1 - y2) / (u1 - u2);
         let y = y1 + z * u1;
-        assert!((lens.length_mm() + z - image.z).abs() < 1e-9, "{} vs {}", lens.length_mm() + z, image.z);
+        assert!(
+            (lens.length_mm() + z - image.z).abs() < 1e-9,
+            "{} vs {}",
+            lens.length_mm() + z,
+            image.z
+        );
         assert!((y - image.y).abs() < 1e-9);
     }
 
     #[test]
     fn object_at_twice_f_images_at_unit_magnification() {
-        let thick = ThickLens { efl_mm: 50.0, front_principal_z_mm: 10.0, rear_principal_z_mm: 5.0 };
+        let thick = ThickLens {
+            efl_mm: 50.0,
+            front_principal_z_mm: 10.0,
+            rear_principal_z_mm: 5.0,
+        };
         let image = thick.image_of(DVec3::new(0.0, 1.0, 10.0 - 100.0)).unwrap();
-        assert!((image.z - 105.0).abs() < 1e-12 && (image.y + 1.0).abs() < 1e-12, "{image}");
+        assert!(
+            (image.z - 105.0).abs() < 1e-12 && (image.y + 1.0).abs() < 1e-12,
+            "{image}"
+        );
     }
 }

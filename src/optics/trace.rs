@@ -22,13 +22,17 @@ impl Ray {
     /// A ray from `origin` along `direction` (normalised here).
     #[must_use]
     pub fn new(origin: DVec3, direction: DVec3) -> Self {
-        Self { origin, direction: direction.normalize() }
+        Self {
+            origin,
+            direction: direction.normalize(),
+        }
     }
 
     /// The point where the ray crosses the plane z = `z_mm`, if it does.
     #[must_use]
     pub fn at_z(&self, z_mm: f64) -> Option<DVec3> {
-        (self.direction.z != 0.0).then(|| self.origin + self.direction * ((z_mm - self.origin.z) / self.direction.z))
+        (self.direction.z != 0.0)
+            .then(|| self.origin + self.direction * ((z_mm - self.origin.z) / self.direction.z))
     }
 }
 
@@ -88,9 +92,15 @@ pub struct TraceOptions {
 
 impl TraceOptions {
     /// Clipping and Fresnel losses on: what a real lens does.
-    pub const PHYSICAL: Self = Self { clip: true, fresnel: true };
+    pub const PHYSICAL: Self = Self {
+        clip: true,
+        fresnel: true,
+    };
     /// Pure geometry: no clipping, no losses (design analyses).
-    pub const GEOMETRIC: Self = Self { clip: false, fresnel: false };
+    pub const GEOMETRIC: Self = Self {
+        clip: false,
+        fresnel: false,
+    };
 }
 
 /// Which way a ray travels through the lens.
@@ -142,7 +152,11 @@ impl TraceSystem {
                 is_stop: s.is_stop,
             })
             .collect();
-        Self { surfaces, stop_shape: lens.stop_shape, wavelength_um }
+        Self {
+            surfaces,
+            stop_shape: lens.stop_shape,
+            wavelength_um,
+        }
     }
 
     /// The wavelength this system was prepared for, um.
@@ -193,10 +207,18 @@ impl TraceSystem {
                     current = next;
                     transmittance *= t;
                 }
-                Err(reason) => return Outcome::Blocked { surface: i + 1, reason },
+                Err(reason) => {
+                    return Outcome::Blocked {
+                        surface: i + 1,
+                        reason,
+                    };
+                }
             }
         }
-        Outcome::Passed { ray: current, transmittance }
+        Outcome::Passed {
+            ray: current,
+            transmittance,
+        }
     }
 
     /// Traces object-to-film through surfaces `from..to` (0-based, `to`
@@ -211,10 +233,18 @@ impl TraceSystem {
                     current = next;
                     transmittance *= t;
                 }
-                Err(reason) => return Outcome::Blocked { surface: i + 1, reason },
+                Err(reason) => {
+                    return Outcome::Blocked {
+                        surface: i + 1,
+                        reason,
+                    };
+                }
             }
         }
-        Outcome::Passed { ray: current, transmittance }
+        Outcome::Passed {
+            ray: current,
+            transmittance,
+        }
     }
 
     /// Like [`Self::trace`] but records every surface hit, for drawing. The
@@ -235,11 +265,23 @@ impl TraceSystem {
                     if let Some(hit) = self.hit_point(s, current) {
                         path.push(hit);
                     }
-                    return (path, Outcome::Blocked { surface: i + 1, reason });
+                    return (
+                        path,
+                        Outcome::Blocked {
+                            surface: i + 1,
+                            reason,
+                        },
+                    );
                 }
             }
         }
-        (path, Outcome::Passed { ray: current, transmittance })
+        (
+            path,
+            Outcome::Passed {
+                ray: current,
+                transmittance,
+            },
+        )
     }
 
     /// Where `ray` meets surface `index` (0-based), ignoring apertures.
@@ -251,30 +293,52 @@ impl TraceSystem {
     /// Largest clear semi-aperture of any surface, mm.
     #[must_use]
     pub fn max_semi_aperture_mm(&self) -> f64 {
-        self.surfaces.iter().map(|s| s.semi_aperture_mm).fold(0.0, f64::max)
+        self.surfaces
+            .iter()
+            .map(|s| s.semi_aperture_mm)
+            .fold(0.0, f64::max)
     }
 
     /// Where a ray meets surface `s`, ignoring apertures (for drawing).
     fn hit_point(&self, s: &Prepared, ray: Ray) -> Option<DVec3> {
         let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
-        s.shape.intersect(ray.origin - offset, ray.direction).ok().map(|p| p + offset)
+        s.shape
+            .intersect(ray.origin - offset, ray.direction)
+            .ok()
+            .map(|p| p + offset)
     }
 
     /// Intersect, clip and refract at one surface.
     #[inline]
-    fn step(&self, s: &Prepared, ray: Ray, options: TraceOptions, n1: f64, n2: f64) -> Result<(Ray, f64), BlockReason> {
+    fn step(
+        &self,
+        s: &Prepared,
+        ray: Ray,
+        options: TraceOptions,
+        n1: f64,
+        n2: f64,
+    ) -> Result<(Ray, f64), BlockReason> {
         let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
-        let local = s.shape.intersect(ray.origin - offset, ray.direction).map_err(|m| match m {
-            Miss::NoHit => BlockReason::Missed,
-            Miss::NoConvergence => BlockReason::NoConvergence,
-        })?;
+        let local = s
+            .shape
+            .intersect(ray.origin - offset, ray.direction)
+            .map_err(|m| match m {
+                Miss::NoHit => BlockReason::Missed,
+                Miss::NoConvergence => BlockReason::NoConvergence,
+            })?;
         if options.clip {
             self.clip(s, local)?;
         }
         let normal = s.shape.normal(local);
-        let refracted =
-            try_refract(ray.direction, normal, n1, n2, options.fresnel).ok_or(BlockReason::TotalInternalReflection)?;
-        Ok((Ray { origin: local + offset, direction: refracted.direction }, refracted.transmittance))
+        let refracted = try_refract(ray.direction, normal, n1, n2, options.fresnel)
+            .ok_or(BlockReason::TotalInternalReflection)?;
+        Ok((
+            Ray {
+                origin: local + offset,
+                direction: refracted.direction,
+            },
+            refracted.transmittance,
+        ))
     }
 
     fn clip(&self, s: &Prepared, local: DVec3) -> Result<(), BlockReason> {
@@ -282,10 +346,21 @@ impl TraceSystem {
         if s.is_stop {
             let inside = match self.stop_shape {
                 StopShape::Circular => r2 <= s.semi_aperture2,
-                shape => shape.contains_normalized(local.x / s.semi_aperture_mm, local.y / s.semi_aperture_mm),
+                shape => shape.contains_normalized(
+                    local.x / s.semi_aperture_mm,
+                    local.y / s.semi_aperture_mm,
+                ),
             };
-            return if inside { Ok(()) } else { Err(BlockReason::Stop) };
+            return if inside {
+                Ok(())
+            } else {
+                Err(BlockReason::Stop)
+            };
         }
-        if r2 > s.semi_aperture2 { Err(BlockReason::Aperture) } else { Ok(()) }
+        if r2 > s.semi_aperture2 {
+            Err(BlockReason::Aperture)
+        } else {
+            Ok(())
+        }
     }
 }

@@ -7,7 +7,13 @@ use super::medium::VISIBLE_RANGE_UM;
 use super::surface::Surface;
 
 /// Wavelengths at which media are checked to have an index of at least 1.
-const CHECK_WAVELENGTHS_UM: [f64; 5] = [VISIBLE_RANGE_UM.0, 0.4861327, 0.5875618, 0.6562725, VISIBLE_RANGE_UM.1];
+const CHECK_WAVELENGTHS_UM: [f64; 5] = [
+    VISIBLE_RANGE_UM.0,
+    0.4861327,
+    0.5875618,
+    0.6562725,
+    VISIBLE_RANGE_UM.1,
+];
 /// Heights sampled per surface pair when looking for crossings.
 const CROSSING_SAMPLES: usize = 48;
 /// Surfaces may touch (edge contact) within this tolerance, in mm.
@@ -27,20 +33,39 @@ pub fn validate(lens: &Lens) -> Result<(), LensError> {
 }
 
 fn check_stop(lens: &Lens) -> Result<(), LensError> {
-    let stops: Vec<usize> = lens.surfaces.iter().enumerate().filter(|(_, s)| s.is_stop).map(|(i, _)| i + 1).collect();
+    let stops: Vec<usize> = lens
+        .surfaces
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_stop)
+        .map(|(i, _)| i + 1)
+        .collect();
     match stops.as_slice() {
         [] => Err(LensError::NoStop),
         [_] => Ok(()),
-        [first, second, ..] => Err(LensError::SeveralStops { first: *first, second: *second }),
+        [first, second, ..] => Err(LensError::SeveralStops {
+            first: *first,
+            second: *second,
+        }),
     }
 }
 
 fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
     let finite = |field: &'static str, v: f64| {
-        if v.is_finite() { Ok(()) } else { Err(LensError::NotFinite { surface: number, field }) }
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(LensError::NotFinite {
+                surface: number,
+                field,
+            })
+        }
     };
     if s.radius_mm.is_nan() || s.radius_mm == 0.0 {
-        return Err(LensError::NotFinite { surface: number, field: "radius (use infinity for flat)" });
+        return Err(LensError::NotFinite {
+            surface: number,
+            field: "radius (use infinity for flat)",
+        });
     }
     finite("conic constant", s.conic)?;
     finite("thickness", s.thickness_mm)?;
@@ -49,7 +74,10 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
         finite("asphere coefficient", a)?;
     }
     if s.semi_aperture_mm <= 0.0 {
-        return Err(LensError::BadAperture { surface: number, semi_aperture_mm: s.semi_aperture_mm });
+        return Err(LensError::BadAperture {
+            surface: number,
+            semi_aperture_mm: s.semi_aperture_mm,
+        });
     }
     if let Some(limit_mm) = conic_limit_mm(s) {
         if s.semi_aperture_mm > limit_mm {
@@ -60,8 +88,13 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
             });
         }
     }
-    if s.sag(s.semi_aperture_mm.powi(2)).is_none_or(|z| !z.is_finite()) {
-        return Err(LensError::NotFinite { surface: number, field: "sag at the clear aperture" });
+    if s.sag(s.semi_aperture_mm.powi(2))
+        .is_none_or(|z| !z.is_finite())
+    {
+        return Err(LensError::NotFinite {
+            surface: number,
+            field: "sag at the clear aperture",
+        });
     }
     Ok(())
 }
@@ -90,7 +123,10 @@ fn check_media(lens: &Lens) -> Result<(), LensError> {
     let last = lens.surfaces.len();
     let medium = &lens.surfaces[last - 1].medium;
     if medium.index_at(lens.design_wavelength_um) != 1.0 {
-        return Err(LensError::ImageSpaceNotAir { surface: last, medium: medium.label() });
+        return Err(LensError::ImageSpaceNotAir {
+            surface: last,
+            medium: medium.label(),
+        });
     }
     Ok(())
 }
@@ -102,12 +138,18 @@ fn check_crossings(lens: &Lens) -> Result<(), LensError> {
         let worst = (0..=CROSSING_SAMPLES)
             .map(|k| {
                 let r = r_max * k as f64 / CROSSING_SAMPLES as f64;
-                let gap = a.thickness_mm + b.sag(r * r).unwrap_or(0.0) - a.sag(r * r).unwrap_or(0.0);
+                let gap =
+                    a.thickness_mm + b.sag(r * r).unwrap_or(0.0) - a.sag(r * r).unwrap_or(0.0);
                 (r, gap)
             })
             .fold((0.0, f64::INFINITY), |w, c| if c.1 < w.1 { c } else { w });
         if worst.1 < -CROSSING_TOLERANCE_MM {
-            return Err(LensError::SurfacesCross { surface: i + 1, next: i + 2, height_mm: worst.0, gap_mm: worst.1 });
+            return Err(LensError::SurfacesCross {
+                surface: i + 1,
+                next: i + 2,
+                height_mm: worst.0,
+                gap_mm: worst.1,
+            });
         }
     }
     Ok(())
@@ -121,14 +163,22 @@ mod tests {
     fn singlet() -> Lens {
         let mut front = Surface::spherical(50.0, 5.0, Medium::Constant { index: 1.5 }, 10.0);
         front.is_stop = true;
-        Lens::new("singlet", vec![front, Surface::spherical(-50.0, 0.0, Medium::Air, 10.0)])
+        Lens::new(
+            "singlet",
+            vec![front, Surface::spherical(-50.0, 0.0, Medium::Air, 10.0)],
+        )
     }
 
     fn check(edit: impl FnOnce(&mut Lens), expected: &str) {
         let mut lens = singlet();
         edit(&mut lens);
-        let err = validate(&lens).expect_err("lens should be invalid").to_string();
-        assert!(err.contains(expected), "message {err:?} should contain {expected:?}");
+        let err = validate(&lens)
+            .expect_err("lens should be invalid")
+            .to_string();
+        assert!(
+            err.contains(expected),
+            "message {err:?} should contain {expected:?}"
+        );
     }
 
     #[test]
@@ -139,13 +189,34 @@ mod tests {
     #[test]
     fn each_problem_names_its_surface() {
         check(|l| l.surfaces[0].is_stop = false, "no surface is marked");
-        check(|l| l.surfaces[1].is_stop = true, "surfaces 1 and 2 are both");
-        check(|l| l.surfaces[1].thickness_mm = f64::NAN, "surface 2: thickness");
-        check(|l| l.surfaces[0].medium = Medium::Constant { index: 0.9 }, "surface 1: the medium");
-        check(|l| l.surfaces[1].semi_aperture_mm = 60.0, "surface 2: clear semi-aperture 60");
-        check(|l| l.surfaces[0].semi_aperture_mm = -1.0, "must be positive");
-        check(|l| l.surfaces[0].thickness_mm = 0.5, "surfaces 1 and 2 cross");
-        check(|l| l.surfaces[1].medium = Medium::Constant { index: 1.2 }, "must be air");
+        check(
+            |l| l.surfaces[1].is_stop = true,
+            "surfaces 1 and 2 are both",
+        );
+        check(
+            |l| l.surfaces[1].thickness_mm = f64::NAN,
+            "surface 2: thickness",
+        );
+        check(
+            |l| l.surfaces[0].medium = Medium::Constant { index: 0.9 },
+            "surface 1: the medium",
+        );
+        check(
+            |l| l.surfaces[1].semi_aperture_mm = 60.0,
+            "surface 2: clear semi-aperture 60",
+        );
+        check(
+            |l| l.surfaces[0].semi_aperture_mm = -1.0,
+            "must be positive",
+        );
+        check(
+            |l| l.surfaces[0].thickness_mm = 0.5,
+            "surfaces 1 and 2 cross",
+        );
+        check(
+            |l| l.surfaces[1].medium = Medium::Constant { index: 1.2 },
+            "must be air",
+        );
         check(|l| l.surfaces.clear(), "no surfaces");
     }
 }

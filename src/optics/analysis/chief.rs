@@ -45,29 +45,62 @@ impl ChiefRay {
     #[must_use]
     pub fn distortion_percent(&self, efl_mm: f64, mapping: DistortionMapping) -> f64 {
         let ideal = mapping.ideal_height_mm(efl_mm, self.field_rad);
-        if ideal == 0.0 { 0.0 } else { 100.0 * (self.image_height_mm - ideal) / ideal }
+        if ideal == 0.0 {
+            0.0
+        } else {
+            100.0 * (self.image_height_mm - ideal) / ideal
+        }
     }
 }
 
 /// Traces the chief ray at `field_rad` (object at infinity) through the
 /// centre of the real stop, ignoring clear apertures, and evaluates its
 /// height on the plane z = `image_z_mm` (lens frame).
-pub fn chief_ray(analyzer: &Analyzer, field_rad: f64, image_z_mm: f64) -> Result<ChiefRay, LensError> {
+pub fn chief_ray(
+    analyzer: &Analyzer,
+    field_rad: f64,
+    image_z_mm: f64,
+) -> Result<ChiefRay, LensError> {
     let field_deg = field_rad.to_degrees();
-    let fail = |reason: &str| LensError::NoChiefRay { field_deg, reason: reason.to_owned() };
+    let fail = |reason: &str| LensError::NoChiefRay {
+        field_deg,
+        reason: reason.to_owned(),
+    };
     if field_rad == 0.0 {
-        let exit_ray = Ray { origin: glam::DVec3::ZERO, direction: glam::DVec3::Z };
-        return Ok(ChiefRay { field_rad, entry_mm: DVec2::ZERO, exit_ray, image_height_mm: 0.0 });
+        let exit_ray = Ray {
+            origin: glam::DVec3::ZERO,
+            direction: glam::DVec3::Z,
+        };
+        return Ok(ChiefRay {
+            field_rad,
+            entry_mm: DVec2::ZERO,
+            exit_ray,
+            image_height_mm: 0.0,
+        });
     }
     let aimer = analyzer.aimer();
     let object = ObjectPoint::AtInfinity { field_rad };
-    let entry_mm = aimer.aim_with_continuation(object, DVec2::ZERO).ok_or_else(|| fail("ray aiming did not converge"))?;
-    let exit_ray = match analyzer.system.trace(aimer.ray_through(object, entry_mm), TraceOptions::GEOMETRIC) {
+    let entry_mm = aimer
+        .aim_with_continuation(object, DVec2::ZERO)
+        .ok_or_else(|| fail("ray aiming did not converge"))?;
+    let exit_ray = match analyzer
+        .system
+        .trace(aimer.ray_through(object, entry_mm), TraceOptions::GEOMETRIC)
+    {
         Outcome::Passed { ray, .. } => ray,
-        Outcome::Blocked { surface, reason } => return Err(fail(&format!("blocked at surface {surface} ({reason:?})"))),
+        Outcome::Blocked { surface, reason } => {
+            return Err(fail(&format!("blocked at surface {surface} ({reason:?})")));
+        }
     };
-    let image = exit_ray.at_z(image_z_mm).ok_or_else(|| fail("the ray leaves parallel to the image plane"))?;
-    Ok(ChiefRay { field_rad, entry_mm, exit_ray, image_height_mm: image.y })
+    let image = exit_ray
+        .at_z(image_z_mm)
+        .ok_or_else(|| fail("the ray leaves parallel to the image plane"))?;
+    Ok(ChiefRay {
+        field_rad,
+        entry_mm,
+        exit_ray,
+        image_height_mm: image.y,
+    })
 }
 
 /// One point of a distortion curve.
@@ -86,7 +119,11 @@ pub struct DistortionPoint {
 /// Distortion from the axis to `max_field_rad` in `steps` equal steps, on
 /// the paraxial focal plane. Fields whose chief ray fails are left out.
 #[must_use]
-pub fn distortion_curve(analyzer: &Analyzer, max_field_rad: f64, steps: usize) -> Vec<DistortionPoint> {
+pub fn distortion_curve(
+    analyzer: &Analyzer,
+    max_field_rad: f64,
+    steps: usize,
+) -> Vec<DistortionPoint> {
     let z = analyzer.paraxial_focus_z_mm();
     let efl = analyzer.first.efl_mm;
     (1..=steps.max(1))
@@ -109,7 +146,9 @@ pub fn distortion_curve(analyzer: &Analyzer, max_field_rad: f64, steps: usize) -
 #[must_use]
 pub fn max_field_rad(analyzer: &Analyzer, image_height_mm: f64) -> f64 {
     let z = analyzer.paraxial_focus_z_mm();
-    let reaches = |field: f64| chief_ray(analyzer, field, z).is_ok_and(|c| c.image_height_mm.abs() < image_height_mm);
+    let reaches = |field: f64| {
+        chief_ray(analyzer, field, z).is_ok_and(|c| c.image_height_mm.abs() < image_height_mm)
+    };
     let (mut lo, mut hi) = (0.0, 89.9f64.to_radians());
     if reaches(hi) {
         return hi;

@@ -63,11 +63,22 @@ pub struct FanSpec {
 /// Traces a ray fan. Rays are aimed at points of the real stop.
 pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> {
     let chief = chief_ray(analyzer, spec.field_rad, spec.image_z_mm)?;
-    let reference = spec.reference_mm.unwrap_or(DVec2::new(0.0, chief.image_height_mm));
+    let reference = spec
+        .reference_mm
+        .unwrap_or(DVec2::new(0.0, chief.image_height_mm));
     let aimer = analyzer.aimer();
-    let object = ObjectPoint::AtInfinity { field_rad: spec.field_rad };
+    let object = ObjectPoint::AtInfinity {
+        field_rad: spec.field_rad,
+    };
     let stop_radius = analyzer.model.stop_semi_aperture_mm;
-    let options = if spec.clip { TraceOptions { clip: true, fresnel: false } } else { TraceOptions::GEOMETRIC };
+    let options = if spec.clip {
+        TraceOptions {
+            clip: true,
+            fresnel: false,
+        }
+    } else {
+        TraceOptions::GEOMETRIC
+    };
     let n = spec.rays.max(3);
     let mut guess = Some(chief.entry_mm);
     let points = (0..n)
@@ -93,5 +104,10 @@ pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> 
             FanPoint { pupil, error_mm }
         })
         .collect();
-    Ok(RayFan { field_deg: spec.field_rad.to_degrees(), wavelength_um: analyzer.system.wavelength_um(), axis: spec.axis, points })
+    Ok(RayFan {
+        field_deg: spec.field_rad.to_degrees(),
+        wavelength_um: analyzer.system.wavelength_um(),
+        axis: spec.axis,
+        points,
+    })
 }

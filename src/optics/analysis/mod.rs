@@ -36,7 +36,11 @@ impl Analyzer {
     pub fn new(lens: &Lens, wavelength_um: f64) -> Result<Self, LensError> {
         let model = ParaxialModel::new(lens, wavelength_um)?;
         let first = FirstOrder::from_model(&model, lens.length_mm(), wavelength_um)?;
-        Ok(Self { model, first, system: TraceSystem::new(lens, wavelength_um) })
+        Ok(Self {
+            model,
+            first,
+            system: TraceSystem::new(lens, wavelength_um),
+        })
     }
 
     /// A ray aimer over this system.

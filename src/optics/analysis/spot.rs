@@ -40,30 +40,64 @@ impl SpotDiagram {
     fn from_points(points: Vec<SpotPoint>, launched: usize) -> Self {
         let total: f64 = points.iter().map(|p| p.weight).sum();
         if total == 0.0 {
-            return Self { points, centroid_mm: DVec2::ZERO, rms_radius_mm: 0.0, geometric_radius_mm: 0.0, launched };
+            return Self {
+                points,
+                centroid_mm: DVec2::ZERO,
+                rms_radius_mm: 0.0,
+                geometric_radius_mm: 0.0,
+                launched,
+            };
         }
-        let centroid_mm = points.iter().map(|p| p.position_mm * p.weight).sum::<DVec2>() / total;
-        let ms = points.iter().map(|p| p.weight * (p.position_mm - centroid_mm).length_squared()).sum::<f64>() / total;
-        let geometric_radius_mm = points.iter().map(|p| (p.position_mm - centroid_mm).length()).fold(0.0, f64::max);
-        Self { points, centroid_mm, rms_radius_mm: ms.sqrt(), geometric_radius_mm, launched }
+        let centroid_mm = points
+            .iter()
+            .map(|p| p.position_mm * p.weight)
+            .sum::<DVec2>()
+            / total;
+        let ms = points
+            .iter()
+            .map(|p| p.weight * (p.position_mm - centroid_mm).length_squared())
+            .sum::<f64>()
+            / total;
+        let geometric_radius_mm = points
+            .iter()
+            .map(|p| (p.position_mm - centroid_mm).length())
+            .fold(0.0, f64::max);
+        Self {
+            points,
+            centroid_mm,
+            rms_radius_mm: ms.sqrt(),
+            geometric_radius_mm,
+            launched,
+        }
     }
 }
 
 /// Ring sample positions in the unit disc with their area weights.
 fn pupil_rings(rings: usize, spokes: usize) -> impl Iterator<Item = (DVec2, f64)> {
-    gauss_legendre_unit(rings).into_iter().flat_map(move |(s, w)| {
-        let rho = s.sqrt();
-        (0..spokes).map(move |k| {
-            let phi = std::f64::consts::TAU * (k as f64 + 0.5) / spokes as f64;
-            (DVec2::new(rho * phi.cos(), rho * phi.sin()), w / spokes as f64)
+    gauss_legendre_unit(rings)
+        .into_iter()
+        .flat_map(move |(s, w)| {
+            let rho = s.sqrt();
+            (0..spokes).map(move |k| {
+                let phi = std::f64::consts::TAU * (k as f64 + 0.5) / spokes as f64;
+                (
+                    DVec2::new(rho * phi.cos(), rho * phi.sin()),
+                    w / spokes as f64,
+                )
+            })
         })
-    })
 }
 
 /// Spot diagram for a field at infinity, rays aimed at the real stop
 /// (uniformly filled), on the plane z = `image_z_mm`.
 #[must_use]
-pub fn spot_diagram(analyzer: &Analyzer, field_rad: f64, image_z_mm: f64, rings: usize, options: TraceOptions) -> SpotDiagram {
+pub fn spot_diagram(
+    analyzer: &Analyzer,
+    field_rad: f64,
+    image_z_mm: f64,
+    rings: usize,
+    options: TraceOptions,
+) -> SpotDiagram {
     let aimer = analyzer.aimer();
     let object = ObjectPoint::AtInfinity { field_rad };
     let stop_radius = analyzer.model.stop_semi_aperture_mm;
@@ -74,7 +108,13 @@ pub fn spot_diagram(analyzer: &Analyzer, field_rad: f64, image_z_mm: f64, rings:
         .filter_map(|(p, weight)| {
             launched += 1;
             let entry = aimer.aim(object, p * stop_radius, chief)?;
-            land(analyzer, aimer.ray_through(object, entry), options, image_z_mm, weight)
+            land(
+                analyzer,
+                aimer.ray_through(object, entry),
+                options,
+                image_z_mm,
+                weight,
+            )
         })
         .collect();
     SpotDiagram::from_points(points, launched)
@@ -91,16 +131,28 @@ pub fn on_axis_rms_spot(analyzer: &Analyzer, image_z_mm: f64, rings: usize) -> S
     let points = pupil_rings(rings, spokes)
         .filter_map(|(p, weight)| {
             launched += 1;
-            let ray = Ray { origin: DVec3::new(p.x * epr, p.y * epr, start_z), direction: DVec3::Z };
+            let ray = Ray {
+                origin: DVec3::new(p.x * epr, p.y * epr, start_z),
+                direction: DVec3::Z,
+            };
             land(analyzer, ray, TraceOptions::GEOMETRIC, image_z_mm, weight)
         })
         .collect();
     SpotDiagram::from_points(points, launched)
 }
 
-fn land(analyzer: &Analyzer, ray: Ray, options: TraceOptions, image_z_mm: f64, weight: f64) -> Option<SpotPoint> {
+fn land(
+    analyzer: &Analyzer,
+    ray: Ray,
+    options: TraceOptions,
+    image_z_mm: f64,
+    weight: f64,
+) -> Option<SpotPoint> {
     match analyzer.system.trace(ray, options) {
-        Outcome::Passed { ray, .. } => ray.at_z(image_z_mm).map(|p| SpotPoint { position_mm: DVec2::new(p.x, p.y), weight }),
+        Outcome::Passed { ray, .. } => ray.at_z(image_z_mm).map(|p| SpotPoint {
+            position_mm: DVec2::new(p.x, p.y),
+            weight,
+        }),
         Outcome::Blocked { .. } => None,
     }
 }

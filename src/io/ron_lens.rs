@@ -1,0 +1,417 @@
+//! lensbench's own lens format: RON, versioned, documented in README.md.
+//!
+//! A radius of 0 means flat. Glasses are named by maker and name and
+//! resolved against the built-in catalogs on load; the file keeps the name,
+//! so a lens round-trips exactly.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::catalog::{GlassCatalog, LookupError};
+use super::error::FileError;
+use crate::optics::surface::ASPHERE_TERMS;
+use crate::optics::validate::validate;
+use crate::optics::{FilmSize, Lens, Medium, StopShape, Surface};
+
+/// The format version this code writes and reads.
+pub const LENS_FORMAT_VERSION: u32 = 1;
+
+/// A lens file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LensDoc {
+    /// Format version; must be 1.
+    pub version: u32,
+    /// Display name.
+    pub name: String,
+    /// Source, patent, changes.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub notes: String,
+    /// Design wavelength, um.
+    #[serde(default = "default_wavelength")]
+    pub design_wavelength_um: f64,
+    /// Sensor size.
+    #[serde(default)]
+    pub film: FilmDoc,
+    /// Object plane to film, m; None is infinity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub focus_distance_m: Option<f64>,
+    /// Working f-number; None is wide open.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_stop: Option<f64>,
+    /// Stop opening.
+    #[serde(default, skip_serializing_if = "is_circular")]
+    pub stop_shape: StopShapeDoc,
+    /// Surfaces from the object side to the film.
+    pub surfaces: Vec<SurfaceDoc>,
+}
+
+/// Sensor size in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilmDoc {
+    /// Width, mm.
+    pub width_mm: f64,
+    /// Height, mm.
+    pub height_mm: f64,
+}
+
+impl Default for FilmDoc {
+    fn default() -> Self {
+        Self {
+            width_mm: FilmSize::FULL_FRAME.width_mm,
+            height_mm: FilmSize::FULL_FRAME.height_mm,
+        }
+    }
+}
+
+/// Stop opening in the file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum StopShapeDoc {
+    /// Round.
+    #[default]
+    Circular,
+    /// N straight blades.
+    Polygon {
+        /// Number of blades, at least 3.
+        blades: u32,
+        /// Rotation, degrees counter-clockwise.
+        #[serde(default)]
+        rotation_deg: f64,
+    },
+}
+
+/// A medium in the file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum MaterialDoc {
+    /// Air.
+    #[default]
+    Air,
+    /// A constant index.
+    Index(f64),
+    /// A model glass by nd and Vd (Cauchy fit, see README).
+    Model {
+        /// Index at the d line.
+        nd: f64,
+        /// Abbe number.
+        vd: f64,
+    },
+    /// A catalog glass; `maker` may be left out when the name is unique.
+    Glass {
+        /// Maker, e.g. "SCHOTT".
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        maker: Option<String>,
+        /// Name, e.g. "N-BK7".
+        name: String,
+    },
+}
+
+/// A surface in the file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceDoc {
+    /// Signed radius, mm; 0 is flat.
+    pub radius_mm: f64,
+    /// To the next vertex, mm.
+    pub thickness_mm: f64,
+    /// The medium after this surface.
+    #[serde(default, skip_serializing_if = "is_air")]
+    pub material: MaterialDoc,
+    /// Clear semi-aperture, mm.
+    pub semi_aperture_mm: f64,
+    /// Conic constant.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub conic: f64,
+    /// Even-asphere coefficients of r^2, r^4, ... (up to r^16).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub asphere: Vec<f64>,
+    /// The aperture stop.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub stop: bool,
+}
+
+fn default_wavelength() -> f64 {
+    crate::optics::medium::D_LINE_UM
+}
+fn is_circular(s: &StopShapeDoc) -> bool {
+    *s == StopShapeDoc::Circular
+}
+fn is_air(m: &MaterialDoc) -> bool {
+    *m == MaterialDoc::Air
+}
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+/// Parses RON lens text; `path` names it in errors.
+pub fn parse_ron_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let doc: LensDoc = options
+        .from_str(text)
+        .map_err(|e| FileError::parse(path, e.span.start.line, e.code.to_string()))?;
+    if doc.version != LENS_FORMAT_VERSION {
+        return Err(FileError::parse(
+            path,
+            0,
+            format!(
+                "unsupported lens format version {} (this build reads {LENS_FORMAT_VERSION})",
+                doc.version
+            ),
+        ));
+    }
+    let lens = lens_from_doc(&doc, path)?;
+    validate(&lens).map_err(|source| FileError::InvalidLens {
+        path: path.to_owned(),
+        source,
+    })?;
+    Ok(lens)
+}
+
+/// Writes `lens` as RON text.
+#[must_use]
+pub fn write_ron_lens(lens: &Lens) -> String {
+    let pretty = ron::ser::PrettyConfig::new()
+        .depth_limit(3)
+        .struct_names(false);
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    options
+        .to_string_pretty(&doc_from_lens(lens), pretty)
+        .unwrap_or_default()
+}
+
+fn lens_from_doc(doc: &LensDoc, path: &Path) -> Result<Lens, FileError> {
+    let surfaces = doc
+        .surfaces
+        .iter()
+        .enumerate()
+        .map(|(i, s)| surface_from_doc(s, i + 1, path))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut lens = Lens::new(doc.name.clone(), surfaces);
+    lens.notes = doc.notes.clone();
+    lens.design_wavelength_um = doc.design_wavelength_um;
+    lens.film = FilmSize {
+        width_mm: doc.film.width_mm,
+        height_mm: doc.film.height_mm,
+    };
+    lens.focus_distance_m = doc.focus_distance_m;
+    lens.f_stop = doc.f_stop;
+    lens.stop_shape = match doc.stop_shape {
+        StopShapeDoc::Circular => StopShape::Circular,
+        StopShapeDoc::Polygon {
+            blades,
+            rotation_deg,
+        } => {
+            if blades < 3 {
+                return Err(FileError::parse(
+                    path,
+                    0,
+                    format!("stop_shape: a polygon needs at least 3 blades, not {blades}"),
+                ));
+            }
+            StopShape::Polygon {
+                blades,
+                rotation_rad: rotation_deg.to_radians(),
+            }
+        }
+    };
+    Ok(lens)
+}
+
+fn surface_from_doc(s: &SurfaceDoc, number: usize, path: &Path) -> Result<Surface, FileError> {
+    if s.asphere.len() > ASPHERE_TERMS {
+        return Err(FileError::parse(
+            path,
+            0,
+            format!(
+                "surface {number}: at most {ASPHERE_TERMS} asphere coefficients (r^2..r^16), found {}",
+                s.asphere.len()
+            ),
+        ));
+    }
+    let mut asphere = [0.0; ASPHERE_TERMS];
+    asphere[..s.asphere.len()].copy_from_slice(&s.asphere);
+    Ok(Surface {
+        radius_mm: if s.radius_mm == 0.0 {
+            f64::INFINITY
+        } else {
+            s.radius_mm
+        },
+        conic: s.conic,
+        asphere,
+        thickness_mm: s.thickness_mm,
+        medium: medium_from_doc(&s.material, number, path)?,
+        semi_aperture_mm: s.semi_aperture_mm,
+        is_stop: s.stop,
+    })
+}
+
+fn medium_from_doc(m: &MaterialDoc, number: usize, path: &Path) -> Result<Medium, FileError> {
+    Ok(match m {
+        MaterialDoc::Air => Medium::Air,
+        MaterialDoc::Index(index) => Medium::Constant { index: *index },
+        MaterialDoc::Model { nd, vd } => Medium::Model { nd: *nd, vd: *vd },
+        MaterialDoc::Glass { maker, name } => {
+            let glass = GlassCatalog::builtin()
+                .find(maker.as_deref(), name)
+                .map_err(|e| {
+                    let where_ = match e {
+                        LookupError::NotFound { searched, .. } => searched,
+                        LookupError::Ambiguous { makers, .. } => {
+                            format!("one catalog only (made by {makers}: name the maker)")
+                        }
+                    };
+                    FileError::UnknownGlass {
+                        path: path.to_owned(),
+                        surface: number,
+                        glass: name.clone(),
+                        where_,
+                    }
+                })?;
+            Medium::Glass(Box::new(glass.clone()))
+        }
+    })
+}
+
+fn doc_from_lens(lens: &Lens) -> LensDoc {
+    LensDoc {
+        version: LENS_FORMAT_VERSION,
+        name: lens.name.clone(),
+        notes: lens.notes.clone(),
+        design_wavelength_um: lens.design_wavelength_um,
+        film: FilmDoc {
+            width_mm: lens.film.width_mm,
+            height_mm: lens.film.height_mm,
+        },
+        focus_distance_m: lens.focus_distance_m,
+        f_stop: lens.f_stop,
+        stop_shape: match lens.stop_shape {
+            StopShape::Circular => StopShapeDoc::Circular,
+            StopShape::Polygon {
+                blades,
+                rotation_rad,
+            } => StopShapeDoc::Polygon {
+                blades,
+                rotation_deg: rotation_rad.to_degrees(),
+            },
+        },
+        surfaces: lens.surfaces.iter().map(doc_from_surface).collect(),
+    }
+}
+
+fn doc_from_surface(s: &Surface) -> SurfaceDoc {
+    let used = s
+        .asphere
+        .iter()
+        .rposition(|&a| a != 0.0)
+        .map_or(0, |i| i + 1);
+    SurfaceDoc {
+        radius_mm: if s.radius_mm.is_infinite() {
+            0.0
+        } else {
+            s.radius_mm
+        },
+        thickness_mm: s.thickness_mm,
+        material: match &s.medium {
+            Medium::Air => MaterialDoc::Air,
+            Medium::Constant { index } => MaterialDoc::Index(*index),
+            Medium::Model { nd, vd } => MaterialDoc::Model { nd: *nd, vd: *vd },
+            Medium::Glass(g) => MaterialDoc::Glass {
+                maker: Some(g.maker.clone()),
+                name: g.name.clone(),
+            },
+        },
+        semi_aperture_mm: s.semi_aperture_mm,
+        conic: s.conic,
+        asphere: s.asphere[..used].to_vec(),
+        stop: s.is_stop,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SINGLET: &str = r#"(
+        version: 1,
+        name: "singlet",
+        surfaces: [
+            (radius_mm: 50.0, thickness_mm: 5.0, material: Glass(maker: "SCHOTT", name: "N-BK7"), semi_aperture_mm: 10.0, stop: true),
+            (radius_mm: -50.0, thickness_mm: 0.0, semi_aperture_mm: 10.0, conic: -0.5, asphere: [0.0, 1e-6]),
+        ],
+    )"#;
+
+    fn check_err(text: &str, expected: &str) {
+        let err = parse_ron_lens(text, Path::new("l.ron"))
+            .expect_err("should fail")
+            .to_string();
+        assert!(
+            err.contains(expected),
+            "{err:?} should contain {expected:?}"
+        );
+    }
+
+    #[test]
+    fn parses_defaults_and_glass() {
+        let lens = parse_ron_lens(SINGLET, Path::new("l.ron")).unwrap();
+        assert_eq!(lens.film, FilmSize::FULL_FRAME);
+        assert_eq!(lens.stop_index(), Some(0));
+        assert!(matches!(&lens.surfaces[0].medium, Medium::Glass(g) if g.name == "N-BK7"));
+        assert_eq!(lens.surfaces[1].asphere[1], 1e-6);
+    }
+
+    #[test]
+    fn round_trips_exactly() {
+        let mut lens = parse_ron_lens(SINGLET, Path::new("l.ron")).unwrap();
+        lens.stop_shape = StopShape::Polygon {
+            blades: 7,
+            rotation_rad: 0.25,
+        };
+        lens.focus_distance_m = Some(1.3);
+        lens.f_stop = Some(4.0);
+        lens.surfaces.insert(
+            1,
+            Surface::spherical(-50.0, 1.0, Medium::Model { nd: 1.7, vd: 30.1 }, 10.0),
+        );
+        lens.surfaces[2].asphere = [0.0; ASPHERE_TERMS];
+        lens.surfaces[0].radius_mm = 29.475;
+        let text = write_ron_lens(&lens);
+        let again = parse_ron_lens(&text, Path::new("l.ron")).unwrap();
+        assert_eq!(write_ron_lens(&again), text);
+        assert_eq!(again.surfaces, lens.surfaces);
+        assert_eq!(again.focus_distance_m, lens.focus_distance_m);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_surface() {
+        check_err(
+            "(version: 1, name: \"x\",\n surfaces: [ (radius_mm: 1.0, thickness_mm: oops) ])",
+            "l.ron:2:",
+        );
+        check_err(
+            &SINGLET.replace("N-BK7", "N-BK77"),
+            "surface 1: glass \"N-BK77\" is not in the SCHOTT catalog",
+        );
+        check_err(
+            &SINGLET.replace("version: 1", "version: 9"),
+            "unsupported lens format version 9",
+        );
+        check_err(
+            &SINGLET.replace("stop: true", "stop: false"),
+            "no surface is marked",
+        );
+        check_err(
+            &SINGLET.replace("maker: \"SCHOTT\", name: \"N-BK7\"", "name: \"F2\""),
+            "name the maker",
+        );
+        check_err(
+            &SINGLET.replace("conic: -0.5", "conic: -0.5, colour: 3"),
+            "colour",
+        );
+    }
+}

@@ -1,0 +1,54 @@
+//! Every shipped lens loads, validates, round-trips through RON exactly and
+//! has sane first-order data.
+
+use lensbench::io::library::{SHIPPED, default_lens};
+use lensbench::io::ron_lens::{parse_ron_lens, write_ron_lens};
+use lensbench::optics::FirstOrder;
+use std::path::Path;
+
+#[test]
+fn every_shipped_lens_loads_and_round_trips() {
+    for shipped in &SHIPPED {
+        let lens = shipped
+            .load()
+            .unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
+        let text = write_ron_lens(&lens);
+        let again = parse_ron_lens(&text, Path::new("again.ron"))
+            .unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
+        assert_eq!(again, lens, "{} does not round-trip", shipped.id);
+        assert_eq!(write_ron_lens(&again), text);
+    }
+}
+
+#[test]
+fn shipped_lenses_have_their_nominal_focal_lengths() {
+    // (id, nominal EFL mm, nominal f-number): names and sources state them.
+    let cases = [
+        ("dgauss-50mm", 50.0, 2.0),
+        ("wide-22mm", 22.0, 2.7),
+        ("fisheye-10mm", 10.0, 4.0),
+        ("telephoto-250mm", 250.0, 5.6),
+        ("cooke-triplet-50mm", 50.0, 5.0),
+        ("tessar-100mm", 100.0, 3.5),
+        ("petzval-85mm", 85.0, 3.4),
+    ];
+    for (id, efl, fno) in cases {
+        let lens = SHIPPED.iter().find(|l| l.id == id).unwrap().load().unwrap();
+        let fo = FirstOrder::compute(&lens, lens.design_wavelength_um).unwrap();
+        assert!(
+            (fo.efl_mm / efl - 1.0).abs() < 0.03,
+            "{id}: EFL {}",
+            fo.efl_mm
+        );
+        assert!(
+            (fo.f_number / fno - 1.0).abs() < 0.05,
+            "{id}: f/{}",
+            fo.f_number
+        );
+    }
+}
+
+#[test]
+fn the_default_lens_is_the_double_gauss() {
+    assert_eq!(default_lens().name, "Double Gauss 50mm f/2");
+}
