@@ -1,0 +1,202 @@
+//! Analyses against independent relations: third-order theory for small
+//! apertures and fields, symmetry of fans, focus geometry, colour.
+
+use glam::DVec3;
+use lensbench::io::library::{default_lens, find_shipped};
+use lensbench::optics::analysis::fan::{FanAxis, FanSpec, ray_fan};
+use lensbench::optics::analysis::{
+    Analyzer, DistortionMapping, chief_ray, chromatic_aberration, on_axis_rms_spot, spot_diagram,
+};
+use lensbench::optics::focus::focus;
+use lensbench::optics::medium::{C_LINE_UM, F_LINE_UM};
+use lensbench::optics::seidel::SeidelSums;
+use lensbench::optics::trace::{Ray, TraceOptions};
+use lensbench::optics::{FirstOrder, Lens, Medium, Surface};
+
+const D: f64 = 0.5875618;
+
+fn shipped(id: &str) -> Lens {
+    find_shipped(id).unwrap().load().unwrap()
+}
+
+fn plano_convex() -> Lens {
+    let mut front = Surface::spherical(50.0, 4.0, Medium::Constant { index: 1.5 }, 8.0);
+    front.is_stop = true;
+    Lens::new(
+        "pcx",
+        vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 8.0)],
+    )
+}
+
+#[test]
+fn seidel_spherical_predicts_small_aperture_transverse_aberration() {
+    // Welford: the marginal transverse aberration at the paraxial focus is
+    // S_I / (2 n' u') times rho^3 to third order.
+    let lens = plano_convex();
+    let an = Analyzer::new(&lens, D).unwrap();
+    let s = SeidelSums::compute(&lens, &an.model, &an.first, 0.0);
+    let epr = 0.5 * an.first.entrance_pupil_diameter_mm;
+    let u_out = an.model.trace(epr, 0.0).last().unwrap().nu_after;
+    let third_order = s.spherical / (2.0 * u_out);
+    let rho = 0.05;
+    let ray = Ray {
+        origin: DVec3::new(0.0, rho * epr, -1.0),
+        direction: DVec3::Z,
+    };
+    let out = an.system.trace(ray, TraceOptions::GEOMETRIC).ray().unwrap();
+    let ta = out.at_z(an.paraxial_focus_z_mm()).unwrap().y;
+    let predicted = third_order * rho.powi(3);
+    assert!(
+        (ta / predicted - 1.0).abs() < 0.01,
+        "real {ta} vs third order {predicted}"
+    );
+}
+
+#[test]
+fn seidel_distortion_predicts_small_field_distortion() {
+    // Third-order distortion at field θ: S_V / (2 n' u') over the image
+    // height, the same sign convention as above.
+    let lens = shipped("wide-22mm");
+    let an = Analyzer::new(&lens, D).unwrap();
+    let field = 1.0f64.to_radians();
+    let s = SeidelSums::compute(&lens, &an.model, &an.first, field);
+    let epr = 0.5 * an.first.entrance_pupil_diameter_mm;
+    let u_out = an.model.trace(epr, 0.0).last().unwrap().nu_after;
+    let ideal = an.first.efl_mm * field.tan();
+    let predicted = 100.0 * s.distortion / (2.0 * u_out) / ideal;
+    let chief = chief_ray(&an, field, an.paraxial_focus_z_mm()).unwrap();
+    let real = chief.distortion_percent(an.first.efl_mm, DistortionMapping::FTanTheta);
+    assert!(
+        (real / predicted - 1.0).abs() < 0.02,
+        "real {real} % vs third order {predicted} %"
+    );
+}
+
+#[test]
+fn fisheye_follows_f_theta_not_f_tan_theta() {
+    let lens = shipped("fisheye-10mm");
+    let an = Analyzer::new(&lens, D).unwrap();
+    let chief = chief_ray(&an, 60f64.to_radians(), an.paraxial_focus_z_mm()).unwrap();
+    let f_tan = chief.distortion_percent(an.first.efl_mm, DistortionMapping::FTanTheta);
+    let f_theta = chief.distortion_percent(an.first.efl_mm, DistortionMapping::FTheta);
+    assert!(f_tan < -30.0, "strong barrel against f tan θ: {f_tan}");
+    assert!(f_theta.abs() < 5.0, "close to equidistant: {f_theta}");
+}
+
+fn fan(an: &Analyzer, field_deg: f64, axis: FanAxis) -> Vec<(f64, f64)> {
+    let spec = FanSpec {
+        field_rad: field_deg.to_radians(),
+        axis,
+        rays: 21,
+        image_z_mm: an.paraxial_focus_z_mm(),
+        reference_mm: None,
+        clip: false,
+    };
+    ray_fan(an, spec)
+        .unwrap()
+        .points
+        .iter()
+        .map(|p| (p.pupil, p.error_mm.expect("unclipped ray")))
+        .collect()
+}
+
+#[test]
+fn on_axis_fans_are_odd_and_rotationally_symmetric() {
+    let an = Analyzer::new(&default_lens(), D).unwrap();
+    let t = fan(&an, 0.0, FanAxis::Tangential);
+    let s = fan(&an, 0.0, FanAxis::Sagittal);
+    for i in 0..t.len() {
+        let j = t.len() - 1 - i;
+        assert!((t[i].1 + t[j].1).abs() < 1e-9, "odd: {:?} {:?}", t[i], t[j]);
+        assert!((t[i].1 - s[i].1).abs() < 1e-9, "symmetric");
+    }
+    assert!(t[10].1.abs() < 1e-12, "chief ray has no error");
+}
+
+#[test]
+fn off_axis_fan_passes_through_the_chief_ray() {
+    let an = Analyzer::new(&default_lens(), D).unwrap();
+    let t = fan(&an, 15.0, FanAxis::Tangential);
+    assert!(t[10].1.abs() < 1e-9);
+    assert!(
+        t.iter().any(|p| p.1.abs() > 1e-3),
+        "off-axis aberrations are visible"
+    );
+}
+
+#[test]
+fn aimed_spot_on_axis_agrees_with_the_paraxial_pupil_spot() {
+    // With the stop on the first surface the real and paraxial entrance
+    // pupils coincide, so aiming at the stop fills the same pupil.
+    let an = Analyzer::new(&plano_convex(), D).unwrap();
+    let z = an.paraxial_focus_z_mm();
+    let aimed = spot_diagram(&an, 0.0, z, 12, TraceOptions::GEOMETRIC);
+    let paraxial = on_axis_rms_spot(&an, z, 12);
+    assert!(
+        (aimed.rms_radius_mm / paraxial.rms_radius_mm - 1.0).abs() < 1e-6,
+        "{} vs {}",
+        aimed.rms_radius_mm,
+        paraxial.rms_radius_mm
+    );
+    assert!(aimed.centroid_mm.length() < 1e-9);
+    assert!(aimed.geometric_radius_mm >= aimed.rms_radius_mm);
+}
+
+#[test]
+fn best_focus_at_infinity_minimises_the_rms_spot() {
+    let lens = default_lens();
+    let an = Analyzer::new(&lens, D).unwrap();
+    let f = focus(&lens, None, D).unwrap();
+    let z = an.system.last_vertex_z_mm() + f.film_distance_mm;
+    let rms = |dz: f64| on_axis_rms_spot(&an, z + dz, 24).rms_radius_mm;
+    assert!(
+        rms(0.0) < rms(0.01) && rms(0.0) < rms(-0.01),
+        "{} {} {}",
+        rms(-0.01),
+        rms(0.0),
+        rms(0.01)
+    );
+    assert!(rms(0.0) < rms(f.paraxial_film_distance_mm - f.film_distance_mm));
+}
+
+#[test]
+fn close_focus_follows_newtons_lens_equation() {
+    // Newton: x x' = -f^2 from the focal points; the film then sits
+    // f^2 / x beyond the rear focal point, x the object's distance from the
+    // front focal point.
+    let lens = default_lens();
+    let fo = FirstOrder::compute(&lens, D).unwrap();
+    let f = focus(&lens, Some(0.8), D).unwrap();
+    let object = f.object_distance_mm.unwrap();
+    let x = object + fo.ffl_mm;
+    let newton_film = fo.bfl_mm + fo.efl_mm * fo.efl_mm / x;
+    assert!(
+        (f.film_distance_mm - newton_film).abs() < 0.05,
+        "{} vs {newton_film}",
+        f.film_distance_mm
+    );
+    assert!((object + fo.lens_length_mm + f.film_distance_mm - 800.0).abs() < 1e-9);
+}
+
+#[test]
+fn colour_matches_first_order_at_f_and_c() {
+    let lens = shipped("petzval-85mm");
+    let an = Analyzer::new(&lens, D).unwrap();
+    let color = chromatic_aberration(&lens, &an, 10f64.to_radians()).unwrap();
+    let bfl = |l| FirstOrder::compute(&lens, l).unwrap().bfl_mm;
+    assert!((color.longitudinal_mm - (bfl(F_LINE_UM) - bfl(C_LINE_UM))).abs() < 1e-12);
+    assert!(
+        color.longitudinal_mm < -0.5,
+        "the old Petzval is far from achromatic: {}",
+        color.longitudinal_mm
+    );
+    // Constant-index lenses have no colour at all.
+    let dat = lensbench::io::load_lens(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/lenses/pbrt/dgauss.50mm.dat"
+    )))
+    .unwrap();
+    let an = Analyzer::new(&dat, D).unwrap();
+    let none = chromatic_aberration(&dat, &an, 10f64.to_radians()).unwrap();
+    assert_eq!((none.longitudinal_mm, none.lateral_mm), (0.0, 0.0));
+}

@@ -1,0 +1,106 @@
+//! Shared helpers for the reference-lens tests: read a reference JSON
+//! (computed by an independent optical-design library) and check our
+//! analysis against it with the tolerances of shared/tools/check_reference.py.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use lensbench::io::load_lens;
+use lensbench::report::{AnalyzeOptions, analyze};
+use serde_json::Value;
+
+/// The crate root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn close(actual: f64, expected: f64, rel: f64, abs: f64) -> bool {
+    actual.is_finite() && (actual - expected).abs() <= abs.max(rel * expected.abs())
+}
+
+/// Checks the lens file `lens_path` against the reference JSON at
+/// `reference_path`; returns the list of failures (empty when all agree).
+pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(reference_path).expect("reference readable");
+    let reference: Value = serde_json::from_str(&text).expect("reference is JSON");
+    let lens = load_lens(lens_path).unwrap_or_else(|e| panic!("{e}"));
+    let fields: Vec<f64> = reference["chief_rays"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|c| c["field_deg"].as_f64()).collect())
+        .unwrap_or_default();
+    let options = AnalyzeOptions {
+        wavelength_um: reference["wavelength_um"].as_f64(),
+        fields_deg: Some(fields),
+        focus_m: None,
+    };
+    let report =
+        analyze(&lens, &options).unwrap_or_else(|e| panic!("{}: {e}", lens_path.display()));
+    let got = serde_json::to_value(&report).expect("report serialises");
+    let mut failures = Vec::new();
+    let mut check = |what: String, actual: Option<f64>, expected: f64, rel: f64, abs: f64| {
+        if !actual.is_some_and(|a| close(a, expected, rel, abs)) {
+            failures.push(format!("{what}: got {actual:?}, reference {expected}"));
+        }
+    };
+    for key in [
+        "efl_mm",
+        "bfl_mm",
+        "ffl_mm",
+        "entrance_pupil_position_mm",
+        "entrance_pupil_diameter_mm",
+        "exit_pupil_position_mm",
+        "exit_pupil_diameter_mm",
+        "front_principal_plane_mm",
+        "rear_principal_plane_mm",
+        "f_number",
+    ] {
+        if let Some(expected) = reference[key].as_f64() {
+            check(key.to_owned(), got[key].as_f64(), expected, 1e-6, 1e-6);
+        }
+    }
+    let ours = got["chief_rays"].as_array().cloned().unwrap_or_default();
+    for (i, c) in reference["chief_rays"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .enumerate()
+    {
+        let field = c["field_deg"].as_f64().unwrap_or(f64::NAN);
+        let mine = ours.get(i).cloned().unwrap_or(Value::Null);
+        check(
+            format!("chief ray {field} deg height"),
+            mine["image_height_mm"].as_f64(),
+            c["image_height_mm"].as_f64().unwrap_or(f64::NAN),
+            0.0,
+            1e-4,
+        );
+        check(
+            format!("chief ray {field} deg distortion"),
+            mine["distortion_percent"].as_f64(),
+            c["distortion_percent"].as_f64().unwrap_or(f64::NAN),
+            0.0,
+            1e-3,
+        );
+    }
+    if let Some(expected) = reference["rms_spot_um_on_axis"].as_f64() {
+        check(
+            "rms_spot_um_on_axis".to_owned(),
+            got["rms_spot_um_on_axis"].as_f64(),
+            expected,
+            0.01,
+            0.05,
+        );
+    }
+    failures
+}
+
+/// Asserts that the shipped pbrt lens `file` matches its reference.
+pub fn assert_matches_reference(file: &str) {
+    let stem = file.trim_end_matches(".dat");
+    let reference = root()
+        .join("tests/data/reference")
+        .join(format!("{stem}.json"));
+    let failures = check_reference(&reference, &root().join("lenses/pbrt").join(file));
+    assert!(failures.is_empty(), "{file}:\n{}", failures.join("\n"));
+}

@@ -1,0 +1,7 @@
+//! The double Gauss 50 mm (pbrt file) against independent reference numbers.
+mod common;
+
+#[test]
+fn dgauss_matches_reference() {
+    common::assert_matches_reference("dgauss.50mm.dat");
+}

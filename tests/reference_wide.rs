@@ -1,0 +1,7 @@
+//! The wide-angle 22 mm (pbrt file) against independent reference numbers.
+mod common;
+
+#[test]
+fn wide_matches_reference() {
+    common::assert_matches_reference("wide.22mm.dat");
+}
