@@ -1,1 +1,84 @@
-fn main() {}
+//! Benchmarks for the optics core: exact f64 trace throughput through the
+//! double Gauss (full field, full aperture) and the recompute after an edit.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::DVec3;
+use lensbench::io::library::default_lens;
+use lensbench::optics::analysis::Analyzer;
+use lensbench::optics::focus::focus_with;
+use lensbench::optics::trace::{Outcome, Ray, TraceOptions, TraceSystem};
+
+const D: f64 = 0.5875618;
+const RAYS: usize = 4096;
+
+/// Rays over the full field (0..22 deg) through the whole paraxial entrance
+/// pupil (golden-angle spiral), so some are vignetted as in real use.
+fn full_field_rays(an: &Analyzer) -> Vec<Ray> {
+    let epr = 0.5 * an.first.entrance_pupil_diameter_mm;
+    let z_ep = an.first.entrance_pupil_position_mm;
+    (0..RAYS)
+        .map(|i| {
+            let field = 22f64.to_radians() * (i % 64) as f64 / 63.0;
+            let rho = epr * ((i as f64 + 0.5) / RAYS as f64).sqrt();
+            let phi = i as f64 * 2.399_963_229_728_653;
+            let d = DVec3::new(0.0, field.sin(), field.cos());
+            let pupil = DVec3::new(rho * phi.cos(), rho * phi.sin(), z_ep);
+            Ray {
+                origin: pupil - d * ((z_ep + 30.0) / d.z),
+                direction: d,
+            }
+        })
+        .collect()
+}
+
+fn trace_throughput(c: &mut Criterion) {
+    let lens = default_lens();
+    let an = Analyzer::new(&lens, D).expect("valid");
+    let system = TraceSystem::new(&lens, D);
+    let rays = full_field_rays(&an);
+    let passed = rays
+        .iter()
+        .filter(|r| matches!(system.trace(**r, TraceOptions::PHYSICAL), Outcome::Passed { .. }))
+        .count();
+    eprintln!("double Gauss full field: {passed} of {RAYS} rays pass");
+    let mut group = c.benchmark_group("exact_trace_f64");
+    group.throughput(Throughput::Elements(RAYS as u64));
+    group.bench_function("dgauss_full_field_one_core", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for r in &rays {
+                if let Outcome::Passed { ray, transmittance } = system.trace(black_box(*r), TraceOptions::PHYSICAL) {
+                    sum += ray.direction.y * transmittance;
+                }
+            }
+            black_box(sum)
+        });
+    });
+    let mut out = Vec::with_capacity(RAYS);
+    group.bench_function("dgauss_full_field_one_core_batch", |b| {
+        b.iter(|| {
+            system.trace_batch(black_box(&rays), TraceOptions::PHYSICAL, &mut out);
+            black_box(out.len())
+        });
+    });
+    group.finish();
+}
+
+fn recompute_after_edit(c: &mut Criterion) {
+    let mut lens = default_lens();
+    let base = lens.surfaces[2].radius_mm;
+    let mut flip = false;
+    c.bench_function("recompute_first_order_and_focus_after_edit", |b| {
+        b.iter(|| {
+            flip = !flip;
+            lens.surfaces[2].radius_mm = if flip { base + 0.01 } else { base };
+            let an = Analyzer::new(black_box(&lens), D).expect("valid");
+            black_box(focus_with(&an, Some(2.0)).expect("focus"))
+        });
+    });
+}
+
+criterion_group!(benches, trace_throughput, recompute_after_edit);
+criterion_main!(benches);

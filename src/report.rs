@@ -4,9 +4,7 @@
 
 use serde::Serialize;
 
-use crate::optics::analysis::{
-    self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot,
-};
+use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
 use crate::optics::focus::focus_with;
 use crate::optics::seidel::SeidelSums;
 use crate::optics::{Lens, LensError};
@@ -149,8 +147,7 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
                 field_deg,
                 image_height_mm: c.image_height_mm,
                 distortion_percent: c.distortion_percent(fo.efl_mm, DistortionMapping::FTanTheta),
-                ftheta_distortion_percent: c
-                    .distortion_percent(fo.efl_mm, DistortionMapping::FTheta),
+                ftheta_distortion_percent: c.distortion_percent(fo.efl_mm, DistortionMapping::FTheta),
             })
         })
         .collect::<Result<Vec<_>, LensError>>()?;

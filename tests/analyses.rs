@@ -22,10 +22,7 @@ fn shipped(id: &str) -> Lens {
 fn plano_convex() -> Lens {
     let mut front = Surface::spherical(50.0, 4.0, Medium::Constant { index: 1.5 }, 8.0);
     front.is_stop = true;
-    Lens::new(
-        "pcx",
-        vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 8.0)],
-    )
+    Lens::new("pcx", vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 8.0)])
 }
 
 #[test]
@@ -118,10 +115,7 @@ fn off_axis_fan_passes_through_the_chief_ray() {
     let an = Analyzer::new(&default_lens(), D).unwrap();
     let t = fan(&an, 15.0, FanAxis::Tangential);
     assert!(t[10].1.abs() < 1e-9);
-    assert!(
-        t.iter().any(|p| p.1.abs() > 1e-3),
-        "off-axis aberrations are visible"
-    );
+    assert!(t.iter().any(|p| p.1.abs() > 1e-3), "off-axis aberrations are visible");
 }
 
 #[test]

@@ -203,10 +203,7 @@ fn blocked_rays_name_surface_and_reason() {
 fn total_internal_reflection_blocks_at_the_exit_face() {
     let mut entry = Surface::spherical(0.0, 10.0, Medium::Constant { index: 1.8 }, 50.0);
     entry.is_stop = true;
-    let lens = Lens::new(
-        "block",
-        vec![entry, Surface::spherical(-12.0, 0.0, Medium::Air, 11.0)],
-    );
+    let lens = Lens::new("block", vec![entry, Surface::spherical(-12.0, 0.0, Medium::Air, 11.0)]);
     // Steep ray that refracts into the glass and meets the strongly curved
     // exit face beyond the critical angle.
     let ray = Ray::new(DVec3::new(0.0, 10.0, -1.0), DVec3::new(0.0, 0.2, 1.0));
@@ -227,11 +224,7 @@ fn polygon_stop_clips_between_the_blades() {
     // the stop radius: toward a vertex (angle 0) they pass, toward an edge
     // midpoint (30 deg, where the apothem is cos 30 = 0.866) they are cut.
     let from_stop = |angle: f64| {
-        let p = DVec3::new(
-            0.95 * semi * angle.cos(),
-            0.95 * semi * angle.sin(),
-            stop_z - 0.5,
-        );
+        let p = DVec3::new(0.95 * semi * angle.cos(), 0.95 * semi * angle.sin(), stop_z - 0.5);
         system.trace_range(
             Ray {
                 origin: p,
@@ -260,4 +253,72 @@ fn polygon_stop_clips_between_the_blades() {
             .abs()
             < 1e-6
     );
+}
+
+/// The batch path agrees with one-by-one tracing: the same rays blocked at
+/// the same surfaces for the same reasons, the rest equal to rounding.
+fn check_batch(lens: &Lens, rays: &[Ray]) {
+    let system = TraceSystem::new(lens, D);
+    let mut out = Vec::new();
+    system.trace_batch(rays, TraceOptions::PHYSICAL, &mut out);
+    assert_eq!(out.len(), rays.len());
+    for (ray, batch) in rays.iter().zip(&out) {
+        match (system.trace(*ray, TraceOptions::PHYSICAL), *batch) {
+            (
+                Outcome::Passed {
+                    ray: a,
+                    transmittance: ta,
+                },
+                Outcome::Passed {
+                    ray: b,
+                    transmittance: tb,
+                },
+            ) => {
+                assert!((a.origin - b.origin).length() < 1e-9 && (a.direction - b.direction).length() < 1e-12);
+                assert!((ta - tb).abs() < 1e-12);
+            }
+            (one, many) => assert_eq!(one, many),
+        }
+    }
+}
+
+fn fan_of_rays(count: usize, height: f64) -> Vec<Ray> {
+    (0..count)
+        .map(|i| {
+            let f = i as f64;
+            let y = 2.0 * height * (f / count as f64) - height;
+            Ray::new(
+                DVec3::new(0.3 * (f * 0.7).sin(), y, -20.0),
+                DVec3::new(0.0, 0.01 * f - 0.2, 1.0),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn batch_trace_gives_the_same_outcomes_as_one_by_one() {
+    let rays = fan_of_rays(37, 6.5);
+    check_batch(&default_lens(), &rays);
+    let mut out = Vec::new();
+    TraceSystem::new(&default_lens(), D).trace_batch(&rays, TraceOptions::PHYSICAL, &mut out);
+    assert!(
+        out.iter().any(|o| matches!(o, Outcome::Blocked { .. }))
+            && out.iter().any(|o| matches!(o, Outcome::Passed { .. }))
+    );
+}
+
+#[test]
+fn batch_trace_handles_conics_aspheres_polygons_and_tir() {
+    let mut lens = default_lens();
+    lens.surfaces[0].conic = -0.6;
+    lens.surfaces[9].asphere[1] = 2e-6;
+    lens.stop_shape = StopShape::Polygon {
+        blades: 5,
+        rotation_rad: 0.2,
+    };
+    check_batch(&lens, &fan_of_rays(53, 12.0));
+    let mut entry = Surface::spherical(0.0, 10.0, Medium::Constant { index: 1.8 }, 50.0);
+    entry.is_stop = true;
+    let block = Lens::new("block", vec![entry, Surface::spherical(-12.0, 0.0, Medium::Air, 11.0)]);
+    check_batch(&block, &fan_of_rays(29, 11.0));
 }

@@ -9,12 +9,9 @@ use std::path::Path;
 #[test]
 fn every_shipped_lens_loads_and_round_trips() {
     for shipped in &SHIPPED {
-        let lens = shipped
-            .load()
-            .unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
+        let lens = shipped.load().unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
         let text = write_ron_lens(&lens);
-        let again = parse_ron_lens(&text, Path::new("again.ron"))
-            .unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
+        let again = parse_ron_lens(&text, Path::new("again.ron")).unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
         assert_eq!(again, lens, "{} does not round-trip", shipped.id);
         assert_eq!(write_ron_lens(&again), text);
     }
@@ -35,16 +32,8 @@ fn shipped_lenses_have_their_nominal_focal_lengths() {
     for (id, efl, fno) in cases {
         let lens = SHIPPED.iter().find(|l| l.id == id).unwrap().load().unwrap();
         let fo = FirstOrder::compute(&lens, lens.design_wavelength_um).unwrap();
-        assert!(
-            (fo.efl_mm / efl - 1.0).abs() < 0.03,
-            "{id}: EFL {}",
-            fo.efl_mm
-        );
-        assert!(
-            (fo.f_number / fno - 1.0).abs() < 0.05,
-            "{id}: f/{}",
-            fo.f_number
-        );
+        assert!((fo.efl_mm / efl - 1.0).abs() < 0.03, "{id}: EFL {}", fo.efl_mm);
+        assert!((fo.f_number / fno - 1.0).abs() < 0.05, "{id}: f/{}", fo.f_number);
     }
 }
 

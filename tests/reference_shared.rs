@@ -25,13 +25,10 @@ fn every_shared_pbrt_reference_matches() {
         let Some(file) = json["file"].as_str().filter(|f| f.ends_with(".dat")) else {
             continue;
         };
-        let lens: PathBuf = [
-            shared.join("lenses").join(file),
-            shared.join("reference").join(file),
-        ]
-        .into_iter()
-        .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("{file}: lens file not found"));
+        let lens: PathBuf = [shared.join("lenses").join(file), shared.join("reference").join(file)]
+            .into_iter()
+            .find(|p| p.exists())
+            .unwrap_or_else(|| panic!("{file}: lens file not found"));
         failures.extend(
             common::check_reference(&path, &lens)
                 .into_iter()

@@ -65,27 +65,15 @@ fn print_table(r: &Report) {
             r.entrance_pupil_position_mm,
             "mm",
         ),
-        (
-            "entrance pupil diameter",
-            r.entrance_pupil_diameter_mm,
-            "mm",
-        ),
-        (
-            "exit pupil position (from last vertex)",
-            r.exit_pupil_position_mm,
-            "mm",
-        ),
+        ("entrance pupil diameter", r.entrance_pupil_diameter_mm, "mm"),
+        ("exit pupil position (from last vertex)", r.exit_pupil_position_mm, "mm"),
         ("exit pupil diameter", r.exit_pupil_diameter_mm, "mm"),
         ("f-number (infinity)", r.f_number, ""),
         ("lens length", r.lens_length_mm, "mm"),
         ("total track", r.total_track_mm, "mm"),
         ("Petzval sum", r.petzval_sum_per_mm, "1/mm"),
         ("half field (film diagonal)", r.half_field_deg, "deg"),
-        (
-            "on-axis RMS spot (paraxial focus)",
-            r.rms_spot_um_on_axis,
-            "um",
-        ),
+        ("on-axis RMS spot (paraxial focus)", r.rms_spot_um_on_axis, "um"),
         ("longitudinal colour F-C", r.longitudinal_color_mm, "mm"),
     ];
     for (label, value, unit) in rows {
@@ -116,9 +104,7 @@ fn print_table(r: &Report) {
         s.field_deg, s.spherical, s.coma, s.astigmatism, s.petzval, s.distortion
     );
     let f = &r.focus;
-    let at = f
-        .distance_m
-        .map_or_else(|| "infinity".to_owned(), |d| format!("{d} m"));
+    let at = f.distance_m.map_or_else(|| "infinity".to_owned(), |d| format!("{d} m"));
     println!(
         "  focus at {at}: film {:.6} mm behind the last vertex (paraxial {:.6}), magnification {:.5}, working f/{:.4}",
         f.film_distance_mm, f.paraxial_film_distance_mm, f.magnification, f.working_f_number

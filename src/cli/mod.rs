@@ -51,10 +51,7 @@ pub fn resolve_lens(arg: Option<&str>) -> anyhow::Result<(String, Lens)> {
     }
     let shipped = find_shipped(name).with_context(|| {
         let ids: Vec<&str> = SHIPPED.iter().map(|l| l.id).collect();
-        format!(
-            "{name}: no such file, and not a shipped lens ({})",
-            ids.join(", ")
-        )
+        format!("{name}: no such file, and not a shipped lens ({})", ids.join(", "))
     })?;
     Ok((format!("lenses/{}.ron", shipped.id), shipped.load()?))
 }

@@ -73,9 +73,7 @@ impl GlassCatalog {
         CATALOG.get_or_init(|| {
             let glasses = BUILTIN
                 .iter()
-                .flat_map(|(file, text)| {
-                    parse_glass_csv(text, Path::new(file)).expect("embedded glass catalog parses")
-                })
+                .flat_map(|(file, text)| parse_glass_csv(text, Path::new(file)).expect("embedded glass catalog parses"))
                 .collect();
             Self { glasses }
         })
@@ -108,28 +106,17 @@ impl GlassCatalog {
             .glasses
             .iter()
             .filter(|g| normalize_name(&g.name) == key)
-            .filter(|g| {
-                maker_key
-                    .as_ref()
-                    .is_none_or(|m| normalize_name(&g.maker) == *m)
-            })
+            .filter(|g| maker_key.as_ref().is_none_or(|m| normalize_name(&g.maker) == *m))
             .collect();
         match hits.as_slice() {
             [one] => Ok(one),
             [] => Err(LookupError::NotFound {
                 name: name.to_owned(),
-                searched: maker.map_or_else(
-                    || "any built-in catalog".to_owned(),
-                    |m| format!("the {m} catalog"),
-                ),
+                searched: maker.map_or_else(|| "any built-in catalog".to_owned(), |m| format!("the {m} catalog")),
             }),
             many => Err(LookupError::Ambiguous {
                 name: name.to_owned(),
-                makers: many
-                    .iter()
-                    .map(|g| g.maker.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                makers: many.iter().map(|g| g.maker.as_str()).collect::<Vec<_>>().join(", "),
             }),
         }
     }
@@ -157,16 +144,12 @@ mod tests {
     #[test]
     fn builtin_has_all_makers_and_the_schott_glasses() {
         let cat = GlassCatalog::builtin();
-        assert_eq!(
-            cat.makers(),
-            ["SCHOTT", "OHARA", "HIKARI", "CDGM", "HOYA", "SUMITA"]
-        );
+        assert_eq!(cat.makers(), ["SCHOTT", "OHARA", "HIKARI", "CDGM", "HOYA", "SUMITA"]);
         assert_eq!(cat.glasses().len(), 1004);
         for name in [
             "N-BK7", "N-SK16", "N-SF5", "F2", "SF10", "N-LAK9", "N-SSK2", "N-SK2", "F5",
         ] {
-            cat.find(Some("SCHOTT"), name)
-                .unwrap_or_else(|e| panic!("{e}"));
+            cat.find(Some("SCHOTT"), name).unwrap_or_else(|e| panic!("{e}"));
         }
     }
 
@@ -174,10 +157,7 @@ mod tests {
     fn lookup_is_exact_within_a_maker() {
         let cat = GlassCatalog::builtin();
         assert_eq!(cat.find(Some("ohara"), "s-bsl7").unwrap().name, "S-BSL 7");
-        assert!(matches!(
-            cat.find(None, "F2"),
-            Err(LookupError::Ambiguous { .. })
-        ));
+        assert!(matches!(cat.find(None, "F2"), Err(LookupError::Ambiguous { .. })));
         assert_eq!(cat.find(Some("CDGM"), "F2").unwrap().maker, "CDGM");
         assert!(matches!(
             cat.find(Some("SCHOTT"), "N-BK8"),
@@ -198,12 +178,7 @@ mod tests {
             let n = |l| g.dispersion.index_at(l);
             let vd = (n(D_LINE_UM) - 1.0) / (n(F_LINE_UM) - n(C_LINE_UM));
             let (dn, dv) = ((n(D_LINE_UM) - g.nd).abs(), (vd - g.vd).abs());
-            assert!(
-                dn < 2.5e-5 && dv < 0.25,
-                "{} {}: dnd {dn:e} dvd {dv}",
-                g.maker,
-                g.name
-            );
+            assert!(dn < 2.5e-5 && dv < 0.25, "{} {}: dnd {dn:e} dvd {dv}", g.maker, g.name);
         }
     }
 

@@ -37,10 +37,9 @@ pub fn parse_dat(text: &str, path: &Path) -> Result<Lens, FileError> {
             "no surfaces: expected lines of radius, thickness, index, aperture",
         ));
     }
-    let name = path.file_stem().map_or_else(
-        || "pbrt lens".to_owned(),
-        |s| s.to_string_lossy().into_owned(),
-    );
+    let name = path
+        .file_stem()
+        .map_or_else(|| "pbrt lens".to_owned(), |s| s.to_string_lossy().into_owned());
     let mut lens = Lens::new(name, surfaces);
     lens.notes = notes.join("\n");
     validate(&lens).map_err(|source| FileError::InvalidLens {
@@ -69,13 +68,7 @@ fn parse_line(line: &str, number: usize, path: &Path) -> Result<Surface, FileErr
             .parse::<f64>()
             .ok()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| {
-                FileError::parse(
-                    path,
-                    number,
-                    format!("{name} {text:?} is not a finite number"),
-                )
-            })?;
+            .ok_or_else(|| FileError::parse(path, number, format!("{name} {text:?} is not a finite number")))?;
     }
     let [radius, thickness, index, diameter] = v;
     let medium = if index == 0.0 || index == 1.0 {
@@ -100,10 +93,7 @@ pub fn write_dat(lens: &Lens, wavelength_um: f64) -> Result<String, String> {
             ));
         }
         if s.is_stop && s.curvature_per_mm() != 0.0 {
-            return Err(format!(
-                "surface {}: a pbrt stop is flat; this one is curved",
-                i + 1
-            ));
+            return Err(format!("surface {}: a pbrt stop is flat; this one is curved", i + 1));
         }
         if !s.is_stop && s.curvature_per_mm() == 0.0 {
             return Err(format!(
@@ -131,19 +121,12 @@ mod tests {
         let err = parse_dat(text, Path::new("x.dat"))
             .expect_err("should fail")
             .to_string();
-        assert!(
-            err.contains(expected),
-            "{err:?} should contain {expected:?}"
-        );
+        assert!(err.contains(expected), "{err:?} should contain {expected:?}");
     }
 
     #[test]
     fn parses_columns_and_stop() {
-        let lens = parse_dat(
-            "# a lens\n50 5 1.5 20\n0 2 0 10\n-50 0 1 20\n",
-            Path::new("a.dat"),
-        )
-        .unwrap();
+        let lens = parse_dat("# a lens\n50 5 1.5 20\n0 2 0 10\n-50 0 1 20\n", Path::new("a.dat")).unwrap();
         assert_eq!(lens.name, "a");
         assert_eq!(lens.notes, "a lens");
         assert_eq!(lens.surfaces.len(), 3);
@@ -158,10 +141,7 @@ mod tests {
         check_err("50 5 1.5 20\n0 2 0\n", "x.dat:2: expected 4 numbers");
         check_err("50 5 abc 20\n", "x.dat:1: index \"abc\"");
         check_err("# only comments\n", "no surfaces");
-        check_err(
-            "50 5 1.5 20\n-50 0 1 20\n",
-            "no surface is marked as the aperture stop",
-        );
+        check_err("50 5 1.5 20\n-50 0 1 20\n", "no surface is marked as the aperture stop");
         check_err("50 5 1.5 20\n0 2 0 10\n-50 0 1 inf\n", "aperture \"inf\"");
     }
 

@@ -44,11 +44,7 @@ fn parse_row(line: &str) -> Result<Glass, String> {
             .filter(|v| v.is_finite())
             .ok_or_else(|| format!("column {} {:?} is not a number", i + 1, cols[i]))
     };
-    let coeffs = |n: usize| {
-        (0..n)
-            .map(|k| num(3 + k))
-            .collect::<Result<Vec<f64>, String>>()
-    };
+    let coeffs = |n: usize| (0..n).map(|k| num(3 + k)).collect::<Result<Vec<f64>, String>>();
     let dispersion = match cols[2] {
         "sellmeier3" => {
             let c = coeffs(6)?;
@@ -87,7 +83,8 @@ fn to_array<const N: usize>(v: &[f64]) -> [f64; N] {
 mod tests {
     use super::*;
 
-    const HEADER: &str = "maker,name,formula,c1,c2,c3,c4,c5,c6,c7,c8,c9,c10,nd,vd,ne,ve,lambda_min_um,lambda_max_um,status,check\n";
+    const HEADER: &str =
+        "maker,name,formula,c1,c2,c3,c4,c5,c6,c7,c8,c9,c10,nd,vd,ne,ve,lambda_min_um,lambda_max_um,status,check\n";
 
     #[test]
     fn reads_each_formula() {
@@ -109,9 +106,7 @@ mod tests {
     #[test]
     fn errors_name_the_line() {
         let bad = format!("{HEADER}SCHOTT,N-BK7,sellmeier9,1,1,1,1,1,1,,,,,1.5,64,1.5,64,,,,ok\n");
-        let err = parse_glass_csv(&bad, Path::new("t.csv"))
-            .unwrap_err()
-            .to_string();
+        let err = parse_glass_csv(&bad, Path::new("t.csv")).unwrap_err().to_string();
         assert!(err.contains("t.csv:2: unknown formula"), "{err}");
         let short = format!("{HEADER}SCHOTT,N-BK7\n");
         assert!(

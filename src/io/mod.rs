@@ -33,8 +33,6 @@ pub fn parse_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
     {
         Some("dat") => dat::parse_dat(text, path),
         Some("ron") => ron_lens::parse_ron_lens(text, path),
-        _ => Err(FileError::UnknownFormat {
-            path: path.to_owned(),
-        }),
+        _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
     }
 }

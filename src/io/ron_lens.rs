@@ -149,8 +149,7 @@ fn is_false(v: &bool) -> bool {
 
 /// Parses RON lens text; `path` names it in errors.
 pub fn parse_ron_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     let doc: LensDoc = options
         .from_str(text)
         .map_err(|e| FileError::parse(path, e.span.start.line, e.code.to_string()))?;
@@ -175,11 +174,8 @@ pub fn parse_ron_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
 /// Writes `lens` as RON text.
 #[must_use]
 pub fn write_ron_lens(lens: &Lens) -> String {
-    let pretty = ron::ser::PrettyConfig::new()
-        .depth_limit(3)
-        .struct_names(false);
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let pretty = ron::ser::PrettyConfig::new().depth_limit(3).struct_names(false);
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     options
         .to_string_pretty(&doc_from_lens(lens), pretty)
         .unwrap_or_default()
@@ -203,10 +199,7 @@ fn lens_from_doc(doc: &LensDoc, path: &Path) -> Result<Lens, FileError> {
     lens.f_stop = doc.f_stop;
     lens.stop_shape = match doc.stop_shape {
         StopShapeDoc::Circular => StopShape::Circular,
-        StopShapeDoc::Polygon {
-            blades,
-            rotation_deg,
-        } => {
+        StopShapeDoc::Polygon { blades, rotation_deg } => {
             if blades < 3 {
                 return Err(FileError::parse(
                     path,
@@ -237,11 +230,7 @@ fn surface_from_doc(s: &SurfaceDoc, number: usize, path: &Path) -> Result<Surfac
     let mut asphere = [0.0; ASPHERE_TERMS];
     asphere[..s.asphere.len()].copy_from_slice(&s.asphere);
     Ok(Surface {
-        radius_mm: if s.radius_mm == 0.0 {
-            f64::INFINITY
-        } else {
-            s.radius_mm
-        },
+        radius_mm: if s.radius_mm == 0.0 { f64::INFINITY } else { s.radius_mm },
         conic: s.conic,
         asphere,
         thickness_mm: s.thickness_mm,
@@ -257,22 +246,20 @@ fn medium_from_doc(m: &MaterialDoc, number: usize, path: &Path) -> Result<Medium
         MaterialDoc::Index(index) => Medium::Constant { index: *index },
         MaterialDoc::Model { nd, vd } => Medium::Model { nd: *nd, vd: *vd },
         MaterialDoc::Glass { maker, name } => {
-            let glass = GlassCatalog::builtin()
-                .find(maker.as_deref(), name)
-                .map_err(|e| {
-                    let where_ = match e {
-                        LookupError::NotFound { searched, .. } => searched,
-                        LookupError::Ambiguous { makers, .. } => {
-                            format!("one catalog only (made by {makers}: name the maker)")
-                        }
-                    };
-                    FileError::UnknownGlass {
-                        path: path.to_owned(),
-                        surface: number,
-                        glass: name.clone(),
-                        where_,
+            let glass = GlassCatalog::builtin().find(maker.as_deref(), name).map_err(|e| {
+                let where_ = match e {
+                    LookupError::NotFound { searched, .. } => searched,
+                    LookupError::Ambiguous { makers, .. } => {
+                        format!("one catalog only (made by {makers}: name the maker)")
                     }
-                })?;
+                };
+                FileError::UnknownGlass {
+                    path: path.to_owned(),
+                    surface: number,
+                    glass: name.clone(),
+                    where_,
+                }
+            })?;
             Medium::Glass(Box::new(glass.clone()))
         }
     })
@@ -292,10 +279,7 @@ fn doc_from_lens(lens: &Lens) -> LensDoc {
         f_stop: lens.f_stop,
         stop_shape: match lens.stop_shape {
             StopShape::Circular => StopShapeDoc::Circular,
-            StopShape::Polygon {
-                blades,
-                rotation_rad,
-            } => StopShapeDoc::Polygon {
+            StopShape::Polygon { blades, rotation_rad } => StopShapeDoc::Polygon {
                 blades,
                 rotation_deg: rotation_rad.to_degrees(),
             },
@@ -305,17 +289,9 @@ fn doc_from_lens(lens: &Lens) -> LensDoc {
 }
 
 fn doc_from_surface(s: &Surface) -> SurfaceDoc {
-    let used = s
-        .asphere
-        .iter()
-        .rposition(|&a| a != 0.0)
-        .map_or(0, |i| i + 1);
+    let used = s.asphere.iter().rposition(|&a| a != 0.0).map_or(0, |i| i + 1);
     SurfaceDoc {
-        radius_mm: if s.radius_mm.is_infinite() {
-            0.0
-        } else {
-            s.radius_mm
-        },
+        radius_mm: if s.radius_mm.is_infinite() { 0.0 } else { s.radius_mm },
         thickness_mm: s.thickness_mm,
         material: match &s.medium {
             Medium::Air => MaterialDoc::Air,
@@ -350,10 +326,7 @@ mod tests {
         let err = parse_ron_lens(text, Path::new("l.ron"))
             .expect_err("should fail")
             .to_string();
-        assert!(
-            err.contains(expected),
-            "{err:?} should contain {expected:?}"
-        );
+        assert!(err.contains(expected), "{err:?} should contain {expected:?}");
     }
 
     #[test]
@@ -401,17 +374,11 @@ mod tests {
             &SINGLET.replace("version: 1", "version: 9"),
             "unsupported lens format version 9",
         );
-        check_err(
-            &SINGLET.replace("stop: true", "stop: false"),
-            "no surface is marked",
-        );
+        check_err(&SINGLET.replace("stop: true", "stop: false"), "no surface is marked");
         check_err(
             &SINGLET.replace("maker: \"SCHOTT\", name: \"N-BK7\"", "name: \"F2\""),
             "name the maker",
         );
-        check_err(
-            &SINGLET.replace("conic: -0.5", "conic: -0.5, colour: 3"),
-            "colour",
-        );
+        check_err(&SINGLET.replace("conic: -0.5", "conic: -0.5, colour: 3"), "colour");
     }
 }

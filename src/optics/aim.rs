@@ -74,10 +74,7 @@ impl<'a> Aimer<'a> {
     #[must_use]
     pub fn stop_point(&self, object: ObjectPoint, entry: DVec2) -> Option<DVec2> {
         let ray = self.ray_through(object, entry);
-        let before = match self
-            .system
-            .trace_range(ray, TraceOptions::GEOMETRIC, 0, self.stop)
-        {
+        let before = match self.system.trace_range(ray, TraceOptions::GEOMETRIC, 0, self.stop) {
             Outcome::Passed { ray, .. } => ray,
             Outcome::Blocked { .. } => return None,
         };
@@ -161,12 +158,12 @@ fn newton_2d(f: impl Fn(DVec2) -> Option<DVec2>, start: DVec2) -> Option<DVec2> 
         let mut scale = 1.0;
         loop {
             let trial = x - step * scale;
-            if let Some(ft) = f(trial) {
-                if ft.length() < fx.length() || scale < 1e-3 {
-                    x = trial;
-                    fx = ft;
-                    break;
-                }
+            if let Some(ft) = f(trial)
+                && (ft.length() < fx.length() || scale < 1e-3)
+            {
+                x = trial;
+                fx = ft;
+                break;
             }
             scale *= 0.5;
             if scale < 1e-6 {

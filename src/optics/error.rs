@@ -36,9 +36,7 @@ pub enum LensError {
         semi_aperture_mm: f64,
     },
     /// A medium has an index below 1 (or none) somewhere in the visible.
-    #[error(
-        "surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um} um, below 1"
-    )]
+    #[error("surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um} um, below 1")]
     IndexBelowOne {
         /// Surface number.
         surface: usize,
@@ -62,9 +60,7 @@ pub enum LensError {
         limit_mm: f64,
     },
     /// Two neighbouring surfaces cross inside their clear apertures.
-    #[error(
-        "surfaces {surface} and {next} cross each other {height_mm:.3} mm from the axis (gap {gap_mm:.4} mm)"
-    )]
+    #[error("surfaces {surface} and {next} cross each other {height_mm:.3} mm from the axis (gap {gap_mm:.4} mm)")]
     SurfacesCross {
         /// The first surface.
         surface: usize,
@@ -76,9 +72,7 @@ pub enum LensError {
         gap_mm: f64,
     },
     /// The film must sit in air.
-    #[error(
-        "surface {surface}: the medium after the last surface must be air (the film sits in air), not {medium}"
-    )]
+    #[error("surface {surface}: the medium after the last surface must be air (the film sits in air), not {medium}")]
     ImageSpaceNotAir {
         /// The last surface.
         surface: usize,

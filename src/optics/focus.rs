@@ -17,8 +17,10 @@ use super::trace::{Outcome, Ray, TraceOptions};
 
 /// Pupil rings used for the real-ray refinement.
 const FOCUS_RINGS: usize = 12;
-/// Fixed-point passes between object distance and film distance.
-const FOCUS_PASSES: usize = 6;
+/// Fixed-point passes between object distance and film distance (at most).
+const FOCUS_PASSES: usize = 8;
+/// The passes stop once the film moves less than this, mm.
+const FOCUS_TOLERANCE_MM: f64 = 1e-9;
 
 /// Where the lens sits when focused.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,7 +92,13 @@ pub fn focus_with(analyzer: &Analyzer, distance_m: Option<f64>) -> Result<Focus,
             break;
         }
         match best_focus_offset_mm(analyzer, Some(object)) {
-            Some(next) if next.is_finite() => film = next,
+            Some(next) if next.is_finite() => {
+                let converged = (next - film).abs() < FOCUS_TOLERANCE_MM;
+                film = next;
+                if converged {
+                    break;
+                }
+            }
             _ => break,
         }
     }
@@ -117,32 +125,36 @@ pub fn best_focus_offset_mm(analyzer: &Analyzer, object_mm: Option<f64>) -> Opti
     let first = &analyzer.first;
     let epr = 0.5 * first.entrance_pupil_diameter_mm;
     let z_last = analyzer.system.last_vertex_z_mm();
-    let (mut num, mut den) = (0.0, 0.0);
-    for (s, w) in gauss_legendre_unit(FOCUS_RINGS) {
-        let h = s.sqrt() * epr;
-        let ray = match object_mm {
-            None => Ray {
-                origin: DVec3::new(0.0, h, -1.0),
-                direction: DVec3::Z,
-            },
-            Some(o) => {
-                let origin = DVec3::new(0.0, 0.0, -o);
-                Ray::new(
-                    origin,
-                    DVec3::new(0.0, h, first.entrance_pupil_position_mm) - origin,
-                )
+    let rings = gauss_legendre_unit(FOCUS_RINGS);
+    let rays: Vec<Ray> = rings
+        .iter()
+        .map(|&(s, _)| {
+            let h = s.sqrt() * epr;
+            match object_mm {
+                None => Ray {
+                    origin: DVec3::new(0.0, h, -1.0),
+                    direction: DVec3::Z,
+                },
+                Some(o) => {
+                    let origin = DVec3::new(0.0, 0.0, -o);
+                    Ray::new(origin, DVec3::new(0.0, h, first.entrance_pupil_position_mm) - origin)
+                }
             }
-        };
-        if let Outcome::Passed { ray, .. } = analyzer.system.trace(
-            ray,
-            TraceOptions {
-                clip: true,
-                fresnel: false,
-            },
-        ) {
-            let Some(at_vertex) = ray.at_z(z_last) else {
-                continue;
-            };
+        })
+        .collect();
+    let mut outcomes = Vec::with_capacity(rays.len());
+    analyzer.system.trace_batch(
+        &rays,
+        TraceOptions {
+            clip: true,
+            fresnel: false,
+        },
+        &mut outcomes,
+    );
+    let (mut num, mut den) = (0.0, 0.0);
+    for (&(_, w), outcome) in rings.iter().zip(&outcomes) {
+        if let Outcome::Passed { ray, .. } = outcome {
+            let Some(at_vertex) = ray.at_z(z_last) else { continue };
             let m = ray.direction.y / ray.direction.z;
             num += w * at_vertex.y * m;
             den += w * m * m;
@@ -160,10 +172,7 @@ mod tests {
     fn singlet() -> Lens {
         let mut front = Surface::spherical(51.68, 4.0, Medium::Constant { index: 1.5168 }, 6.0);
         front.is_stop = true;
-        Lens::new(
-            "s",
-            vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 6.0)],
-        )
+        Lens::new("s", vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 6.0)])
     }
 
     #[test]

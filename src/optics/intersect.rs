@@ -34,21 +34,53 @@ impl Shape {
     /// Intersects the ray `p + t d` (local frame, `d` unit) with the surface,
     /// returning the hit point. The root nearest the vertex plane is taken,
     /// which is the physical sheet of a lens surface.
+    #[inline(always)]
     pub fn intersect(&self, p: DVec3, d: DVec3) -> Result<DVec3, Miss> {
         if d.z == 0.0 {
             return Err(Miss::NoHit);
         }
+        if self.k == 0.0
+            && !self.has_asphere
+            && self.c != 0.0
+            && let Some(hit) = self.intersect_sphere(p, d)
+        {
+            return hit;
+        }
         // Move to the vertex plane first: short, well-conditioned roots.
         let q = p - d * (p.z / d.z);
         let hit = self.intersect_conic(q, d)?;
-        if self.has_asphere {
-            self.newton(hit, d)
-        } else {
-            Ok(hit)
+        if self.has_asphere { self.newton(hit, d) } else { Ok(hit) }
+    }
+
+    /// Sphere intersection straight from `p`: c |x|^2 - 2 z = 0 along the
+    /// ray is c t^2 + 2 B t + C = 0, whose vertex-sheet root is C / q with
+    /// q = -(B + sign(B) sqrt(B^2 - c C)): one square root, one division, no
+    /// cancellation. That root is the one that tends to the vertex plane as
+    /// c -> 0, which holds while B has the sign of -d.z (the ray starts
+    /// within about R of the vertex); otherwise None and the caller uses the
+    /// vertex-plane form.
+    #[inline(always)]
+    fn intersect_sphere(&self, p: DVec3, d: DVec3) -> Option<Result<DVec3, Miss>> {
+        let c = self.c;
+        let b = c * p.dot(d) - d.z;
+        if (b < 0.0) != (d.z > 0.0) {
+            return None;
         }
+        let cq = c * p.dot(p) - 2.0 * p.z;
+        let disc = b * b - c * cq;
+        if disc < 0.0 {
+            return Some(Err(Miss::NoHit));
+        }
+        let q = -(b + disc.sqrt().copysign(b));
+        let hit = p + d * (cq / q);
+        if 1.0 - c * hit.z <= 0.0 {
+            return Some(Err(Miss::NoHit));
+        }
+        Some(Ok(hit))
     }
 
     /// Conic intersection, from a point `q` on the vertex plane.
+    #[inline(always)]
     fn intersect_conic(&self, q: DVec3, d: DVec3) -> Result<DVec3, Miss> {
         let c = self.c;
         if c == 0.0 {
@@ -77,7 +109,8 @@ impl Shape {
     }
 
     /// Newton iteration on the asphere from a starting point on the ray.
-    fn newton(&self, start: DVec3, d: DVec3) -> Result<DVec3, Miss> {
+    #[inline(never)]
+    pub(crate) fn newton(&self, start: DVec3, d: DVec3) -> Result<DVec3, Miss> {
         let mut p = start;
         for _ in 0..MAX_NEWTON_STEPS {
             let r2 = p.x * p.x + p.y * p.y;
@@ -105,13 +138,7 @@ impl Shape {
             return None;
         }
         let base = self.c * r2 / (1.0 + arg.sqrt());
-        Some(
-            base + self
-                .asphere
-                .iter()
-                .rev()
-                .fold(0.0, |acc, &a| (acc + a) * r2),
-        )
+        Some(base + self.asphere.iter().rev().fold(0.0, |acc, &a| (acc + a) * r2))
     }
 
     /// dz/dr / r at r^2.
@@ -121,11 +148,7 @@ impl Shape {
         if arg <= 0.0 && self.c != 0.0 {
             return None;
         }
-        let base = if self.c == 0.0 {
-            0.0
-        } else {
-            self.c / arg.sqrt()
-        };
+        let base = if self.c == 0.0 { 0.0 } else { self.c / arg.sqrt() };
         let poly = self
             .asphere
             .iter()
@@ -137,14 +160,18 @@ impl Shape {
 
     /// Unit surface normal at a point on the surface, pointing toward -z.
     #[must_use]
+    #[inline(always)]
     pub fn normal(&self, p: DVec3) -> DVec3 {
-        let r2 = p.x * p.x + p.y * p.y;
-        let s = if self.c == 0.0 && !self.has_asphere {
-            0.0
-        } else {
-            self.slope_over_r(r2).unwrap_or(0.0)
-        };
-        DVec3::new(p.x * s, p.y * s, -1.0).normalize()
+        if self.has_asphere {
+            let r2 = p.x * p.x + p.y * p.y;
+            let s = self.slope_over_r(r2).unwrap_or(0.0);
+            return DVec3::new(p.x * s, p.y * s, -1.0).normalize();
+        }
+        // Half the gradient of c (x^2 + y^2) + c (1 + k) z^2 - 2 z. On a
+        // sphere (k = 0) it is already a unit vector: its squared length is
+        // c (c |p|^2 - 2 z) + 1 = 1 on the surface.
+        let n = DVec3::new(self.c * p.x, self.c * p.y, self.c * (1.0 + self.k) * p.z - 1.0);
+        if self.k == 0.0 { n } else { n.normalize() }
     }
 }
 
@@ -160,7 +187,15 @@ pub struct Refracted {
 /// Refracts unit direction `d` at unit normal `n` going from index `n1` to
 /// `n2`; None on total internal reflection. The normal may face either way.
 #[must_use]
+#[inline(always)]
 pub fn try_refract(d: DVec3, n: DVec3, n1: f64, n2: f64, fresnel: bool) -> Option<Refracted> {
+    try_refract_eta(d, n, n1, n2, n1 / n2, fresnel)
+}
+
+/// [`try_refract`] with the index ratio `eta` = n1 / n2 precomputed.
+#[must_use]
+#[inline(always)]
+pub fn try_refract_eta(d: DVec3, n: DVec3, n1: f64, n2: f64, eta: f64, fresnel: bool) -> Option<Refracted> {
     let mut cos_i = -n.dot(d);
     let normal = if cos_i < 0.0 {
         cos_i = -cos_i;
@@ -168,7 +203,6 @@ pub fn try_refract(d: DVec3, n: DVec3, n1: f64, n2: f64, fresnel: bool) -> Optio
     } else {
         n
     };
-    let eta = n1 / n2;
     let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
     if sin2_t > 1.0 {
         return None;
@@ -186,12 +220,17 @@ pub fn try_refract(d: DVec3, n: DVec3, n1: f64, n2: f64, fresnel: bool) -> Optio
     })
 }
 
-/// Unpolarised Fresnel power transmittance, 1 - (Rs + Rp) / 2.
+/// Unpolarised Fresnel power transmittance, 1 - (Rs + Rp) / 2, with a
+/// single division: Rs + Rp = ((a-b)^2 (c+d)^2 + (c-d)^2 (a+b)^2) / ((a+b)(c+d))^2.
 #[must_use]
+#[inline(always)]
 pub fn fresnel_transmittance(cos_i: f64, cos_t: f64, n1: f64, n2: f64) -> f64 {
-    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
-    let rp = (n2 * cos_i - n1 * cos_t) / (n2 * cos_i + n1 * cos_t);
-    1.0 - 0.5 * (rs * rs + rp * rp)
+    let (a, b) = (n1 * cos_i, n2 * cos_t);
+    let (c, d) = (n2 * cos_i, n1 * cos_t);
+    let (s_num, s_den) = (a - b, a + b);
+    let (p_num, p_den) = (c - d, c + d);
+    let den = s_den * p_den;
+    1.0 - 0.5 * ((s_num * p_den).powi(2) + (p_num * s_den).powi(2)) / (den * den)
 }
 
 #[cfg(test)]
@@ -248,10 +287,7 @@ mod tests {
         let theta: f64 = 0.4;
         let d = DVec3::new(theta.sin(), 0.0, theta.cos());
         let r = try_refract(d, n, 1.0, 1.5, true).unwrap();
-        assert!(
-            (r.direction.x - theta.sin() / 1.5).abs() < 1e-15,
-            "n1 sin = n2 sin"
-        );
+        assert!((r.direction.x - theta.sin() / 1.5).abs() < 1e-15, "n1 sin = n2 sin");
         assert!((r.direction.length() - 1.0).abs() < 1e-15);
         let normal = try_refract(DVec3::Z, n, 1.0, 1.5, true).unwrap();
         let reflect = (0.5f64 / 2.5).powi(2);

@@ -31,10 +31,7 @@ impl StopShape {
         }
         match *self {
             Self::Circular => true,
-            Self::Polygon {
-                blades,
-                rotation_rad,
-            } => {
+            Self::Polygon { blades, rotation_rad } => {
                 let n = f64::from(blades.max(3));
                 let sector = std::f64::consts::TAU / n;
                 // Angle from the nearest edge's normal, which sits halfway
@@ -168,11 +165,7 @@ impl Lens {
     #[must_use]
     pub fn indices_at(&self, wavelength_um: f64) -> Vec<f64> {
         std::iter::once(1.0)
-            .chain(
-                self.surfaces
-                    .iter()
-                    .map(|s| s.medium.index_at(wavelength_um)),
-            )
+            .chain(self.surfaces.iter().map(|s| s.medium.index_at(wavelength_um)))
             .collect()
     }
 }

@@ -50,10 +50,7 @@ impl Dispersion {
             Self::Power9(a) => {
                 let inv = 1.0 / l2;
                 a[0] + l2 * (a[1] + l2 * a[2])
-                    + inv
-                        * (a[3]
-                            + inv
-                                * (a[4] + inv * (a[5] + inv * (a[6] + inv * (a[7] + inv * a[8])))))
+                    + inv * (a[3] + inv * (a[4] + inv * (a[5] + inv * (a[6] + inv * (a[7] + inv * a[8])))))
             }
         };
         n2.sqrt()
@@ -152,11 +149,7 @@ fn model_index(nd: f64, vd: f64, wavelength_um: f64) -> f64 {
 pub fn abbe_number(medium: &Medium) -> f64 {
     let nd = medium.index_at(D_LINE_UM);
     let df = medium.index_at(F_LINE_UM) - medium.index_at(C_LINE_UM);
-    if df == 0.0 {
-        f64::INFINITY
-    } else {
-        (nd - 1.0) / df
-    }
+    if df == 0.0 { f64::INFINITY } else { (nd - 1.0) / df }
 }
 
 #[cfg(test)]

@@ -15,6 +15,7 @@ pub mod seidel;
 pub mod surface;
 pub mod thick_lens;
 pub mod trace;
+mod trace_batch;
 pub mod validate;
 
 pub use error::LensError;

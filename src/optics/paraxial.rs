@@ -95,11 +95,7 @@ impl ParaxialModel {
         validate(lens)?;
         check_wavelength(wavelength_um)?;
         let indices = lens.indices_at(wavelength_um);
-        let curvatures: Vec<f64> = lens
-            .surfaces
-            .iter()
-            .map(|s| s.paraxial_curvature())
-            .collect();
+        let curvatures: Vec<f64> = lens.surfaces.iter().map(|s| s.paraxial_curvature()).collect();
         let powers = curvatures
             .iter()
             .enumerate()
@@ -236,11 +232,7 @@ impl FirstOrder {
     }
 
     /// Computes the first-order data from a prepared model.
-    pub fn from_model(
-        model: &ParaxialModel,
-        lens_length_mm: f64,
-        wavelength_um: f64,
-    ) -> Result<Self, LensError> {
+    pub fn from_model(model: &ParaxialModel, lens_length_mm: f64, wavelength_um: f64) -> Result<Self, LensError> {
         let n_image = model.indices[model.len()];
         let sys = model.matrix(0, model.len() - 1);
         let power = -sys.c;
@@ -257,17 +249,13 @@ impl FirstOrder {
         let nodal_shift = (n_image - 1.0) / power;
         let to_stop = model.matrix_to_stop();
         if to_stop.a.abs() < 1e-15 {
-            return Err(LensError::Afocal(
-                "the stop is imaged to infinity in object space",
-            ));
+            return Err(LensError::Afocal("the stop is imaged to infinity in object space"));
         }
         let entrance_pupil_position_mm = to_stop.b / to_stop.a;
         let entrance_pupil_diameter_mm = 2.0 * model.stop_semi_aperture_mm / to_stop.a.abs();
         let from_stop = model.matrix(model.stop, model.len() - 1);
         if from_stop.d.abs() < 1e-15 {
-            return Err(LensError::Afocal(
-                "the stop is imaged to infinity in image space",
-            ));
+            return Err(LensError::Afocal("the stop is imaged to infinity in image space"));
         }
         let exit_pupil_position_mm = -from_stop.b * n_image / from_stop.d;
         let exit_pupil_diameter_mm = 2.0 * model.stop_semi_aperture_mm / from_stop.d.abs();
@@ -327,10 +315,7 @@ mod tests {
     fn singlet(r1: f64, r2: f64, t: f64, n: f64) -> Lens {
         let mut front = Surface::spherical(r1, t, Medium::Constant { index: n }, 5.0);
         front.is_stop = true;
-        Lens::new(
-            "singlet",
-            vec![front, Surface::spherical(r2, 0.0, Medium::Air, 5.0)],
-        )
+        Lens::new("singlet", vec![front, Surface::spherical(r2, 0.0, Medium::Air, 5.0)])
     }
 
     fn close(a: f64, b: f64) {
@@ -395,9 +380,6 @@ mod tests {
         // At unit magnification (object 2f before the front principal
         // plane) N_w = N (1 + |m| / m_p) with m_p the pupil magnification.
         let at_unit = working_f_number(&model, &fo, 2.0 * fo.efl_mm - fo.front_principal_plane_mm);
-        close(
-            at_unit,
-            fo.f_number * (1.0 + 1.0 / fo.pupil_magnification()),
-        );
+        close(at_unit, fo.f_number * (1.0 + 1.0 / fo.pupil_magnification()));
     }
 }

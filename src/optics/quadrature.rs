@@ -52,10 +52,7 @@ mod tests {
             for degree in 0..(2 * n) {
                 let integral: f64 = rule.iter().map(|(x, w)| w * x.powi(degree as i32)).sum();
                 let exact = 1.0 / (degree as f64 + 1.0);
-                assert!(
-                    (integral - exact).abs() < 1e-13,
-                    "n {n} degree {degree}: {integral}"
-                );
+                assert!((integral - exact).abs() < 1e-13, "n {n} degree {degree}: {integral}");
             }
         }
     }

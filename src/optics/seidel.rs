@@ -55,8 +55,7 @@ impl SeidelSums {
             let s5 = if a == 0.0 { 0.0 } else { abar / a * (s3 + s4) };
             // Fourth-order sag beyond the paraxial sphere of curvature c.
             let c0 = surface.curvature_per_mm();
-            let quartic =
-                c0.powi(3) * (1.0 + surface.conic) / 8.0 + surface.asphere[1] - c.powi(3) / 8.0;
+            let quartic = c0.powi(3) * (1.0 + surface.conic) / 8.0 + surface.asphere[1] - c.powi(3) / 8.0;
             let k = 8.0 * quartic * (n2 - n);
             let (y, yb) = (m.y, ch.y);
             sums.spherical += s1 + k * y.powi(4);
@@ -81,10 +80,7 @@ mod tests {
         // is a positive S_I in Welford's convention.
         let mut front = Surface::spherical(50.0, 2.0, Medium::Constant { index: 1.5 }, 8.0);
         front.is_stop = true;
-        let lens = Lens::new(
-            "pcx",
-            vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 8.0)],
-        );
+        let lens = Lens::new("pcx", vec![front, Surface::spherical(0.0, 0.0, Medium::Air, 8.0)]);
         let model = ParaxialModel::new(&lens, 0.5875618).unwrap();
         let first = FirstOrder::from_model(&model, lens.length_mm(), 0.5875618).unwrap();
         let s = SeidelSums::compute(&lens, &model, &first, 0.1);
@@ -92,10 +88,6 @@ mod tests {
         // Petzval sum for a thin lens: H^2 phi / n.
         let h = 0.1f64.tan() * 8.0;
         let thin = h * h * (0.5 / 50.0) / 1.5;
-        assert!(
-            (s.petzval - thin).abs() < 1e-3 * thin,
-            "{} vs {thin}",
-            s.petzval
-        );
+        assert!((s.petzval - thin).abs() < 1e-3 * thin, "{} vs {thin}", s.petzval);
     }
 }

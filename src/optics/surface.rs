@@ -40,18 +40,9 @@ pub struct Surface {
 impl Surface {
     /// A spherical (or flat, for `radius_mm` = 0 or infinite) surface.
     #[must_use]
-    pub fn spherical(
-        radius_mm: f64,
-        thickness_mm: f64,
-        medium: Medium,
-        semi_aperture_mm: f64,
-    ) -> Self {
+    pub fn spherical(radius_mm: f64, thickness_mm: f64, medium: Medium, semi_aperture_mm: f64) -> Self {
         Self {
-            radius_mm: if radius_mm == 0.0 {
-                f64::INFINITY
-            } else {
-                radius_mm
-            },
+            radius_mm: if radius_mm == 0.0 { f64::INFINITY } else { radius_mm },
             conic: 0.0,
             asphere: [0.0; ASPHERE_TERMS],
             thickness_mm,
@@ -130,10 +121,7 @@ mod tests {
 
     fn check_sag(s: &Surface, r: f64, expected: f64) {
         let got = s.sag(r * r).expect("surface exists");
-        assert!(
-            (got - expected).abs() < 1e-12,
-            "sag({r}) = {got}, expected {expected}"
-        );
+        assert!((got - expected).abs() < 1e-12, "sag({r}) = {got}, expected {expected}");
     }
 
     #[test]
@@ -163,8 +151,7 @@ mod tests {
         s.asphere = [0.002, -1e-4, 3e-6, 0.0, 0.0, 0.0, 0.0, 1e-14];
         for r in [0.3, 1.0, 3.0, 4.5] {
             let h = 1e-6;
-            let fd =
-                (s.sag((r + h) * (r + h)).unwrap() - s.sag((r - h) * (r - h)).unwrap()) / (2.0 * h);
+            let fd = (s.sag((r + h) * (r + h)).unwrap() - s.sag((r - h) * (r - h)).unwrap()) / (2.0 * h);
             let an = s.slope_over_r(r * r).unwrap() * r;
             assert!((fd - an).abs() < 1e-8, "r {r}: fd {fd} analytic {an}");
         }

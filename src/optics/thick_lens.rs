@@ -75,10 +75,7 @@ mod tests {
     fn matches_a_paraxial_trace_of_a_thick_singlet() {
         let mut front = Surface::spherical(30.0, 8.0, Medium::Constant { index: 1.6 }, 6.0);
         front.is_stop = true;
-        let lens = Lens::new(
-            "s",
-            vec![front, Surface::spherical(-80.0, 0.0, Medium::Air, 6.0)],
-        );
+        let lens = Lens::new("s", vec![front, Surface::spherical(-80.0, 0.0, Medium::Air, 6.0)]);
         let model = ParaxialModel::new(&lens, 0.5875618).unwrap();
         let first = FirstOrder::from_model(&model, lens.length_mm(), 0.5875618).unwrap();
         let thick = ThickLens::from_first_order(&first);

@@ -6,7 +6,7 @@
 
 use glam::DVec3;
 
-use super::intersect::{Miss, Shape, try_refract};
+use super::intersect::{Miss, Shape, try_refract_eta};
 use super::lens::{Lens, StopShape};
 
 /// A ray: a point and a unit direction, in the lens frame (mm).
@@ -31,8 +31,7 @@ impl Ray {
     /// The point where the ray crosses the plane z = `z_mm`, if it does.
     #[must_use]
     pub fn at_z(&self, z_mm: f64) -> Option<DVec3> {
-        (self.direction.z != 0.0)
-            .then(|| self.origin + self.direction * ((z_mm - self.origin.z) / self.direction.z))
+        (self.direction.z != 0.0).then(|| self.origin + self.direction * ((z_mm - self.origin.z) / self.direction.z))
     }
 }
 
@@ -114,21 +113,25 @@ pub enum Direction {
 
 /// One surface, prepared for tracing at one wavelength.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Prepared {
-    shape: Shape,
-    vertex_z_mm: f64,
-    semi_aperture2: f64,
-    semi_aperture_mm: f64,
-    n_before: f64,
-    n_after: f64,
-    is_stop: bool,
+pub(crate) struct Prepared {
+    pub(crate) shape: Shape,
+    pub(crate) vertex_z_mm: f64,
+    pub(crate) semi_aperture2: f64,
+    pub(crate) semi_aperture_mm: f64,
+    pub(crate) n_before: f64,
+    pub(crate) n_after: f64,
+    /// n_before / n_after, for object-to-film tracing.
+    pub(crate) eta_forward: f64,
+    /// n_after / n_before, for film-to-object tracing.
+    pub(crate) eta_reverse: f64,
+    pub(crate) is_stop: bool,
 }
 
 /// A lens prepared for exact tracing at one wavelength.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceSystem {
-    surfaces: Vec<Prepared>,
-    stop_shape: StopShape,
+    pub(crate) surfaces: Vec<Prepared>,
+    pub(crate) stop_shape: StopShape,
     wavelength_um: f64,
 }
 
@@ -149,6 +152,8 @@ impl TraceSystem {
                 semi_aperture_mm: s.semi_aperture_mm,
                 n_before: indices[i],
                 n_after: indices[i + 1],
+                eta_forward: indices[i] / indices[i + 1],
+                eta_reverse: indices[i + 1] / indices[i],
                 is_stop: s.is_stop,
             })
             .collect();
@@ -202,16 +207,13 @@ impl TraceSystem {
         let mut transmittance = 1.0;
         for i in (0..self.surfaces.len()).rev() {
             let s = &self.surfaces[i];
-            match self.step(s, current, options, s.n_after, s.n_before) {
+            match self.step(s, current, options, false) {
                 Ok((next, t)) => {
                     current = next;
                     transmittance *= t;
                 }
                 Err(reason) => {
-                    return Outcome::Blocked {
-                        surface: i + 1,
-                        reason,
-                    };
+                    return Outcome::Blocked { surface: i + 1, reason };
                 }
             }
         }
@@ -221,6 +223,16 @@ impl TraceSystem {
         }
     }
 
+    /// Traces many rays object-to-film, writing one outcome per ray into
+    /// `out` (cleared first). The same physics as [`Self::trace`] (equal to
+    /// within rounding), several times faster: rays travel in lanes of
+    /// structure-of-arrays data, surface by surface, in branch-free loops
+    /// the compiler vectorises (AVX2 when the CPU has it). See
+    /// [`super::trace_batch`].
+    pub fn trace_batch(&self, rays: &[Ray], options: TraceOptions, out: &mut Vec<Outcome>) {
+        super::trace_batch::trace_batch(self, rays, options, out);
+    }
+
     /// Traces object-to-film through surfaces `from..to` (0-based, `to`
     /// exclusive), e.g. up to the stop for ray aiming.
     #[must_use]
@@ -228,16 +240,13 @@ impl TraceSystem {
         let mut current = ray;
         let mut transmittance = 1.0;
         for (i, s) in self.surfaces.iter().enumerate().take(to).skip(from) {
-            match self.step(s, current, options, s.n_before, s.n_after) {
+            match self.step(s, current, options, true) {
                 Ok((next, t)) => {
                     current = next;
                     transmittance *= t;
                 }
                 Err(reason) => {
-                    return Outcome::Blocked {
-                        surface: i + 1,
-                        reason,
-                    };
+                    return Outcome::Blocked { surface: i + 1, reason };
                 }
             }
         }
@@ -255,7 +264,7 @@ impl TraceSystem {
         let mut current = ray;
         let mut transmittance = 1.0;
         for (i, s) in self.surfaces.iter().enumerate() {
-            match self.step(s, current, options, s.n_before, s.n_after) {
+            match self.step(s, current, options, true) {
                 Ok((next, t)) => {
                     path.push(next.origin);
                     current = next;
@@ -265,13 +274,7 @@ impl TraceSystem {
                     if let Some(hit) = self.hit_point(s, current) {
                         path.push(hit);
                     }
-                    return (
-                        path,
-                        Outcome::Blocked {
-                            surface: i + 1,
-                            reason,
-                        },
-                    );
+                    return (path, Outcome::Blocked { surface: i + 1, reason });
                 }
             }
         }
@@ -293,10 +296,7 @@ impl TraceSystem {
     /// Largest clear semi-aperture of any surface, mm.
     #[must_use]
     pub fn max_semi_aperture_mm(&self) -> f64 {
-        self.surfaces
-            .iter()
-            .map(|s| s.semi_aperture_mm)
-            .fold(0.0, f64::max)
+        self.surfaces.iter().map(|s| s.semi_aperture_mm).fold(0.0, f64::max)
     }
 
     /// Where a ray meets surface `s`, ignoring apertures (for drawing).
@@ -310,14 +310,12 @@ impl TraceSystem {
 
     /// Intersect, clip and refract at one surface.
     #[inline]
-    fn step(
-        &self,
-        s: &Prepared,
-        ray: Ray,
-        options: TraceOptions,
-        n1: f64,
-        n2: f64,
-    ) -> Result<(Ray, f64), BlockReason> {
+    fn step(&self, s: &Prepared, ray: Ray, options: TraceOptions, forward: bool) -> Result<(Ray, f64), BlockReason> {
+        let (n1, n2, eta) = if forward {
+            (s.n_before, s.n_after, s.eta_forward)
+        } else {
+            (s.n_after, s.n_before, s.eta_reverse)
+        };
         let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
         let local = s
             .shape
@@ -330,7 +328,7 @@ impl TraceSystem {
             self.clip(s, local)?;
         }
         let normal = s.shape.normal(local);
-        let refracted = try_refract(ray.direction, normal, n1, n2, options.fresnel)
+        let refracted = try_refract_eta(ray.direction, normal, n1, n2, eta, options.fresnel)
             .ok_or(BlockReason::TotalInternalReflection)?;
         Ok((
             Ray {
@@ -341,21 +339,15 @@ impl TraceSystem {
         ))
     }
 
+    #[inline(always)]
     fn clip(&self, s: &Prepared, local: DVec3) -> Result<(), BlockReason> {
         let r2 = local.x * local.x + local.y * local.y;
         if s.is_stop {
             let inside = match self.stop_shape {
                 StopShape::Circular => r2 <= s.semi_aperture2,
-                shape => shape.contains_normalized(
-                    local.x / s.semi_aperture_mm,
-                    local.y / s.semi_aperture_mm,
-                ),
+                shape => shape.contains_normalized(local.x / s.semi_aperture_mm, local.y / s.semi_aperture_mm),
             };
-            return if inside {
-                Ok(())
-            } else {
-                Err(BlockReason::Stop)
-            };
+            return if inside { Ok(()) } else { Err(BlockReason::Stop) };
         }
         if r2 > s.semi_aperture2 {
             Err(BlockReason::Aperture)

@@ -7,13 +7,7 @@ use super::medium::VISIBLE_RANGE_UM;
 use super::surface::Surface;
 
 /// Wavelengths at which media are checked to have an index of at least 1.
-const CHECK_WAVELENGTHS_UM: [f64; 5] = [
-    VISIBLE_RANGE_UM.0,
-    0.4861327,
-    0.5875618,
-    0.6562725,
-    VISIBLE_RANGE_UM.1,
-];
+const CHECK_WAVELENGTHS_UM: [f64; 5] = [VISIBLE_RANGE_UM.0, 0.4861327, 0.5875618, 0.6562725, VISIBLE_RANGE_UM.1];
 /// Heights sampled per surface pair when looking for crossings.
 const CROSSING_SAMPLES: usize = 48;
 /// Surfaces may touch (edge contact) within this tolerance, in mm.
@@ -55,10 +49,7 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
         if v.is_finite() {
             Ok(())
         } else {
-            Err(LensError::NotFinite {
-                surface: number,
-                field,
-            })
+            Err(LensError::NotFinite { surface: number, field })
         }
     };
     if s.radius_mm.is_nan() || s.radius_mm == 0.0 {
@@ -79,18 +70,16 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
             semi_aperture_mm: s.semi_aperture_mm,
         });
     }
-    if let Some(limit_mm) = conic_limit_mm(s) {
-        if s.semi_aperture_mm > limit_mm {
-            return Err(LensError::ApertureBeyondSurface {
-                surface: number,
-                semi_aperture_mm: s.semi_aperture_mm,
-                limit_mm,
-            });
-        }
-    }
-    if s.sag(s.semi_aperture_mm.powi(2))
-        .is_none_or(|z| !z.is_finite())
+    if let Some(limit_mm) = conic_limit_mm(s)
+        && s.semi_aperture_mm > limit_mm
     {
+        return Err(LensError::ApertureBeyondSurface {
+            surface: number,
+            semi_aperture_mm: s.semi_aperture_mm,
+            limit_mm,
+        });
+    }
+    if s.sag(s.semi_aperture_mm.powi(2)).is_none_or(|z| !z.is_finite()) {
         return Err(LensError::NotFinite {
             surface: number,
             field: "sag at the clear aperture",
@@ -138,8 +127,7 @@ fn check_crossings(lens: &Lens) -> Result<(), LensError> {
         let worst = (0..=CROSSING_SAMPLES)
             .map(|k| {
                 let r = r_max * k as f64 / CROSSING_SAMPLES as f64;
-                let gap =
-                    a.thickness_mm + b.sag(r * r).unwrap_or(0.0) - a.sag(r * r).unwrap_or(0.0);
+                let gap = a.thickness_mm + b.sag(r * r).unwrap_or(0.0) - a.sag(r * r).unwrap_or(0.0);
                 (r, gap)
             })
             .fold((0.0, f64::INFINITY), |w, c| if c.1 < w.1 { c } else { w });
@@ -172,13 +160,8 @@ mod tests {
     fn check(edit: impl FnOnce(&mut Lens), expected: &str) {
         let mut lens = singlet();
         edit(&mut lens);
-        let err = validate(&lens)
-            .expect_err("lens should be invalid")
-            .to_string();
-        assert!(
-            err.contains(expected),
-            "message {err:?} should contain {expected:?}"
-        );
+        let err = validate(&lens).expect_err("lens should be invalid").to_string();
+        assert!(err.contains(expected), "message {err:?} should contain {expected:?}");
     }
 
     #[test]
@@ -189,14 +172,8 @@ mod tests {
     #[test]
     fn each_problem_names_its_surface() {
         check(|l| l.surfaces[0].is_stop = false, "no surface is marked");
-        check(
-            |l| l.surfaces[1].is_stop = true,
-            "surfaces 1 and 2 are both",
-        );
-        check(
-            |l| l.surfaces[1].thickness_mm = f64::NAN,
-            "surface 2: thickness",
-        );
+        check(|l| l.surfaces[1].is_stop = true, "surfaces 1 and 2 are both");
+        check(|l| l.surfaces[1].thickness_mm = f64::NAN, "surface 2: thickness");
         check(
             |l| l.surfaces[0].medium = Medium::Constant { index: 0.9 },
             "surface 1: the medium",
@@ -205,14 +182,8 @@ mod tests {
             |l| l.surfaces[1].semi_aperture_mm = 60.0,
             "surface 2: clear semi-aperture 60",
         );
-        check(
-            |l| l.surfaces[0].semi_aperture_mm = -1.0,
-            "must be positive",
-        );
-        check(
-            |l| l.surfaces[0].thickness_mm = 0.5,
-            "surfaces 1 and 2 cross",
-        );
+        check(|l| l.surfaces[0].semi_aperture_mm = -1.0, "must be positive");
+        check(|l| l.surfaces[0].thickness_mm = 0.5, "surfaces 1 and 2 cross");
         check(
             |l| l.surfaces[1].medium = Medium::Constant { index: 1.2 },
             "must be air",

@@ -34,8 +34,7 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
         fields_deg: Some(fields),
         focus_m: None,
     };
-    let report =
-        analyze(&lens, &options).unwrap_or_else(|e| panic!("{}: {e}", lens_path.display()));
+    let report = analyze(&lens, &options).unwrap_or_else(|e| panic!("{}: {e}", lens_path.display()));
     let got = serde_json::to_value(&report).expect("report serialises");
     let mut failures = Vec::new();
     let mut check = |what: String, actual: Option<f64>, expected: f64, rel: f64, abs: f64| {
@@ -60,12 +59,7 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
         }
     }
     let ours = got["chief_rays"].as_array().cloned().unwrap_or_default();
-    for (i, c) in reference["chief_rays"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .enumerate()
-    {
+    for (i, c) in reference["chief_rays"].as_array().into_iter().flatten().enumerate() {
         let field = c["field_deg"].as_f64().unwrap_or(f64::NAN);
         let mine = ours.get(i).cloned().unwrap_or(Value::Null);
         check(
@@ -98,9 +92,7 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
 /// Asserts that the shipped pbrt lens `file` matches its reference.
 pub fn assert_matches_reference(file: &str) {
     let stem = file.trim_end_matches(".dat");
-    let reference = root()
-        .join("tests/data/reference")
-        .join(format!("{stem}.json"));
+    let reference = root().join("tests/data/reference").join(format!("{stem}.json"));
     let failures = check_reference(&reference, &root().join("lenses/pbrt").join(file));
     assert!(failures.is_empty(), "{file}:\n{}", failures.join("\n"));
 }

@@ -56,11 +56,7 @@ impl ChiefRay {
 /// Traces the chief ray at `field_rad` (object at infinity) through the
 /// centre of the real stop, ignoring clear apertures, and evaluates its
 /// height on the plane z = `image_z_mm` (lens frame).
-pub fn chief_ray(
-    analyzer: &Analyzer,
-    field_rad: f64,
-    image_z_mm: f64,
-) -> Result<ChiefRay, LensError> {
+pub fn chief_ray(analyzer: &Analyzer, field_rad: f64, image_z_mm: f64) -> Result<ChiefRay, LensError> {
     let field_deg = field_rad.to_degrees();
     let fail = |reason: &str| LensError::NoChiefRay {
         field_deg,
@@ -119,11 +115,7 @@ pub struct DistortionPoint {
 /// Distortion from the axis to `max_field_rad` in `steps` equal steps, on
 /// the paraxial focal plane. Fields whose chief ray fails are left out.
 #[must_use]
-pub fn distortion_curve(
-    analyzer: &Analyzer,
-    max_field_rad: f64,
-    steps: usize,
-) -> Vec<DistortionPoint> {
+pub fn distortion_curve(analyzer: &Analyzer, max_field_rad: f64, steps: usize) -> Vec<DistortionPoint> {
     let z = analyzer.paraxial_focus_z_mm();
     let efl = analyzer.first.efl_mm;
     (1..=steps.max(1))
@@ -146,9 +138,7 @@ pub fn distortion_curve(
 #[must_use]
 pub fn max_field_rad(analyzer: &Analyzer, image_height_mm: f64) -> f64 {
     let z = analyzer.paraxial_focus_z_mm();
-    let reaches = |field: f64| {
-        chief_ray(analyzer, field, z).is_ok_and(|c| c.image_height_mm.abs() < image_height_mm)
-    };
+    let reaches = |field: f64| chief_ray(analyzer, field, z).is_ok_and(|c| c.image_height_mm.abs() < image_height_mm);
     let (mut lo, mut hi) = (0.0, 89.9f64.to_radians());
     if reaches(hi) {
         return hi;

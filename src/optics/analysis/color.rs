@@ -22,16 +22,11 @@ pub struct ChromaticAberration {
 
 /// Longitudinal colour and the lateral colour at `field_rad`, with the
 /// image plane at the paraxial focus of `primary`.
-pub fn chromatic_aberration(
-    lens: &Lens,
-    primary: &Analyzer,
-    field_rad: f64,
-) -> Result<ChromaticAberration, LensError> {
+pub fn chromatic_aberration(lens: &Lens, primary: &Analyzer, field_rad: f64) -> Result<ChromaticAberration, LensError> {
     let f = Analyzer::new(lens, F_LINE_UM)?;
     let c = Analyzer::new(lens, C_LINE_UM)?;
     let z = primary.paraxial_focus_z_mm();
-    let lateral_mm =
-        chief_ray(&f, field_rad, z)?.image_height_mm - chief_ray(&c, field_rad, z)?.image_height_mm;
+    let lateral_mm = chief_ray(&f, field_rad, z)?.image_height_mm - chief_ray(&c, field_rad, z)?.image_height_mm;
     Ok(ChromaticAberration {
         longitudinal_mm: f.first.bfl_mm - c.first.bfl_mm,
         field_deg: field_rad.to_degrees(),

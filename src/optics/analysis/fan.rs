@@ -63,9 +63,7 @@ pub struct FanSpec {
 /// Traces a ray fan. Rays are aimed at points of the real stop.
 pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> {
     let chief = chief_ray(analyzer, spec.field_rad, spec.image_z_mm)?;
-    let reference = spec
-        .reference_mm
-        .unwrap_or(DVec2::new(0.0, chief.image_height_mm));
+    let reference = spec.reference_mm.unwrap_or(DVec2::new(0.0, chief.image_height_mm));
     let aimer = analyzer.aimer();
     let object = ObjectPoint::AtInfinity {
         field_rad: spec.field_rad,

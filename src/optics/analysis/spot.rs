@@ -48,11 +48,7 @@ impl SpotDiagram {
                 launched,
             };
         }
-        let centroid_mm = points
-            .iter()
-            .map(|p| p.position_mm * p.weight)
-            .sum::<DVec2>()
-            / total;
+        let centroid_mm = points.iter().map(|p| p.position_mm * p.weight).sum::<DVec2>() / total;
         let ms = points
             .iter()
             .map(|p| p.weight * (p.position_mm - centroid_mm).length_squared())
@@ -74,18 +70,13 @@ impl SpotDiagram {
 
 /// Ring sample positions in the unit disc with their area weights.
 fn pupil_rings(rings: usize, spokes: usize) -> impl Iterator<Item = (DVec2, f64)> {
-    gauss_legendre_unit(rings)
-        .into_iter()
-        .flat_map(move |(s, w)| {
-            let rho = s.sqrt();
-            (0..spokes).map(move |k| {
-                let phi = std::f64::consts::TAU * (k as f64 + 0.5) / spokes as f64;
-                (
-                    DVec2::new(rho * phi.cos(), rho * phi.sin()),
-                    w / spokes as f64,
-                )
-            })
+    gauss_legendre_unit(rings).into_iter().flat_map(move |(s, w)| {
+        let rho = s.sqrt();
+        (0..spokes).map(move |k| {
+            let phi = std::f64::consts::TAU * (k as f64 + 0.5) / spokes as f64;
+            (DVec2::new(rho * phi.cos(), rho * phi.sin()), w / spokes as f64)
         })
+    })
 }
 
 /// Spot diagram for a field at infinity, rays aimed at the real stop
@@ -108,13 +99,7 @@ pub fn spot_diagram(
         .filter_map(|(p, weight)| {
             launched += 1;
             let entry = aimer.aim(object, p * stop_radius, chief)?;
-            land(
-                analyzer,
-                aimer.ray_through(object, entry),
-                options,
-                image_z_mm,
-                weight,
-            )
+            land(analyzer, aimer.ray_through(object, entry), options, image_z_mm, weight)
         })
         .collect();
     SpotDiagram::from_points(points, launched)
@@ -141,13 +126,7 @@ pub fn on_axis_rms_spot(analyzer: &Analyzer, image_z_mm: f64, rings: usize) -> S
     SpotDiagram::from_points(points, launched)
 }
 
-fn land(
-    analyzer: &Analyzer,
-    ray: Ray,
-    options: TraceOptions,
-    image_z_mm: f64,
-    weight: f64,
-) -> Option<SpotPoint> {
+fn land(analyzer: &Analyzer, ray: Ray, options: TraceOptions, image_z_mm: f64, weight: f64) -> Option<SpotPoint> {
     match analyzer.system.trace(ray, options) {
         Outcome::Passed { ray, .. } => ray.at_z(image_z_mm).map(|p| SpotPoint {
             position_mm: DVec2::new(p.x, p.y),

@@ -1,0 +1,107 @@
+//! The command line as a user runs it.
+
+use std::process::{Command, Output};
+
+fn lensbench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lensbench"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn no_arguments_analyses_the_default_lens() {
+    let out = lensbench(&[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("Double Gauss 50mm f/2"));
+    assert!(stdout(&out).contains("EFL"));
+}
+
+#[test]
+fn analyze_json_has_the_documented_keys() {
+    let dat = concat!(env!("CARGO_MANIFEST_DIR"), "/lenses/pbrt/wide.22mm.dat");
+    let out = lensbench(&[
+        "analyze",
+        dat,
+        "--json",
+        "--wavelength-um",
+        "0.55",
+        "--fields-deg",
+        "5,10.5",
+        "--focus-m",
+        "2",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("one JSON object");
+    for key in [
+        "name",
+        "wavelength_um",
+        "efl_mm",
+        "bfl_mm",
+        "ffl_mm",
+        "entrance_pupil_position_mm",
+        "entrance_pupil_diameter_mm",
+        "exit_pupil_position_mm",
+        "exit_pupil_diameter_mm",
+        "front_principal_plane_mm",
+        "rear_principal_plane_mm",
+        "f_number",
+        "chief_rays",
+        "rms_spot_um_on_axis",
+    ] {
+        assert!(!json[key].is_null(), "missing {key}");
+    }
+    assert_eq!(json["wavelength_um"], 0.55);
+    let fields: Vec<f64> = json["chief_rays"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["field_deg"].as_f64().unwrap())
+        .collect();
+    assert_eq!(fields, [5.0, 10.5]);
+    assert_eq!(json["focus"]["distance_m"], 2.0);
+}
+
+#[test]
+fn shipped_lens_ids_and_the_lens_list() {
+    let out = lensbench(&["lenses"]);
+    assert!(stdout(&out).contains("tessar-100mm"));
+    let out = lensbench(&["analyze", "telephoto-250mm", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn bad_input_names_file_and_line_and_fails() {
+    let dir = std::env::temp_dir().join(format!("lensbench-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.dat");
+    std::fs::write(&bad, "50 5 1.5 20\n0 2 zero 10\n").unwrap();
+    let out = lensbench(&["analyze", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("bad.dat:2: index \"zero\""), "{}", stderr(&out));
+
+    let out = lensbench(&["analyze", "no-such-lens"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("not a shipped lens"), "{}", stderr(&out));
+
+    let out = lensbench(&["analyze", "dgauss-50mm", "--focus-m", "0.05"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("closer than this lens can focus"),
+        "{}",
+        stderr(&out)
+    );
+
+    let out = lensbench(&["analyze", "dgauss-50mm", "--wavelength-um", "1.5"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("outside 0.36-0.83"), "{}", stderr(&out));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,146 @@
+//! Properties that must hold for every valid lens: tracing, paraxial
+//! analysis, focus and the report never panic, never put NaN in a result
+//! they call valid, and never create energy.
+
+use glam::DVec3;
+use lensbench::io::catalog::GlassCatalog;
+use lensbench::optics::analysis::Analyzer;
+use lensbench::optics::focus::focus_with;
+use lensbench::optics::trace::{Outcome, Ray, TraceOptions};
+use lensbench::optics::validate::validate;
+use lensbench::optics::{FirstOrder, Lens, Medium, StopShape, Surface};
+use lensbench::report::{AnalyzeOptions, analyze};
+use proptest::prelude::*;
+
+/// A medium: air, a constant index, a model glass or a catalog glass.
+fn medium() -> impl Strategy<Value = Medium> {
+    let glasses = GlassCatalog::builtin().glasses().len();
+    prop_oneof![
+        Just(Medium::Air),
+        (1.3f64..2.0).prop_map(|index| Medium::Constant { index }),
+        (1.45f64..1.95, 20.0f64..90.0).prop_map(|(nd, vd)| Medium::Model { nd, vd }),
+        (0..glasses).prop_map(|i| Medium::Glass(Box::new(GlassCatalog::builtin().glasses()[i].clone()))),
+    ]
+}
+
+/// One surface: radius (or flat), conic, a small r^4 term, semi-aperture.
+fn surface() -> impl Strategy<Value = (Option<f64>, f64, f64, f64, Medium, f64)> {
+    (
+        prop::option::weighted(0.85, prop_oneof![-200.0f64..-6.0, 6.0f64..200.0]),
+        prop_oneof![Just(0.0), -2.0f64..1.0],
+        prop_oneof![Just(0.0), -1e-5f64..1e-5],
+        1.0f64..5.0,
+        medium(),
+        0.1f64..6.0,
+    )
+}
+
+/// Builds a valid lens: semi-apertures within each surface's reach and
+/// gaps wide enough that neighbours never cross.
+fn build(specs: Vec<(Option<f64>, f64, f64, f64, Medium, f64)>, stop_at: usize, blades: u32) -> Lens {
+    let n = specs.len();
+    let mut surfaces: Vec<Surface> = specs
+        .into_iter()
+        .map(|(radius, conic, a4, semi, medium, gap)| {
+            let mut s = Surface::spherical(radius.unwrap_or(0.0), gap, medium, semi);
+            s.conic = conic;
+            s.asphere[1] = a4;
+            let limit = 1.0 / ((1.0 + conic).max(1e-9).sqrt() * s.curvature_per_mm().abs().max(1e-12));
+            s.semi_aperture_mm = semi.min(0.9 * limit);
+            s
+        })
+        .collect();
+    surfaces[n - 1].medium = Medium::Air;
+    surfaces[stop_at.min(n - 1)].is_stop = true;
+    for i in 0..n - 1 {
+        let r = surfaces[i].semi_aperture_mm.min(surfaces[i + 1].semi_aperture_mm);
+        let worst = (0..=32)
+            .map(|k| {
+                let h = r * f64::from(k) / 32.0;
+                surfaces[i].sag(h * h).unwrap_or(0.0) - surfaces[i + 1].sag(h * h).unwrap_or(0.0)
+            })
+            .fold(0.0f64, f64::max);
+        surfaces[i].thickness_mm += worst;
+    }
+    let mut lens = Lens::new("random", surfaces);
+    if blades >= 3 {
+        lens.stop_shape = StopShape::Polygon {
+            blades,
+            rotation_rad: 0.3,
+        };
+    }
+    lens
+}
+
+fn lens() -> impl Strategy<Value = Lens> {
+    (prop::collection::vec(surface(), 2..8), 0usize..8, 0u32..9).prop_map(|(s, stop, blades)| build(s, stop, blades))
+}
+
+fn finite(v: f64) -> bool {
+    v.is_finite()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn generated_lenses_are_valid(lens in lens()) {
+        prop_assert!(validate(&lens).is_ok(), "{:?}", validate(&lens));
+    }
+
+    #[test]
+    fn tracing_never_panics_nor_leaks_nan_nor_creates_energy(
+        lens in lens(),
+        rays in prop::collection::vec((-6.0f64..6.0, -6.0f64..6.0, -0.5f64..0.5, -0.5f64..0.5), 1..24),
+        wavelength in 0.36f64..0.83,
+    ) {
+        let an = Analyzer::new(&lens, wavelength);
+        let Ok(an) = an else { return Ok(()) }; // afocal: a clear error, fine
+        for (x, y, dx, dy) in rays {
+            let ray = Ray::new(DVec3::new(x, y, -10.0), DVec3::new(dx, dy, 1.0));
+            for options in [TraceOptions::PHYSICAL, TraceOptions::GEOMETRIC] {
+                if let Outcome::Passed { ray, transmittance } = an.system.trace(ray, options) {
+                    prop_assert!(ray.origin.is_finite() && ray.direction.is_finite());
+                    prop_assert!((ray.direction.length() - 1.0).abs() < 1e-9);
+                    prop_assert!((0.0..=1.0).contains(&transmittance), "{transmittance}");
+                }
+                let back = Ray::new(DVec3::new(x, y, an.system.last_vertex_z_mm() + 20.0), DVec3::new(dx, dy, -1.0));
+                if let Outcome::Passed { ray, transmittance } = an.system.trace_reverse(back, options) {
+                    prop_assert!(ray.origin.is_finite() && ray.direction.is_finite());
+                    prop_assert!((0.0..=1.0).contains(&transmittance));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn first_order_and_focus_are_finite_or_a_clear_error(lens in lens(), distance in prop::option::of(0.01f64..50.0)) {
+        let Ok(fo) = FirstOrder::compute(&lens, 0.5875618) else { return Ok(()) };
+        for v in [fo.efl_mm, fo.bfl_mm, fo.ffl_mm, fo.entrance_pupil_position_mm, fo.entrance_pupil_diameter_mm,
+                  fo.exit_pupil_position_mm, fo.exit_pupil_diameter_mm, fo.front_principal_plane_mm,
+                  fo.rear_principal_plane_mm, fo.f_number, fo.petzval_sum_per_mm] {
+            prop_assert!(finite(v));
+        }
+        let an = Analyzer::new(&lens, 0.5875618).unwrap();
+        if let Ok(f) = focus_with(&an, distance) {
+            prop_assert!(finite(f.film_distance_mm) && finite(f.paraxial_film_distance_mm));
+            prop_assert!(finite(f.magnification) && finite(f.working_f_number));
+        }
+    }
+
+    #[test]
+    fn the_report_is_finite_or_a_clear_error(lens in lens()) {
+        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_m: None };
+        if let Ok(report) = analyze(&lens, &options) {
+            let json = serde_json::to_value(&report).unwrap();
+            // serde_json writes NaN and infinities as null: none may appear
+            // where a number is promised.
+            for key in ["efl_mm", "bfl_mm", "f_number", "rms_spot_um_on_axis", "half_field_deg"] {
+                prop_assert!(json[key].is_f64(), "{key} = {}", json[key]);
+            }
+            for c in json["chief_rays"].as_array().unwrap() {
+                prop_assert!(c["image_height_mm"].is_f64());
+            }
+        }
+    }
+}
