@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
+use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::focus_with;
 use crate::optics::seidel::SeidelSums;
 use crate::optics::{Lens, LensError};
@@ -22,6 +23,8 @@ pub struct AnalyzeOptions {
     pub fields_deg: Option<Vec<f64>>,
     /// Focus distance, object plane to film, m (None: the lens's own).
     pub focus_m: Option<f64>,
+    /// Working f-number (None: the lens's own, else wide open).
+    pub f_stop: Option<f64>,
 }
 
 /// One chief ray in the report.
@@ -130,6 +133,10 @@ pub struct Report {
 
 /// Builds the report for `lens`.
 pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensError> {
+    let lens = &match options.f_stop {
+        Some(n) => stop_down(lens, n)?,
+        None => working_lens(lens)?,
+    };
     let wavelength_um = options.wavelength_um.unwrap_or(lens.design_wavelength_um);
     let an = Analyzer::new(lens, wavelength_um)?;
     let fo = &an.first;

@@ -71,6 +71,14 @@ fn analyze_json_has_the_documented_keys() {
 }
 
 #[test]
+fn f_stop_sets_the_working_aperture() {
+    let out = lensbench(&["analyze", "dgauss-50mm", "--json", "--f-stop", "5.6"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert!((json["f_number"].as_f64().unwrap() - 5.6).abs() < 1e-9);
+}
+
+#[test]
 fn shipped_lens_ids_and_the_lens_list() {
     let out = lensbench(&["lenses"]);
     assert!(stdout(&out).contains("tessar-100mm"));
@@ -96,6 +104,14 @@ fn bad_input_names_file_and_line_and_fails() {
     assert!(!out.status.success());
     assert!(
         stderr(&out).contains("closer than this lens can focus"),
+        "{}",
+        stderr(&out)
+    );
+
+    let out = lensbench(&["analyze", "dgauss-50mm", "--f-stop", "1.4"]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("f-number 1.4 is not reachable"),
         "{}",
         stderr(&out)
     );

@@ -130,7 +130,7 @@ proptest! {
 
     #[test]
     fn the_report_is_finite_or_a_clear_error(lens in lens()) {
-        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_m: None };
+        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_m: None, f_stop: None };
         if let Ok(report) = analyze(&lens, &options) {
             let json = serde_json::to_value(&report).unwrap();
             // serde_json writes NaN and infinities as null: none may appear

@@ -24,6 +24,9 @@ pub struct AnalyzeArgs {
     /// file's, else infinity).
     #[arg(long)]
     pub focus_m: Option<f64>,
+    /// Working f-number (default: the lens file's, else wide open).
+    #[arg(long)]
+    pub f_stop: Option<f64>,
 }
 
 /// Runs `analyze`.
@@ -33,6 +36,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         wavelength_um: args.wavelength_um,
         fields_deg: args.fields_deg.clone(),
         focus_m: args.focus_m,
+        f_stop: args.f_stop,
     };
     let report = analyze(&lens, &options).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     if args.json {

@@ -102,7 +102,7 @@ pub struct Lens {
     /// infinity.
     pub focus_distance_m: Option<f64>,
     /// Working f-number; None keeps the stop's semi-aperture as given (wide
-    /// open). See [`Lens::stopped_down`].
+    /// open). See [`crate::optics::aperture::stop_down`].
     pub f_stop: Option<f64>,
     /// Design (primary) wavelength in um.
     pub design_wavelength_um: f64,

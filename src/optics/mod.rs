@@ -4,6 +4,7 @@
 
 pub mod aim;
 pub mod analysis;
+pub mod aperture;
 pub mod error;
 pub mod focus;
 pub mod intersect;

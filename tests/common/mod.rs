@@ -33,6 +33,7 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
         wavelength_um: reference["wavelength_um"].as_f64(),
         fields_deg: Some(fields),
         focus_m: None,
+        f_stop: None,
     };
     let report = analyze(&lens, &options).unwrap_or_else(|e| panic!("{}: {e}", lens_path.display()));
     let got = serde_json::to_value(&report).expect("report serialises");
