@@ -144,3 +144,40 @@ proptest! {
         }
     }
 }
+
+/// Any numbers at all, NaN and infinities included.
+fn any_number() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -1e3f64..1e3,
+        1 => Just(0.0),
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn validation_and_analysis_never_panic_on_junk(
+        specs in prop::collection::vec((any_number(), any_number(), any_number(), any_number(), any_number(), any::<bool>()), 0..6),
+    ) {
+        let surfaces = specs
+            .into_iter()
+            .map(|(radius, thickness, index, semi, conic, stop)| {
+                let mut s = Surface::spherical(radius, thickness, Medium::Constant { index }, semi);
+                s.conic = conic;
+                s.is_stop = stop;
+                s
+            })
+            .collect();
+        let lens = Lens::new("junk", surfaces);
+        if validate(&lens).is_ok() {
+            let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: Some(1.0), f_stop: None });
+        } else {
+            prop_assert!(FirstOrder::compute(&lens, 0.5875618).is_err(), "analyses refuse what validation refuses");
+        }
+    }
+}

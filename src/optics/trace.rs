@@ -203,24 +203,7 @@ impl TraceSystem {
     /// Traces from the film toward the object side.
     #[must_use]
     pub fn trace_reverse(&self, ray: Ray, options: TraceOptions) -> Outcome {
-        let mut current = ray;
-        let mut transmittance = 1.0;
-        for i in (0..self.surfaces.len()).rev() {
-            let s = &self.surfaces[i];
-            match self.step(s, current, options, false) {
-                Ok((next, t)) => {
-                    current = next;
-                    transmittance *= t;
-                }
-                Err(reason) => {
-                    return Outcome::Blocked { surface: i + 1, reason };
-                }
-            }
-        }
-        Outcome::Passed {
-            ray: current,
-            transmittance,
-        }
+        self.trace_through(ray, options, (0..self.surfaces.len()).rev(), false)
     }
 
     /// Traces many rays object-to-film, writing one outcome per ray into
@@ -237,17 +220,27 @@ impl TraceSystem {
     /// exclusive), e.g. up to the stop for ray aiming.
     #[must_use]
     pub fn trace_range(&self, ray: Ray, options: TraceOptions, from: usize, to: usize) -> Outcome {
+        self.trace_through(ray, options, from..to.min(self.surfaces.len()), true)
+    }
+
+    /// Traces through the surfaces `indices` in that order.
+    #[inline(always)]
+    fn trace_through(
+        &self,
+        ray: Ray,
+        options: TraceOptions,
+        indices: impl Iterator<Item = usize>,
+        forward: bool,
+    ) -> Outcome {
         let mut current = ray;
         let mut transmittance = 1.0;
-        for (i, s) in self.surfaces.iter().enumerate().take(to).skip(from) {
-            match self.step(s, current, options, true) {
+        for i in indices {
+            match self.step(&self.surfaces[i], current, options, forward) {
                 Ok((next, t)) => {
                     current = next;
                     transmittance *= t;
                 }
-                Err(reason) => {
-                    return Outcome::Blocked { surface: i + 1, reason };
-                }
+                Err(reason) => return Outcome::Blocked { surface: i + 1, reason },
             }
         }
         Outcome::Passed {
