@@ -8,7 +8,8 @@ use glam::DVec3;
 use lensbench::io::library::default_lens;
 use lensbench::optics::analysis::Analyzer;
 use lensbench::optics::focus::focus_with;
-use lensbench::optics::trace::{Outcome, Ray, TraceOptions, TraceSystem};
+use lensbench::optics::pupil::ExitPupil;
+use lensbench::optics::trace::{Apertures, Outcome, Ray, TraceOptions, TraceSystem};
 
 const D: f64 = 0.5875618;
 const RAYS: usize = 4096;
@@ -80,5 +81,23 @@ fn recompute_after_edit(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, trace_throughput, recompute_after_edit);
+fn pupil_recompute(c: &mut Criterion) {
+    let lens = default_lens();
+    let an = Analyzer::new(&lens, D).expect("valid");
+    let focus = focus_with(&an, None).expect("focus");
+    let corner = lens.film.half_diagonal_mm();
+    c.bench_function("exit_pupil_bounds_dgauss", |b| {
+        b.iter(|| {
+            black_box(ExitPupil::for_film(
+                &an.system,
+                an.first.exit_pupil_position_mm,
+                focus.film_distance_mm,
+                corner,
+                Apertures::All,
+            ))
+        });
+    });
+}
+
+criterion_group!(benches, trace_throughput, recompute_after_edit, pupil_recompute);
 criterion_main!(benches);

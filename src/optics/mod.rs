@@ -11,6 +11,8 @@ pub mod intersect;
 pub mod lens;
 pub mod medium;
 pub mod paraxial;
+pub mod pupil;
+pub mod pupil_check;
 pub mod quadrature;
 pub mod seidel;
 pub mod surface;

@@ -127,11 +127,67 @@ pub(crate) struct Prepared {
     pub(crate) is_stop: bool,
 }
 
+/// The stop's blade polygon as unit edge normals and the apothem, for
+/// branch-free inside tests: inside when x cos + y sin <= apothem for every
+/// edge, and the largest excess is the distance outside.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct StopEdges {
+    pub(crate) edges: Vec<(f64, f64)>,
+    pub(crate) apothem_mm: f64,
+}
+
+impl StopEdges {
+    fn new(shape: StopShape, semi_aperture_mm: f64) -> Option<Self> {
+        let StopShape::Polygon { blades, rotation_rad } = shape else {
+            return None;
+        };
+        let n = blades.max(3);
+        let sector = std::f64::consts::TAU / f64::from(n);
+        let edges = (0..n)
+            .map(|k| {
+                let angle = rotation_rad + sector * (f64::from(k) + 0.5);
+                (angle.cos(), angle.sin())
+            })
+            .collect();
+        Some(Self {
+            edges,
+            apothem_mm: semi_aperture_mm * (0.5 * sector).cos(),
+        })
+    }
+
+    /// How far (x, y) lies outside the polygon, mm (negative inside).
+    pub(crate) fn excess_mm(&self, x: f64, y: f64) -> f64 {
+        self.edges
+            .iter()
+            .map(|&(c, s)| x * c + y * s - self.apothem_mm)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Which apertures a clearance looks at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Apertures {
+    /// Every clear aperture and the stop: what passes the real lens.
+    All,
+    /// The stop alone: the unvignetted beam, for vignetting fractions.
+    StopOnly,
+}
+
+/// How far a ray falls outside the tightest aperture, and which one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearance {
+    /// Distance outside the opening, mm (negative: inside, with that margin).
+    pub excess_mm: f64,
+    /// The surface (0-based) that sets it.
+    pub surface: usize,
+}
+
 /// A lens prepared for exact tracing at one wavelength.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceSystem {
     pub(crate) surfaces: Vec<Prepared>,
     pub(crate) stop_shape: StopShape,
+    pub(crate) stop_edges: Option<StopEdges>,
     wavelength_um: f64,
 }
 
@@ -157,9 +213,13 @@ impl TraceSystem {
                 is_stop: s.is_stop,
             })
             .collect();
+        let stop_edges = lens
+            .stop_index()
+            .and_then(|i| StopEdges::new(lens.stop_shape, lens.surfaces[i].semi_aperture_mm));
         Self {
             surfaces,
             stop_shape: lens.stop_shape,
+            stop_edges,
             wavelength_um,
         }
     }
@@ -280,6 +340,70 @@ impl TraceSystem {
         )
     }
 
+    /// Traces `ray` from the film toward the object without clipping and
+    /// returns its clearance: the largest distance, in mm, by which it falls
+    /// outside any of `apertures` (negative: it passes them all with that
+    /// much to spare), and the surface that sets it. None when it misses a
+    /// surface or is totally internally reflected. A continuous function of
+    /// the ray, so pupil boundaries can be found by root finding.
+    #[must_use]
+    pub fn clearance_reverse(&self, ray: Ray, apertures: Apertures) -> Option<Clearance> {
+        let mut worst = Clearance {
+            excess_mm: f64::NEG_INFINITY,
+            surface: 0,
+        };
+        self.walk_reverse(ray, 0, |i, excess| {
+            if (self.surfaces[i].is_stop || apertures == Apertures::All) && excess > worst.excess_mm {
+                worst = Clearance {
+                    excess_mm: excess,
+                    surface: i,
+                };
+            }
+        })?;
+        Some(worst)
+    }
+
+    /// How far `ray` (from the film, unclipped) falls outside surface
+    /// `index` (0-based) alone, mm; None when it does not get there.
+    #[must_use]
+    pub fn excess_reverse_mm(&self, ray: Ray, index: usize) -> Option<f64> {
+        let mut at = None;
+        self.walk_reverse(ray, index, |i, excess| {
+            if i == index {
+                at = Some(excess);
+            }
+        })?;
+        at
+    }
+
+    /// Reverse trace without clipping down to surface `last` (0-based),
+    /// reporting each surface's excess.
+    fn walk_reverse(&self, ray: Ray, last: usize, mut visit: impl FnMut(usize, f64)) -> Option<()> {
+        let mut current = ray;
+        for (i, s) in self.surfaces.iter().enumerate().skip(last).rev() {
+            let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
+            let local = s.shape.intersect(current.origin - offset, current.direction).ok()?;
+            visit(i, self.excess_mm(s, local));
+            let normal = s.shape.normal(local);
+            let refracted = try_refract_eta(current.direction, normal, s.n_after, s.n_before, s.eta_reverse, false)?;
+            current = Ray {
+                origin: local + offset,
+                direction: refracted.direction,
+            };
+        }
+        Some(())
+    }
+
+    /// How far a local hit point lies outside surface `s`'s opening, mm:
+    /// (r^2 - a^2) / 2a for a round opening, which is r - a to first order
+    /// at the rim and needs no square root.
+    fn excess_mm(&self, s: &Prepared, local: DVec3) -> f64 {
+        match (&self.stop_edges, s.is_stop) {
+            (Some(edges), true) => edges.excess_mm(local.x, local.y),
+            _ => (local.x * local.x + local.y * local.y - s.semi_aperture2) / (2.0 * s.semi_aperture_mm),
+        }
+    }
+
     /// Where `ray` meets surface `index` (0-based), ignoring apertures.
     #[must_use]
     pub fn point_on_surface(&self, index: usize, ray: Ray) -> Option<DVec3> {
@@ -336,9 +460,9 @@ impl TraceSystem {
     fn clip(&self, s: &Prepared, local: DVec3) -> Result<(), BlockReason> {
         let r2 = local.x * local.x + local.y * local.y;
         if s.is_stop {
-            let inside = match self.stop_shape {
-                StopShape::Circular => r2 <= s.semi_aperture2,
-                shape => shape.contains_normalized(local.x / s.semi_aperture_mm, local.y / s.semi_aperture_mm),
+            let inside = match &self.stop_edges {
+                None => r2 <= s.semi_aperture2,
+                Some(edges) => edges.excess_mm(local.x, local.y) <= 0.0,
             };
             return if inside { Ok(()) } else { Err(BlockReason::Stop) };
         }

@@ -18,8 +18,7 @@
 
 use glam::DVec3;
 
-use super::lens::StopShape;
-use super::trace::{BlockReason, Outcome, Prepared, Ray, TraceOptions, TraceSystem};
+use super::trace::{BlockReason, Outcome, Prepared, Ray, StopEdges, TraceOptions, TraceSystem};
 
 /// Rays per lane group.
 const LANES: usize = 8;
@@ -79,33 +78,6 @@ impl Fate {
     }
 }
 
-/// The stop's blade polygon as edge normals and apothem, for a branch-free
-/// inside test (x cos + y sin <= apothem for every edge).
-struct StopEdges {
-    edges: Vec<(f64, f64)>,
-    apothem_mm: f64,
-}
-
-impl StopEdges {
-    fn new(shape: StopShape, semi_aperture_mm: f64) -> Option<Self> {
-        let StopShape::Polygon { blades, rotation_rad } = shape else {
-            return None;
-        };
-        let n = blades.max(3);
-        let sector = std::f64::consts::TAU / f64::from(n);
-        let edges = (0..n)
-            .map(|k| {
-                let angle = rotation_rad + sector * (f64::from(k) + 0.5);
-                (angle.cos(), angle.sin())
-            })
-            .collect();
-        Some(Self {
-            edges,
-            apothem_mm: semi_aperture_mm * (0.5 * sector).cos(),
-        })
-    }
-}
-
 /// See [`TraceSystem::trace_batch`].
 pub(crate) fn trace_batch(system: &TraceSystem, rays: &[Ray], options: TraceOptions, out: &mut Vec<Outcome>) {
     out.clear();
@@ -129,8 +101,7 @@ fn trace_avx2(system: &TraceSystem, rays: &[Ray], options: TraceOptions, out: &m
 
 #[inline(always)]
 fn trace_all(system: &TraceSystem, rays: &[Ray], options: TraceOptions, out: &mut Vec<Outcome>) {
-    let stop = system.surfaces.iter().find(|s| s.is_stop);
-    let edges = stop.and_then(|s| StopEdges::new(system.stop_shape, s.semi_aperture_mm));
+    let edges = system.stop_edges.as_ref();
     for chunk in rays.chunks(LANES) {
         let mut lanes = Lanes::load(chunk);
         let mut fate = Fate {
@@ -138,7 +109,7 @@ fn trace_all(system: &TraceSystem, rays: &[Ray], options: TraceOptions, out: &mu
             reason: [BlockReason::Missed; LANES],
         };
         for (i, s) in system.surfaces.iter().enumerate() {
-            surface_step(s, i + 1, &mut lanes, &mut fate, options, edges.as_ref());
+            surface_step(s, i + 1, &mut lanes, &mut fate, options, edges);
             if fate.all_blocked() {
                 break;
             }
