@@ -7,7 +7,10 @@ use serde::Serialize;
 use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::focus_with;
+use crate::optics::illumination::relative_illumination;
+use crate::optics::pupil::ExitPupil;
 use crate::optics::seidel::SeidelSums;
+use crate::optics::trace::Apertures;
 use crate::optics::{Lens, LensError};
 
 /// Pupil rings for the on-axis RMS spot (Gauss-Legendre in rho^2).
@@ -74,6 +77,17 @@ pub struct FocusReport {
     pub working_f_number: f64,
 }
 
+/// One point of the relative-illumination curve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IlluminationReport {
+    /// Film radius, mm.
+    pub image_height_mm: f64,
+    /// Irradiance relative to the axis (pupil area, cos^4, Fresnel losses).
+    pub relative: f64,
+    /// Share of the stop's beam that gets past every other aperture.
+    pub unvignetted_fraction: Option<f64>,
+}
+
 /// The whole report. Lengths in mm along the axis, positive toward the film.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -129,6 +143,9 @@ pub struct Report {
     pub seidel: SeidelReport,
     /// Focus at the requested distance.
     pub focus: FocusReport,
+    /// Relative illumination from the axis to the film corner, at the
+    /// focused film, normalised to 1 on axis.
+    pub relative_illumination: Vec<IlluminationReport>,
 }
 
 /// Builds the report for `lens`.
@@ -162,6 +179,7 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
     let color = analysis::chromatic_aberration(lens, &an, half_field).ok();
     let seidel = SeidelSums::compute(lens, &an.model, fo, half_field);
     let focus = focus_with(&an, options.focus_m.or(lens.focus_distance_m))?;
+    let relative_illumination = illumination(&an, focus.film_distance_mm, lens.film.half_diagonal_mm());
     Ok(Report {
         name: lens.name.clone(),
         wavelength_um,
@@ -202,5 +220,40 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
             magnification: focus.magnification,
             working_f_number: focus.working_f_number,
         },
+        relative_illumination,
     })
+}
+
+/// Steps of the illumination curve, axis to corner.
+const ILLUMINATION_STEPS: usize = 12;
+/// Integration grid per axis at each step.
+const ILLUMINATION_GRID: usize = 24;
+
+fn illumination(an: &Analyzer, film_distance_mm: f64, corner_mm: f64) -> Vec<IlluminationReport> {
+    let bounds = |apertures| {
+        ExitPupil::for_film(
+            &an.system,
+            an.first.exit_pupil_position_mm,
+            film_distance_mm,
+            corner_mm,
+            apertures,
+        )
+    };
+    let (all, stop) = (bounds(Apertures::All), bounds(Apertures::StopOnly));
+    relative_illumination(
+        &an.system,
+        &all,
+        Some(&stop),
+        corner_mm,
+        ILLUMINATION_STEPS,
+        ILLUMINATION_GRID,
+        true,
+    )
+    .into_iter()
+    .map(|p| IlluminationReport {
+        image_height_mm: p.image_height_mm,
+        relative: p.relative,
+        unvignetted_fraction: p.unvignetted_fraction,
+    })
+    .collect()
 }

@@ -121,3 +121,41 @@ fn bad_input_names_file_and_line_and_fails() {
     assert!(stderr(&out).contains("outside 0.36-0.83"), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn pupil_json_reports_segments_and_verification() {
+    let out = lensbench(&["pupil", "cooke-triplet-50mm", "--json", "--verify"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert!(json["recompute_ms"].as_f64().unwrap() > 0.0);
+    let segments = json["segments"].as_array().unwrap();
+    assert!(segments.len() >= 24);
+    for s in segments {
+        let survival = s["survival"].as_f64().unwrap();
+        assert!(survival >= 0.9 && survival <= 1.0, "{s}");
+        assert!(s["coverage"].as_f64().unwrap() >= 0.999, "{s}");
+        assert!(s["area_mm2"].as_f64().unwrap() > 0.0);
+    }
+    let out = lensbench(&["pupil", "fisheye-10mm", "--json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let dark = json["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["survival"].is_null())
+        .collect::<Vec<_>>();
+    assert!(!dark.is_empty(), "the fisheye's image circle ends inside the film");
+    assert!(dark.iter().all(|s| s["area_mm2"] == 0.0));
+}
+
+#[test]
+fn analyze_reports_relative_illumination_to_the_corner() {
+    let out = lensbench(&["analyze", "dgauss-50mm", "--json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let ri = json["relative_illumination"].as_array().unwrap();
+    assert_eq!(ri[0]["image_height_mm"], 0.0);
+    assert_eq!(ri[0]["relative"], 1.0);
+    let last = ri.last().unwrap();
+    assert!((last["image_height_mm"].as_f64().unwrap() - 21.6333).abs() < 1e-3);
+    assert!(last["relative"].as_f64().unwrap() < 1.0);
+}

@@ -107,6 +107,12 @@ fn print_table(r: &Report) {
         "  Seidel sums at {:.2} deg (mm): SI {:.6}  SII {:.6}  SIII {:.6}  SIV {:.6}  SV {:.6}",
         s.field_deg, s.spherical, s.coma, s.astigmatism, s.petzval, s.distortion
     );
+    println!();
+    println!("  {:>12} {:>12} {:>14}", "height mm", "rel. illum.", "unvignetted");
+    for p in &r.relative_illumination {
+        let v = p.unvignetted_fraction.map_or_else(String::new, |v| format!("{v:.4}"));
+        println!("  {:>12.3} {:>12.4} {:>14}", p.image_height_mm, p.relative, v);
+    }
     let f = &r.focus;
     let at = f.distance_m.map_or_else(|| "infinity".to_owned(), |d| format!("{d} m"));
     println!(

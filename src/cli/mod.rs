@@ -2,6 +2,7 @@
 //! command, `analyze` on the default lens (until the desktop app exists).
 
 mod analyze;
+mod pupil;
 
 use std::path::Path;
 
@@ -25,6 +26,8 @@ pub struct Cli {
 pub enum Command {
     /// First-order data, chief rays, distortion, spot, colour and focus.
     Analyze(analyze::AnalyzeArgs),
+    /// Exit-pupil bounds per film radius: area, survival, coverage.
+    Pupil(pupil::PupilArgs),
     /// List the shipped lenses.
     Lenses,
 }
@@ -33,6 +36,7 @@ pub enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
+        Some(Command::Pupil(args)) => pupil::run(&args),
         Some(Command::Lenses) => {
             list_lenses();
             Ok(())

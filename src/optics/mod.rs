@@ -7,6 +7,7 @@ pub mod analysis;
 pub mod aperture;
 pub mod error;
 pub mod focus;
+pub mod illumination;
 pub mod intersect;
 pub mod lens;
 pub mod medium;
