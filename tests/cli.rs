@@ -132,7 +132,7 @@ fn pupil_json_reports_segments_and_verification() {
     assert!(segments.len() >= 24);
     for s in segments {
         let survival = s["survival"].as_f64().unwrap();
-        assert!(survival >= 0.9 && survival <= 1.0, "{s}");
+        assert!((0.9..=1.0).contains(&survival), "{s}");
         assert!(s["coverage"].as_f64().unwrap() >= 0.999, "{s}");
         assert!(s["area_mm2"].as_f64().unwrap() > 0.0);
     }
