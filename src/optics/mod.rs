@@ -20,6 +20,8 @@ pub mod surface;
 pub mod thick_lens;
 pub mod trace;
 mod trace_batch;
+pub mod kernel;
+pub mod real;
 pub mod validate;
 
 pub use error::LensError;
