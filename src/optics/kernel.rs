@@ -170,7 +170,9 @@ pub fn surface_step<R: Real>(
     let (mut nx, mut ny, mut nz) = ([R::ZERO; LANES], [R::ZERO; LANES], [R::ZERO; LANES]);
     if s.shape.has_asphere {
         for i in 0..LANES {
-            let v = s.shape.normal(DVec3::new(hx[i].to_f64(), hy[i].to_f64(), hz[i].to_f64()));
+            let v = s
+                .shape
+                .normal(DVec3::new(hx[i].to_f64(), hy[i].to_f64(), hz[i].to_f64()));
             (nx[i], ny[i], nz[i]) = (R::from_f64(v.x), R::from_f64(v.y), R::from_f64(v.z));
         }
     } else {
@@ -215,7 +217,13 @@ fn refine_asphere<R: Real>(
 
 /// Clear-aperture and stop clipping.
 #[inline(always)]
-fn clip<R: Real>(s: &KernelSurface<R>, l: &mut Lanes<R>, hx: &[R; LANES], hy: &[R; LANES], stop: Option<&KernelStop<R>>) {
+fn clip<R: Real>(
+    s: &KernelSurface<R>,
+    l: &mut Lanes<R>,
+    hx: &[R; LANES],
+    hy: &[R; LANES],
+    stop: Option<&KernelStop<R>>,
+) {
     let mut inside = [true; LANES];
     match (s.is_stop, stop) {
         (true, Some(stop)) => {
@@ -231,7 +239,11 @@ fn clip<R: Real>(s: &KernelSurface<R>, l: &mut Lanes<R>, hx: &[R; LANES], hy: &[
             }
         }
     }
-    let reason = if s.is_stop { BlockReason::Stop } else { BlockReason::Aperture };
+    let reason = if s.is_stop {
+        BlockReason::Stop
+    } else {
+        BlockReason::Aperture
+    };
     for (i, &ok) in inside.iter().enumerate() {
         if !ok {
             l.block(i, s.number, reason);

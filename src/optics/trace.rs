@@ -266,6 +266,42 @@ impl TraceSystem {
         self.trace_through(ray, options, (0..self.surfaces.len()).rev(), false)
     }
 
+    /// Traces in `direction` with the media indices given (`indices[0]`
+    /// object space, `indices[i + 1]` after surface i) instead of this
+    /// system's wavelength: one system serves every wavelength.
+    #[must_use]
+    pub fn trace_with_indices(
+        &self,
+        ray: Ray,
+        options: TraceOptions,
+        direction: Direction,
+        indices: &[f64],
+    ) -> Outcome {
+        let count = self.surfaces.len();
+        let mut current = ray;
+        let mut transmittance = 1.0;
+        for step in 0..count.min(indices.len().saturating_sub(1)) {
+            let (i, forward) = match direction {
+                Direction::ObjectToFilm => (step, true),
+                Direction::FilmToObject => (count - 1 - step, false),
+            };
+            let mut s = self.surfaces[i];
+            (s.n_before, s.n_after) = (indices[i], indices[i + 1]);
+            (s.eta_forward, s.eta_reverse) = (indices[i] / indices[i + 1], indices[i + 1] / indices[i]);
+            match self.step(&s, current, options, forward) {
+                Ok((next, t)) => {
+                    current = next;
+                    transmittance *= t;
+                }
+                Err(reason) => return Outcome::Blocked { surface: i + 1, reason },
+            }
+        }
+        Outcome::Passed {
+            ray: current,
+            transmittance,
+        }
+    }
+
     /// Traces many rays object-to-film, writing one outcome per ray into
     /// `out` (cleared first). The same physics as [`Self::trace`] (equal to
     /// within rounding), several times faster: rays travel in lanes of

@@ -42,8 +42,18 @@ fn kernel_data(system: &TraceSystem) -> KernelData {
             number: i + 1,
         })
         .collect();
-    let stop = system.stop_edges.as_ref().map(|e| KernelStop { edges: e.edges.clone(), apothem: e.apothem_mm });
-    let indices = system.surfaces.iter().map(|s| LaneIndices { n1: [s.n_before; LANES], n2: [s.n_after; LANES] }).collect();
+    let stop = system.stop_edges.as_ref().map(|e| KernelStop {
+        edges: e.edges.clone(),
+        apothem: e.apothem_mm,
+    });
+    let indices = system
+        .surfaces
+        .iter()
+        .map(|s| LaneIndices {
+            n1: [s.n_before; LANES],
+            n2: [s.n_after; LANES],
+        })
+        .collect();
     (surfaces, stop, indices)
 }
 
@@ -90,7 +100,10 @@ fn trace_all(
                 },
                 transmittance: lanes.transmittance[l],
             },
-            surface => Outcome::Blocked { surface, reason: lanes.reason[l] },
+            surface => Outcome::Blocked {
+                surface,
+                reason: lanes.reason[l],
+            },
         }));
     }
 }
