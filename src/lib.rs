@@ -6,4 +6,5 @@
 
 pub mod io;
 pub mod optics;
+pub mod render;
 pub mod report;

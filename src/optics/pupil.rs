@@ -164,9 +164,31 @@ impl ExitPupil {
         segments: usize,
         apertures: Apertures,
     ) -> Self {
+        Self::compute_multi(
+            &[system],
+            film_z_mm,
+            plane_z_mm,
+            max_film_radius_mm,
+            segments,
+            apertures,
+        )
+    }
+
+    /// Like [`Self::compute`], for the union of the light of several
+    /// systems (the same lens at several wavelengths): a ray is inside when
+    /// it passes at any of them, so one table serves a spectral camera.
+    #[must_use]
+    pub fn compute_multi(
+        systems: &[&TraceSystem],
+        film_z_mm: f64,
+        plane_z_mm: f64,
+        max_film_radius_mm: f64,
+        segments: usize,
+        apertures: Apertures,
+    ) -> Self {
         let segments = segments.max(1);
         let mut finder = Finder {
-            system,
+            systems: systems.to_vec(),
             film_z_mm,
             plane_z_mm,
             apertures,
@@ -214,7 +236,26 @@ impl ExitPupil {
         max_film_radius_mm: f64,
         apertures: Apertures,
     ) -> Self {
-        let last = system.last_vertex_z_mm();
+        Self::for_film_multi(
+            &[system],
+            exit_pupil_position_mm,
+            film_distance_mm,
+            max_film_radius_mm,
+            apertures,
+        )
+    }
+
+    /// [`Self::for_film`] for the union over several systems (wavelengths);
+    /// the first one sets the geometry.
+    #[must_use]
+    pub fn for_film_multi(
+        systems: &[&TraceSystem],
+        exit_pupil_position_mm: f64,
+        film_distance_mm: f64,
+        max_film_radius_mm: f64,
+        apertures: Apertures,
+    ) -> Self {
+        let last = systems[0].last_vertex_z_mm();
         let film_z_mm = last + film_distance_mm;
         let xp = last + exit_pupil_position_mm;
         let plane_z_mm = if xp.is_finite() && xp < film_z_mm - 1.0 {
@@ -222,8 +263,8 @@ impl ExitPupil {
         } else {
             last
         };
-        Self::compute(
-            system,
+        Self::compute_multi(
+            systems,
             film_z_mm,
             plane_z_mm,
             max_film_radius_mm,
@@ -238,7 +279,7 @@ impl ExitPupil {
     #[must_use]
     pub fn bounding_disc(&self, system: &TraceSystem, r: f64) -> (f64, f64) {
         let finder = Finder {
-            system,
+            systems: vec![system],
             film_z_mm: self.film_z_mm,
             plane_z_mm: self.plane_z_mm,
             apertures: Apertures::All,
@@ -348,9 +389,14 @@ fn refine(finder: &mut Finder<'_>, radii: &mut Vec<f64>, regions: &mut Vec<Optio
     }
 }
 
+/// An aperture in a multi-system search: (system, surface), both 0-based.
+type Limit = (usize, usize);
+/// No aperture found (the ray missed).
+const NO_LIMIT: Limit = (usize::MAX, usize::MAX);
+
 /// Root finding on the clearance of rays from one film point.
 struct Finder<'a> {
-    system: &'a TraceSystem,
+    systems: Vec<&'a TraceSystem>,
     film_z_mm: f64,
     plane_z_mm: f64,
     apertures: Apertures,
@@ -361,13 +407,20 @@ impl Finder<'_> {
     /// Clearance of the ray from film radius `r` through plane point `p`;
     /// None (outside) when it misses a surface.
     fn clearance(&mut self, r: f64, p: DVec2) -> Option<f64> {
-        self.limiting(r, p).map(|c| c.excess_mm)
+        self.limiting(r, p).map(|(c, _)| c.excess_mm)
     }
 
-    /// The clearance and the aperture that sets it.
-    fn limiting(&mut self, r: f64, p: DVec2) -> Option<Clearance> {
-        self.evaluations += 1;
-        self.system.clearance_reverse(self.ray(r, p), self.apertures)
+    /// The clearance over the union of the systems (the smallest: a ray
+    /// is in when it passes at any wavelength) and, as (system, surface),
+    /// the aperture that sets it.
+    fn limiting(&mut self, r: f64, p: DVec2) -> Option<(Clearance, usize)> {
+        self.evaluations += self.systems.len();
+        let ray = self.ray(r, p);
+        self.systems
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.clearance_reverse(ray, self.apertures).map(|c| (c, i)))
+            .min_by(|a, b| a.0.excess_mm.total_cmp(&b.0.excess_mm))
     }
 
     fn ray(&self, r: f64, p: DVec2) -> Ray {
@@ -375,15 +428,16 @@ impl Finder<'_> {
         Ray::new(film, DVec3::new(p.x, p.y, self.plane_z_mm) - film)
     }
 
-    /// Where the boundaries of apertures `a` and `b` cross (a corner of
-    /// the cat's eye), by Newton's method from `start`.
-    fn corner(&mut self, r: f64, a: usize, b: usize, start: DVec2) -> Option<DVec2> {
+    /// Where the boundaries of apertures `a` and `b`, each (system,
+    /// surface), cross (a corner of the cat's eye), by Newton's method from
+    /// `start`.
+    fn corner(&mut self, r: f64, a: Limit, b: Limit, start: DVec2) -> Option<DVec2> {
         let f = |this: &mut Self, p: DVec2| -> Option<DVec2> {
             this.evaluations += 2;
             let ray = this.ray(r, p);
             Some(DVec2::new(
-                this.system.excess_reverse_mm(ray, a)?,
-                this.system.excess_reverse_mm(ray, b)?,
+                this.systems[a.0].excess_reverse_mm(ray, a.1)?,
+                this.systems[b.0].excess_reverse_mm(ray, b.1)?,
             ))
         };
         let mut p = start;
@@ -411,8 +465,8 @@ impl Finder<'_> {
     /// axis, radius), mm. For stop-only regions the disc is widened further,
     /// since the rear aperture does not bound them.
     fn disc(&self, r: f64) -> (f64, f64) {
-        let rear = self.system.surfaces.last().map_or(1.0, |s| s.semi_aperture_mm);
-        let last_z = self.system.last_vertex_z_mm();
+        let rear = self.systems[0].surfaces.last().map_or(1.0, |s| s.semi_aperture_mm);
+        let last_z = self.systems[0].last_vertex_z_mm();
         let scale = (self.plane_z_mm - self.film_z_mm) / (last_z - self.film_z_mm);
         let widen = if self.apertures == Apertures::All { 1.3 } else { 4.0 };
         (r * (1.0 - scale), widen * rear * scale.abs())
@@ -451,13 +505,13 @@ impl Finder<'_> {
         };
         let grow = (1.0 + MARGIN) / (std::f64::consts::PI / DIRECTIONS as f64).cos();
         let mut radii = [0.0; DIRECTIONS];
-        let mut limits = [0usize; DIRECTIONS];
+        let mut limits = [NO_LIMIT; DIRECTIONS];
         for k in 0..=DIRECTIONS / 2 {
             let hint = previous.map(|p| p.radii[k] / grow);
             radii[k] = self.boundary_in(r, &frame, direction(k), hint, g_center);
             limits[k] = self
                 .limiting(r, frame.to_plane(direction(k) * radii[k]))
-                .map_or(usize::MAX, |l| l.surface);
+                .map_or(NO_LIMIT, |(c, i)| (i, c.surface));
             radii[(DIRECTIONS - k) % DIRECTIONS] = radii[k];
         }
         // Circumscribe: the true boundary bulges up to 1/cos(pi/K) beyond
@@ -479,11 +533,11 @@ impl Finder<'_> {
     /// Where the limiting aperture changes between two neighbouring
     /// directions, the boundary has a corner that the chord cuts off: find
     /// it and push both vertices out until the chord passes it.
-    fn cover_corners(&mut self, r: f64, frame: &Frame, radii: &mut [f64; DIRECTIONS], limits: &[usize; DIRECTIONS]) {
+    fn cover_corners(&mut self, r: f64, frame: &Frame, radii: &mut [f64; DIRECTIONS], limits: &[Limit; DIRECTIONS]) {
         let grow = (1.0 + MARGIN) / (std::f64::consts::PI / DIRECTIONS as f64).cos();
         for k in 0..DIRECTIONS / 2 {
             let (a, b) = (limits[k], limits[k + 1]);
-            if a == b || a == usize::MAX || b == usize::MAX {
+            if a == b || a == NO_LIMIT || b == NO_LIMIT {
                 continue;
             }
             let pa = frame.to_plane(direction(k) * (radii[k] / grow));
@@ -505,7 +559,7 @@ impl Finder<'_> {
         frame: &Frame,
         g_center: f64,
         radii: &mut [f64; DIRECTIONS],
-        limits: &[usize; DIRECTIONS],
+        limits: &[Limit; DIRECTIONS],
     ) {
         let near_corner =
             |k: usize| (k.saturating_sub(1)..=(k + 2).min(DIRECTIONS / 2)).any(|j| j > 0 && limits[j] != limits[j - 1]);

@@ -1,0 +1,268 @@
+//! The lens camera (Kolb, Mitchell and Hanrahan's realistic camera): a
+//! film point and a pupil sample become a ray into the scene through the
+//! real lens, with its radiometric weight.
+//!
+//! Frames. The lens frame is the optics one: mm, first vertex at the origin,
+//! +z toward the film. Scene (camera) space is metres, the first vertex at
+//! the origin, +z forward into the scene, +y up, +x right; it is the lens
+//! frame turned half a turn about y and scaled, in [`camera_from_lens`].
+//! The image on the film is upside down, as in any camera: a film point at
+//! +y sees the scene below the axis.
+//!
+//! Weight. For a film point the irradiance is E = ∫ L T cos^4 θ / Z^2 dA
+//! over the sampling plane (see [`crate::optics::illumination`]). A sample
+//! drawn uniformly from the pupil bounds (pdf 1 / A) carries
+//! weight = T cos^4 θ A / Z^2, in steradians: the film integrates scene
+//! radiance L (W m^-2 sr^-1) times the weight into irradiance (W m^-2).
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+
+use crate::optics::analysis::Analyzer;
+use crate::optics::aperture::{stop_down, working_lens};
+use crate::optics::fast_lens::{FastLens, Outcome32, Ray32};
+use crate::optics::focus::{Focus, focus_with};
+use crate::optics::pupil::ExitPupil;
+use crate::optics::trace::{Apertures, Direction, Outcome, Ray, TraceOptions, TraceSystem};
+use crate::optics::{FilmSize, Lens, LensError};
+
+/// The edges of the wavelength bands with pupil bounds of their own, um;
+/// the camera renders 0.38-0.78 um.
+pub const BAND_EDGES_UM: [f64; 4] = [0.38, 0.48, 0.60, 0.78];
+
+/// How the camera is set up; None fields take the lens file's values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraSettings {
+    /// Focus distance, object plane to film, m (None: the lens's, else
+    /// infinity).
+    pub focus_distance_m: Option<f64>,
+    /// Working f-number (None: the lens's, else wide open).
+    pub f_stop: Option<f64>,
+    /// Include Fresnel losses in the weight.
+    pub fresnel: bool,
+}
+
+impl Default for CameraSettings {
+    fn default() -> Self {
+        Self {
+            focus_distance_m: None,
+            f_stop: None,
+            fresnel: true,
+        }
+    }
+}
+
+/// A ray leaving the lens into the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraRay {
+    /// Where it leaves the front element, scene space, m.
+    pub origin_m: DVec3,
+    /// Unit direction, scene space.
+    pub direction: DVec3,
+    /// Radiometric weight, sr (see the module notes).
+    pub weight: f64,
+    /// Wavelength, um.
+    pub wavelength_um: f64,
+}
+
+/// One request for the batch path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraSample {
+    /// Film point (x, y), mm, centre of the film at the origin.
+    pub film_mm: DVec2,
+    /// A point of the unit square for the pupil.
+    pub pupil: DVec2,
+    /// Wavelength, um.
+    pub wavelength_um: f64,
+}
+
+/// A lens set up as a camera: focused, stopped down, pupil bounds ready.
+#[derive(Clone, Debug)]
+pub struct LensCamera {
+    lens: Lens,
+    system: TraceSystem,
+    fast: FastLens,
+    pupils: Vec<ExitPupil>,
+    focus: Focus,
+    fresnel: bool,
+}
+
+/// Scene space from the lens frame: mm to m, half a turn about y.
+#[must_use]
+pub fn camera_from_lens(point_mm: DVec3) -> DVec3 {
+    DVec3::new(-point_mm.x, point_mm.y, -point_mm.z) * 1e-3
+}
+
+/// A lens-frame direction in scene space.
+#[must_use]
+pub fn camera_from_lens_direction(d: DVec3) -> DVec3 {
+    DVec3::new(-d.x, d.y, -d.z)
+}
+
+impl LensCamera {
+    /// Sets up `lens` with `settings`: stops down, focuses (thick lens then
+    /// real rays) and computes the pupil bounds out to the film corner.
+    pub fn new(lens: &Lens, settings: &CameraSettings) -> Result<Self, LensError> {
+        let lens = match settings.f_stop {
+            Some(n) => stop_down(lens, n)?,
+            None => working_lens(lens)?,
+        };
+        let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
+        let focus = focus_with(&an, settings.focus_distance_m.or(lens.focus_distance_m))?;
+        let corner = lens.film.half_diagonal_mm();
+        // One table per band of the spectrum, each holding the light of
+        // both its ends: the pupil drifts with wavelength (colour of the
+        // pupil imaging), by more than the bounds' margin across the whole
+        // visible range.
+        let edges: Vec<TraceSystem> = BAND_EDGES_UM.iter().map(|&l| TraceSystem::new(&lens, l)).collect();
+        let pupils = edges
+            .windows(2)
+            .map(|pair| {
+                ExitPupil::for_film_multi(
+                    &[&pair[0], &pair[1]],
+                    an.first.exit_pupil_position_mm,
+                    focus.film_distance_mm,
+                    corner,
+                    Apertures::All,
+                )
+            })
+            .collect();
+        Ok(Self {
+            fast: FastLens::new(&lens),
+            system: an.system,
+            pupils,
+            focus,
+            fresnel: settings.fresnel,
+            lens,
+        })
+    }
+
+    /// The film size, mm.
+    #[must_use]
+    pub fn film(&self) -> FilmSize {
+        self.lens.film
+    }
+
+    /// Where the lens sits.
+    #[must_use]
+    pub fn focus(&self) -> &Focus {
+        &self.focus
+    }
+
+    /// The pupil bounds used at `wavelength_um`.
+    #[must_use]
+    pub fn pupil(&self, wavelength_um: f64) -> &ExitPupil {
+        let band = BAND_EDGES_UM[1..BAND_EDGES_UM.len() - 1].partition_point(|&e| e <= wavelength_um);
+        &self.pupils[band]
+    }
+
+    /// The lens as set up (stopped down).
+    #[must_use]
+    pub fn lens(&self) -> &Lens {
+        &self.lens
+    }
+
+    fn options(&self) -> TraceOptions {
+        TraceOptions {
+            clip: true,
+            fresnel: self.fresnel,
+        }
+    }
+
+    /// The film-side ray for a film point and pupil sample, and the area it
+    /// was drawn from; None where no light reaches the film point.
+    fn film_ray(&self, film_mm: DVec2, pupil: DVec2, wavelength_um: f64) -> Option<(Ray, f64)> {
+        let bounds = self.pupil(wavelength_um);
+        let sample = bounds.sample(film_mm, pupil)?;
+        let film = DVec3::new(film_mm.x, film_mm.y, bounds.film_z_mm);
+        Some((Ray::new(film, sample.point_mm - film), sample.area_mm2))
+    }
+
+    /// All bands share the film and the sampling plane.
+    fn weight(&self, film_direction_z: f64, area_mm2: f64, transmittance: f64) -> f64 {
+        let z = self.pupils[0].plane_z_mm - self.pupils[0].film_z_mm;
+        transmittance * film_direction_z.powi(4) * area_mm2 / (z * z)
+    }
+
+    /// The narrow call the renderer uses: the ray through the lens from
+    /// `film_mm` (mm, film centre at the origin) for the unit-square
+    /// `pupil_sample` at `wavelength_um`, or None when it is blocked (or no
+    /// light reaches that film point at all). Exact f64 trace.
+    #[must_use]
+    pub fn generate_ray(&self, film_mm: DVec2, pupil_sample: DVec2, wavelength_um: f64) -> Option<CameraRay> {
+        let (ray, area) = self.film_ray(film_mm, pupil_sample, wavelength_um)?;
+        let indices = self.fast.indices(wavelength_um);
+        match self
+            .system
+            .trace_with_indices(ray, self.options(), Direction::FilmToObject, &indices)
+        {
+            Outcome::Passed {
+                ray: out,
+                transmittance,
+            } => Some(CameraRay {
+                origin_m: camera_from_lens(out.origin),
+                direction: camera_from_lens_direction(out.direction),
+                weight: self.weight(ray.direction.z, area, transmittance),
+                wavelength_um,
+            }),
+            Outcome::Blocked { .. } => None,
+        }
+    }
+
+    /// Many rays at once through the fast f32 path, on this thread; one
+    /// entry per sample in `out` (cleared first).
+    pub fn generate_rays(&self, samples: &[CameraSample], out: &mut Vec<Option<CameraRay>>) {
+        out.clear();
+        out.reserve(samples.len());
+        let mut rays = Vec::with_capacity(samples.len());
+        let mut meta = Vec::with_capacity(samples.len());
+        for s in samples {
+            match self.film_ray(s.film_mm, s.pupil, s.wavelength_um) {
+                Some((ray, area)) => {
+                    meta.push(Some((ray.direction.z, area)));
+                    rays.push(Ray32 {
+                        origin: ray.origin.as_vec3(),
+                        direction: ray.direction.as_vec3(),
+                        wavelength_um: s.wavelength_um as f32,
+                    });
+                }
+                None => meta.push(None),
+            }
+        }
+        let mut traced = Vec::with_capacity(rays.len());
+        self.fast
+            .trace(&rays, Direction::FilmToObject, self.options(), &mut traced);
+        let mut traced = traced.into_iter();
+        for (s, m) in samples.iter().zip(meta) {
+            let Some((cos_z, area)) = m else {
+                out.push(None);
+                continue;
+            };
+            out.push(match traced.next() {
+                Some(Outcome32::Passed { ray, transmittance }) => Some(CameraRay {
+                    origin_m: camera_from_lens(ray.origin.as_dvec3()),
+                    direction: camera_from_lens_direction(ray.direction.as_dvec3().normalize()),
+                    weight: self.weight(cos_z, area, f64::from(transmittance)),
+                    wavelength_um: s.wavelength_um,
+                }),
+                _ => None,
+            });
+        }
+    }
+
+    /// [`Self::generate_rays`] across all cores (rayon), in chunks; the
+    /// result does not depend on the thread count.
+    pub fn generate_rays_parallel(&self, samples: &[CameraSample], out: &mut Vec<Option<CameraRay>>) {
+        const CHUNK: usize = 1024;
+        let parts: Vec<Vec<Option<CameraRay>>> = samples
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut part = Vec::new();
+                self.generate_rays(chunk, &mut part);
+                part
+            })
+            .collect();
+        out.clear();
+        out.extend(parts.into_iter().flatten());
+    }
+}

@@ -1,0 +1,133 @@
+//! Sample generation: Owen-scrambled Sobol points (sobol_burley) with each
+//! pixel's sequence scrambled by its own seed, stratified jittered points,
+//! and the Shirley-Chiu concentric square-to-disc map. Everything is a pure
+//! function of (seed, pixel, sample index), so renders are deterministic.
+
+use glam::DVec2;
+
+/// Dimensions of one camera sample: film jitter (2), pupil (2), wavelength.
+pub mod dims {
+    /// Film position within the pixel.
+    pub const FILM: u32 = 0;
+    /// Pupil position.
+    pub const PUPIL: u32 = 2;
+    /// Hero wavelength.
+    pub const WAVELENGTH: u32 = 4;
+}
+
+/// Sobol points supported per sequence by sobol_burley; later samples move
+/// to a fresh, independent scramble.
+const SEQUENCE_LENGTH: u32 = 1 << 16;
+
+/// An Owen-scrambled Sobol sampler.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SobolSampler {
+    /// The render's seed.
+    pub seed: u32,
+}
+
+impl SobolSampler {
+    /// Dimension `dim` of sample `index` for `pixel`, in [0, 1).
+    #[must_use]
+    pub fn get(&self, pixel: u32, index: u32, dim: u32) -> f64 {
+        let block = index / SEQUENCE_LENGTH;
+        let seed = hash(self.seed ^ hash(pixel.wrapping_mul(0x9E37_79B9) ^ hash(block)));
+        f64::from(sobol_burley::sample(index % SEQUENCE_LENGTH, dim, seed))
+    }
+
+    /// Dimensions `dim` and `dim + 1` as a point of the unit square.
+    #[must_use]
+    pub fn get_2d(&self, pixel: u32, index: u32, dim: u32) -> DVec2 {
+        DVec2::new(self.get(pixel, index, dim), self.get(pixel, index, dim + 1))
+    }
+}
+
+/// A 32-bit integer hash (Chris Wellons' lowbias32), for seeds.
+#[must_use]
+pub fn hash(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^= x >> 16;
+    x
+}
+
+/// Point `index` of an n x n jittered stratification of the unit square,
+/// jittered by a hash of `seed` (a stratified sampler).
+#[must_use]
+pub fn stratified(index: u32, n: u32, seed: u32) -> DVec2 {
+    let n = n.max(1);
+    let (i, j) = (index % n, (index / n) % n);
+    let h = hash(seed ^ hash(index));
+    let jitter = DVec2::new(f64::from(h & 0xffff) / 65536.0, f64::from(h >> 16) / 65536.0);
+    (DVec2::new(f64::from(i), f64::from(j)) + jitter) / f64::from(n)
+}
+
+/// Shirley and Chiu's concentric map of the unit square onto the unit disc:
+/// area-preserving (uniform in, uniform out) with low distortion, so
+/// stratification survives.
+#[must_use]
+pub fn concentric_disk(u: DVec2) -> DVec2 {
+    let p = u * 2.0 - DVec2::ONE;
+    if p == DVec2::ZERO {
+        return DVec2::ZERO;
+    }
+    let (r, theta) = if p.x.abs() > p.y.abs() {
+        (p.x, std::f64::consts::FRAC_PI_4 * (p.y / p.x))
+    } else {
+        (
+            p.y,
+            std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * (p.x / p.y),
+        )
+    };
+    DVec2::new(r * theta.cos(), r * theta.sin())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sobol_is_deterministic_and_seeded() {
+        let s = SobolSampler { seed: 7 };
+        assert_eq!(s.get(3, 10, 2), s.get(3, 10, 2));
+        assert_ne!(s.get(3, 10, 2), SobolSampler { seed: 8 }.get(3, 10, 2));
+        assert_ne!(s.get(3, 10, 2), s.get(4, 10, 2), "pixels are decorrelated");
+        assert!(s.get(0, 70_000, 0) >= 0.0, "past one sequence's length");
+    }
+
+    #[test]
+    fn sobol_points_stratify_the_square() {
+        // 256 points of a (0, 2)-sequence put exactly one in each cell of a
+        // 16 x 16 grid: the property that makes 1 spp already even.
+        let s = SobolSampler { seed: 1 };
+        let mut cells = [0u32; 256];
+        for i in 0..256 {
+            let p = s.get_2d(5, i, dims::PUPIL);
+            cells[(p.x * 16.0) as usize + 16 * (p.y * 16.0) as usize] += 1;
+        }
+        assert!(cells.iter().all(|&c| c == 1), "{cells:?}");
+    }
+
+    #[test]
+    fn concentric_map_preserves_area() {
+        // Stratified points stay uniform on the disc: each of 8 equal-area
+        // rings and sectors gets its share.
+        let n = 64;
+        let mut rings = [0u32; 8];
+        let mut sectors = [0u32; 8];
+        for i in 0..n * n {
+            let p = concentric_disk(stratified(i, n, 3));
+            assert!(p.length() <= 1.0 + 1e-12);
+            rings[((p.length_squared() * 8.0) as usize).min(7)] += 1;
+            let a = p.y.atan2(p.x).rem_euclid(std::f64::consts::TAU);
+            sectors[((a / std::f64::consts::TAU * 8.0) as usize).min(7)] += 1;
+        }
+        let share = n * n / 8;
+        assert!(
+            rings.iter().chain(&sectors).all(|&c| c.abs_diff(share) < share / 20),
+            "{rings:?} {sectors:?}"
+        );
+    }
+}

@@ -1,0 +1,190 @@
+//! The lens camera: weights that integrate to the film irradiance, rays
+//! that focus, deterministic and thread-independent sampling, agreement of
+//! the f32 batch path with the exact path, and no light where none falls.
+
+use glam::{DVec2, DVec3};
+use lensbench::io::library::{SHIPPED, default_lens, find_shipped};
+use lensbench::optics::illumination::irradiance;
+use lensbench::optics::pupil_check::coverage;
+use lensbench::optics::trace::TraceSystem;
+use lensbench::render::camera::{CameraSample, CameraSettings, LensCamera};
+use lensbench::render::sampling::{SobolSampler, dims};
+
+fn samples(film_mm: DVec2, count: u32, seed: u32, wavelength_um: f64) -> Vec<CameraSample> {
+    let sampler = SobolSampler { seed };
+    (0..count)
+        .map(|i| CameraSample {
+            film_mm,
+            pupil: sampler.get_2d(0, i, dims::PUPIL),
+            wavelength_um,
+        })
+        .collect()
+}
+
+#[test]
+fn mean_weight_is_the_irradiance() {
+    let lens = default_lens();
+    let camera = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
+    let system = TraceSystem::new(camera.lens(), lens.design_wavelength_um);
+    for r in [0.0, 9.0, 18.0] {
+        let mut out = Vec::new();
+        camera.generate_rays(
+            &samples(DVec2::new(r, 0.0), 4096, 1, lens.design_wavelength_um),
+            &mut out,
+        );
+        let mean = out.iter().map(|o| o.map_or(0.0, |c| c.weight)).sum::<f64>() / out.len() as f64;
+        let e = irradiance(&system, camera.pupil(lens.design_wavelength_um), r, 64, true);
+        assert!(
+            (mean / e - 1.0).abs() < 0.01,
+            "film radius {r}: mean weight {mean} vs irradiance {e}"
+        );
+    }
+}
+
+#[test]
+fn almost_every_sampled_ray_gets_through() {
+    for shipped in &SHIPPED {
+        let lens = shipped.load().unwrap();
+        let camera = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
+        for f in [0.0, 0.5, 0.9] {
+            let film = DVec2::new(0.6, 0.8) * f * lens.film.half_diagonal_mm();
+            let mut out = Vec::new();
+            camera.generate_rays(&samples(film, 1024, 2, 0.55), &mut out);
+            let passed = out.iter().filter(|o| o.is_some()).count();
+            if camera.pupil(0.55).region_at(film.length()).is_some() {
+                assert!(
+                    passed as f64 / 1024.0 > 0.9,
+                    "{}: {passed} of 1024 at {film}",
+                    shipped.id
+                );
+            } else {
+                assert_eq!(passed, 0);
+            }
+        }
+    }
+}
+
+#[test]
+fn rays_from_the_film_centre_meet_at_the_focus_distance() {
+    let lens = default_lens();
+    let settings = CameraSettings {
+        focus_distance_m: Some(1.5),
+        ..CameraSettings::default()
+    };
+    let camera = LensCamera::new(&lens, &settings).unwrap();
+    let focus = camera.focus();
+    let object_m = focus.object_distance_mm.unwrap() * 1e-3;
+    let mut out = Vec::new();
+    camera.generate_rays(&samples(DVec2::ZERO, 512, 3, lens.design_wavelength_um), &mut out);
+    // RMS distance from the axis where the rays cross the plane z (scene
+    // space: +z forward from the first vertex).
+    let rms = |z: f64| {
+        let d2: Vec<f64> = out
+            .iter()
+            .flatten()
+            .map(|c| {
+                (c.origin_m + c.direction * ((z - c.origin_m.z) / c.direction.z))
+                    .truncate()
+                    .length_squared()
+            })
+            .collect();
+        (d2.iter().sum::<f64>() / d2.len() as f64).sqrt()
+    };
+    let best = (50..=150)
+        .map(|k| object_m * f64::from(k) / 100.0)
+        .min_by(|a, b| rms(*a).total_cmp(&rms(*b)))
+        .unwrap();
+    assert!(
+        (best / object_m - 1.0).abs() < 0.03,
+        "sharpest at {best} m, focused at {object_m} m"
+    );
+    assert!(rms(2.0 * object_m) > 20.0 * rms(object_m), "and spread away from it");
+    assert!(
+        out.iter().flatten().all(|c| c.direction.z > 0.0),
+        "rays go forward into the scene"
+    );
+}
+
+#[test]
+fn sampling_is_deterministic_and_thread_independent() {
+    let camera = LensCamera::new(&default_lens(), &CameraSettings::default()).unwrap();
+    let batch: Vec<CameraSample> = (0..5000u32)
+        .map(|i| {
+            let s = SobolSampler { seed: 11 };
+            let film = (s.get_2d(i % 97, i, dims::FILM) - 0.5) * DVec2::new(36.0, 24.0);
+            CameraSample {
+                film_mm: film,
+                pupil: s.get_2d(i % 97, i, dims::PUPIL),
+                wavelength_um: 0.4 + 0.3 * s.get(i % 97, i, dims::WAVELENGTH),
+            }
+        })
+        .collect();
+    let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
+    camera.generate_rays(&batch, &mut a);
+    camera.generate_rays(&batch, &mut b);
+    camera.generate_rays_parallel(&batch, &mut c);
+    assert_eq!(a, b);
+    assert_eq!(a, c);
+    let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let mut d = Vec::new();
+    one_thread.install(|| camera.generate_rays_parallel(&batch, &mut d));
+    assert_eq!(a, d);
+}
+
+#[test]
+fn batch_f32_rays_agree_with_the_exact_generate_ray() {
+    let camera = LensCamera::new(
+        &find_shipped("tessar-100mm").unwrap().load().unwrap(),
+        &CameraSettings::default(),
+    )
+    .unwrap();
+    let mut compared = 0;
+    for (i, s) in samples(DVec2::new(8.0, -5.0), 300, 4, 0.47).iter().enumerate() {
+        let mut out = Vec::new();
+        camera.generate_rays(std::slice::from_ref(s), &mut out);
+        let exact = camera.generate_ray(s.film_mm, s.pupil, s.wavelength_um);
+        match (exact, out[0]) {
+            (Some(e), Some(f)) => {
+                assert!((e.origin_m - f.origin_m).length() < 1e-7, "sample {i}");
+                assert!((e.direction - f.direction).length() < 1e-5, "sample {i}");
+                assert!((e.weight / f.weight - 1.0).abs() < 1e-5);
+                compared += 1;
+            }
+            (None, None) => {}
+            _ => {} // a ray grazing a rim may fall either side in f32
+        }
+    }
+    assert!(compared > 250);
+}
+
+#[test]
+fn design_wavelength_bounds_hold_the_light_of_every_wavelength() {
+    for id in ["dgauss-50mm", "wide-22mm", "petzval-85mm"] {
+        let lens = find_shipped(id).unwrap().load().unwrap();
+        let camera = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
+        for wavelength in [0.38, 0.43, 0.479, 0.55, 0.65, 0.78] {
+            let system = TraceSystem::new(camera.lens(), wavelength);
+            for r in [0.0, 10.0, 20.0] {
+                if let Some(c) = coverage(&system, camera.pupil(wavelength), r, 160) {
+                    assert!(c >= 0.999, "{id} at {wavelength} um, film radius {r}: coverage {c}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn no_light_beyond_the_fisheye_image_circle() {
+    let camera = LensCamera::new(
+        &find_shipped("fisheye-10mm").unwrap().load().unwrap(),
+        &CameraSettings::default(),
+    )
+    .unwrap();
+    assert!(
+        camera
+            .generate_ray(DVec2::new(17.0, 11.0), DVec2::splat(0.5), 0.55)
+            .is_none()
+    );
+    assert!(camera.generate_ray(DVec2::ZERO, DVec2::splat(0.5), 0.55).is_some());
+    let _ = DVec3::ZERO;
+}
