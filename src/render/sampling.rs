@@ -5,14 +5,16 @@
 
 use glam::DVec2;
 
-/// Dimensions of one camera sample: film jitter (2), pupil (2), wavelength.
+/// What a sample dimension is for. Each purpose draws from the first two
+/// Sobol dimensions (a (0, 2)-sequence, stratified at every power of two)
+/// under its own scramble, so film, pupil and wavelength are decorrelated.
 pub mod dims {
     /// Film position within the pixel.
     pub const FILM: u32 = 0;
     /// Pupil position.
-    pub const PUPIL: u32 = 2;
+    pub const PUPIL: u32 = 1;
     /// Hero wavelength.
-    pub const WAVELENGTH: u32 = 4;
+    pub const WAVELENGTH: u32 = 2;
 }
 
 /// Sobol points supported per sequence by sobol_burley; later samples move
@@ -27,18 +29,32 @@ pub struct SobolSampler {
 }
 
 impl SobolSampler {
-    /// Dimension `dim` of sample `index` for `pixel`, in [0, 1).
-    #[must_use]
-    pub fn get(&self, pixel: u32, index: u32, dim: u32) -> f64 {
+    fn scramble(&self, pixel: u32, index: u32, purpose: u32) -> u32 {
         let block = index / SEQUENCE_LENGTH;
-        let seed = hash(self.seed ^ hash(pixel.wrapping_mul(0x9E37_79B9) ^ hash(block)));
-        f64::from(sobol_burley::sample(index % SEQUENCE_LENGTH, dim, seed))
+        hash(self.seed ^ hash(pixel.wrapping_mul(0x9E37_79B9) ^ hash(block ^ purpose.wrapping_mul(0x85EB_CA6B))))
     }
 
-    /// Dimensions `dim` and `dim + 1` as a point of the unit square.
+    /// A number in [0, 1) of sample `index` for `pixel` and `purpose` (see
+    /// [`dims`]).
     #[must_use]
-    pub fn get_2d(&self, pixel: u32, index: u32, dim: u32) -> DVec2 {
-        DVec2::new(self.get(pixel, index, dim), self.get(pixel, index, dim + 1))
+    pub fn get(&self, pixel: u32, index: u32, purpose: u32) -> f64 {
+        f64::from(sobol_burley::sample(
+            index % SEQUENCE_LENGTH,
+            0,
+            self.scramble(pixel, index, purpose),
+        ))
+    }
+
+    /// A point of the unit square of sample `index` for `pixel` and
+    /// `purpose`.
+    #[must_use]
+    pub fn get_2d(&self, pixel: u32, index: u32, purpose: u32) -> DVec2 {
+        let seed = self.scramble(pixel, index, purpose);
+        let i = index % SEQUENCE_LENGTH;
+        DVec2::new(
+            f64::from(sobol_burley::sample(i, 0, seed)),
+            f64::from(sobol_burley::sample(i, 1, seed)),
+        )
     }
 }
 
@@ -94,6 +110,11 @@ mod tests {
         assert_eq!(s.get(3, 10, 2), s.get(3, 10, 2));
         assert_ne!(s.get(3, 10, 2), SobolSampler { seed: 8 }.get(3, 10, 2));
         assert_ne!(s.get(3, 10, 2), s.get(4, 10, 2), "pixels are decorrelated");
+        assert_ne!(
+            s.get_2d(3, 10, dims::FILM),
+            s.get_2d(3, 10, dims::PUPIL),
+            "purposes are decorrelated"
+        );
         assert!(s.get(0, 70_000, 0) >= 0.0, "past one sequence's length");
     }
 
