@@ -57,7 +57,8 @@ impl PupilRegion {
             cdf[k] = total;
         }
         if total > 0.0 {
-            cdf.iter_mut().for_each(|c| *c /= total);
+            let inv = 1.0 / total;
+            cdf.iter_mut().for_each(|c| *c *= inv);
         }
         Self {
             center_mm,
@@ -84,7 +85,13 @@ impl PupilRegion {
     /// stratified and low-discrepancy points stay well spread.
     #[must_use]
     pub fn sample(&self, u: DVec2) -> DVec2 {
-        let k = self.cdf.partition_point(|&c| c < u.x).min(DIRECTIONS - 1);
+        // Branch-free sector search: count the sectors that end before u.x.
+        let k = self
+            .cdf
+            .iter()
+            .map(|&c| usize::from(c < u.x))
+            .sum::<usize>()
+            .min(DIRECTIONS - 1);
         let lo = if k == 0 { 0.0 } else { self.cdf[k - 1] };
         let width = self.cdf[k] - lo;
         let t = if width > 0.0 {
@@ -121,9 +128,17 @@ impl PupilRegion {
     }
 }
 
+/// Unit vector of direction k (k = DIRECTIONS wraps to 0), from a table:
+/// sampling calls this per ray.
+#[inline]
 fn direction(k: usize) -> DVec2 {
-    let phi = std::f64::consts::TAU * k as f64 / DIRECTIONS as f64;
-    DVec2::new(phi.cos(), phi.sin())
+    static TABLE: std::sync::LazyLock<[DVec2; DIRECTIONS + 1]> = std::sync::LazyLock::new(|| {
+        std::array::from_fn(|k| {
+            let phi = std::f64::consts::TAU * k as f64 / DIRECTIONS as f64;
+            DVec2::new(phi.cos(), phi.sin())
+        })
+    });
+    TABLE[k % (DIRECTIONS + 1)]
 }
 
 /// A sampled point of the exit pupil for one film point.
@@ -193,6 +208,7 @@ impl ExitPupil {
             plane_z_mm,
             apertures,
             evaluations: 0,
+            last: None,
         };
         let mut film_radii_mm = Vec::with_capacity(segments + 2);
         let mut regions: Vec<Option<PupilRegion>> = Vec::with_capacity(segments + 2);
@@ -284,6 +300,7 @@ impl ExitPupil {
             plane_z_mm: self.plane_z_mm,
             apertures: Apertures::All,
             evaluations: 0,
+            last: None,
         };
         finder.disc(r)
     }
@@ -401,6 +418,9 @@ struct Finder<'a> {
     plane_z_mm: f64,
     apertures: Apertures,
     evaluations: usize,
+    /// The last clearance evaluated: after a boundary search, the aperture
+    /// that sets the boundary there.
+    last: Option<(Clearance, usize)>,
 }
 
 impl Finder<'_> {
@@ -416,11 +436,13 @@ impl Finder<'_> {
     fn limiting(&mut self, r: f64, p: DVec2) -> Option<(Clearance, usize)> {
         self.evaluations += self.systems.len();
         let ray = self.ray(r, p);
-        self.systems
+        self.last = self
+            .systems
             .iter()
             .enumerate()
             .filter_map(|(i, s)| s.clearance_reverse(ray, self.apertures).map(|c| (c, i)))
-            .min_by(|a, b| a.0.excess_mm.total_cmp(&b.0.excess_mm))
+            .min_by(|a, b| a.0.excess_mm.total_cmp(&b.0.excess_mm));
+        self.last
     }
 
     fn ray(&self, r: f64, p: DVec2) -> Ray {
@@ -493,8 +515,14 @@ impl Finder<'_> {
         };
         let start = DVec2::new(inside, 0.0);
         let g_start = self.clearance(r, start)?;
-        let lo = inside - self.boundary(r, start, DVec2::NEG_X, None, g_start);
-        let hi = inside + self.boundary(r, start, DVec2::X, None, g_start);
+        let lo_hint = previous
+            .map(|p| inside - (p.center_mm - p.scale_mm.x))
+            .filter(|h| *h > 0.0);
+        let hi_hint = previous
+            .map(|p| p.center_mm + p.scale_mm.x - inside)
+            .filter(|h| *h > 0.0);
+        let lo = inside - self.boundary(r, start, DVec2::NEG_X, lo_hint, g_start);
+        let hi = inside + self.boundary(r, start, DVec2::X, hi_hint, g_start);
         let center = 0.5 * (lo + hi);
         let c = DVec2::new(center, 0.0);
         let g_center = self.clearance(r, c).filter(|g| *g < 0.0)?;
@@ -509,9 +537,8 @@ impl Finder<'_> {
         for k in 0..=DIRECTIONS / 2 {
             let hint = previous.map(|p| p.radii[k] / grow);
             radii[k] = self.boundary_in(r, &frame, direction(k), hint, g_center);
-            limits[k] = self
-                .limiting(r, frame.to_plane(direction(k) * radii[k]))
-                .map_or(NO_LIMIT, |(c, i)| (i, c.surface));
+            // The search's last evaluation sat at the boundary.
+            limits[k] = self.last.map_or(NO_LIMIT, |(c, i)| (i, c.surface));
             radii[(DIRECTIONS - k) % DIRECTIONS] = radii[k];
         }
         // Circumscribe: the true boundary bulges up to 1/cos(pi/K) beyond

@@ -1,0 +1,60 @@
+//! Camera-ray throughput: film point + pupil sample -> weighted ray into the
+//! scene through the double Gauss, f32 lane path, one core and all cores;
+//! and the exact f64 single-ray call for comparison.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::DVec2;
+use lensbench::io::library::default_lens;
+use lensbench::render::camera::{CameraSample, CameraSettings, LensCamera};
+use lensbench::render::sampling::{SobolSampler, dims};
+
+const RAYS: usize = 1 << 16;
+
+fn samples() -> Vec<CameraSample> {
+    let s = SobolSampler { seed: 5 };
+    (0..RAYS as u32)
+        .map(|i| {
+            let pixel = i % 4099;
+            CameraSample {
+                film_mm: (s.get_2d(pixel, i, dims::FILM) - 0.5) * DVec2::new(36.0, 24.0),
+                pupil: s.get_2d(pixel, i, dims::PUPIL),
+                wavelength_um: 0.38 + 0.4 * s.get(pixel, i, dims::WAVELENGTH),
+            }
+        })
+        .collect()
+}
+
+fn camera_rays(c: &mut Criterion) {
+    let camera = LensCamera::new(&default_lens(), &CameraSettings::default()).expect("valid");
+    let batch = samples();
+    let mut out = Vec::with_capacity(RAYS);
+    let mut group = c.benchmark_group("camera_rays");
+    group.throughput(Throughput::Elements(RAYS as u64));
+    group.bench_function("dgauss_f32_one_core", |b| {
+        b.iter(|| {
+            camera.generate_rays(black_box(&batch), &mut out);
+            black_box(out.len())
+        });
+    });
+    group.bench_function("dgauss_f32_all_cores", |b| {
+        b.iter(|| {
+            camera.generate_rays_parallel(black_box(&batch), &mut out);
+            black_box(out.len())
+        });
+    });
+    group.bench_function("dgauss_f64_exact_one_core", |b| {
+        b.iter(|| {
+            let passed = batch
+                .iter()
+                .filter(|s| camera.generate_ray(s.film_mm, s.pupil, s.wavelength_um).is_some())
+                .count();
+            black_box(passed)
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, camera_rays);
+criterion_main!(benches);
