@@ -5,7 +5,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use glam::DVec2;
+use glam::{DVec2, DVec3};
+use lensbench::optics::fast_lens::{FastLens, Ray32};
+use lensbench::optics::trace::{Direction, TraceOptions};
+use rayon::prelude::*;
 use lensbench::io::library::default_lens;
 use lensbench::render::camera::{CameraSample, CameraSettings, LensCamera};
 use lensbench::render::sampling::{SobolSampler, dims};
@@ -56,5 +59,45 @@ fn camera_rays(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, camera_rays);
+/// The f32 lens trace alone (film to object, clipping and Fresnel on), on
+/// rays already aimed into the pupil bounds: what the lane kernel does.
+fn fast_trace(c: &mut Criterion) {
+    let camera = LensCamera::new(&default_lens(), &CameraSettings::default()).expect("valid");
+    let fast = FastLens::new(camera.lens());
+    let rays: Vec<Ray32> = samples()
+        .iter()
+        .filter_map(|s| {
+            let bounds = camera.pupil(s.wavelength_um);
+            let p = bounds.sample(s.film_mm, s.pupil)?;
+            let film = DVec3::new(s.film_mm.x, s.film_mm.y, bounds.film_z_mm);
+            let d = (p.point_mm - film).normalize();
+            Some(Ray32 { origin: film.as_vec3(), direction: d.as_vec3(), wavelength_um: s.wavelength_um as f32 })
+        })
+        .collect();
+    let mut group = c.benchmark_group("fast_lens_trace_f32");
+    group.throughput(Throughput::Elements(rays.len() as u64));
+    group.bench_function("dgauss_one_core", |b| {
+        let mut out = Vec::with_capacity(rays.len());
+        b.iter(|| {
+            fast.trace(black_box(&rays), Direction::FilmToObject, TraceOptions::PHYSICAL, &mut out);
+            black_box(out.len())
+        });
+    });
+    group.bench_function("dgauss_all_cores", |b| {
+        b.iter(|| {
+            let n: usize = rays
+                .par_chunks(1024)
+                .map(|chunk| {
+                    let mut out = Vec::with_capacity(chunk.len());
+                    fast.trace(chunk, Direction::FilmToObject, TraceOptions::PHYSICAL, &mut out);
+                    out.len()
+                })
+                .sum();
+            black_box(n)
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, camera_rays, fast_trace);
 criterion_main!(benches);
