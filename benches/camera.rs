@@ -6,12 +6,12 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
+use lensbench::io::library::default_lens;
 use lensbench::optics::fast_lens::{FastLens, Ray32};
 use lensbench::optics::trace::{Direction, TraceOptions};
-use rayon::prelude::*;
-use lensbench::io::library::default_lens;
 use lensbench::render::camera::{CameraSample, CameraSettings, LensCamera};
 use lensbench::render::sampling::{SobolSampler, dims};
+use rayon::prelude::*;
 
 const RAYS: usize = 1 << 16;
 
@@ -71,7 +71,11 @@ fn fast_trace(c: &mut Criterion) {
             let p = bounds.sample(s.film_mm, s.pupil)?;
             let film = DVec3::new(s.film_mm.x, s.film_mm.y, bounds.film_z_mm);
             let d = (p.point_mm - film).normalize();
-            Some(Ray32 { origin: film.as_vec3(), direction: d.as_vec3(), wavelength_um: s.wavelength_um as f32 })
+            Some(Ray32 {
+                origin: film.as_vec3(),
+                direction: d.as_vec3(),
+                wavelength_um: s.wavelength_um as f32,
+            })
         })
         .collect();
     let mut group = c.benchmark_group("fast_lens_trace_f32");
@@ -79,7 +83,12 @@ fn fast_trace(c: &mut Criterion) {
     group.bench_function("dgauss_one_core", |b| {
         let mut out = Vec::with_capacity(rays.len());
         b.iter(|| {
-            fast.trace(black_box(&rays), Direction::FilmToObject, TraceOptions::PHYSICAL, &mut out);
+            fast.trace(
+                black_box(&rays),
+                Direction::FilmToObject,
+                TraceOptions::PHYSICAL,
+                &mut out,
+            );
             black_box(out.len())
         });
     });

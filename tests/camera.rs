@@ -174,6 +174,60 @@ fn design_wavelength_bounds_hold_the_light_of_every_wavelength() {
 }
 
 #[test]
+fn settings_set_film_focus_and_aperture() {
+    let lens = default_lens();
+    let small = lensbench::optics::FilmSize {
+        width_mm: 24.0,
+        height_mm: 16.0,
+    };
+    let settings = CameraSettings {
+        f_stop: Some(8.0),
+        film: Some(small),
+        focus_distance_m: Some(3.0),
+        fresnel: false,
+    };
+    let camera = LensCamera::new(&lens, &settings).unwrap();
+    assert_eq!(camera.film(), small);
+    assert_eq!(camera.lens().f_stop, Some(8.0));
+    assert_eq!(camera.focus().distance_m, Some(3.0));
+    let wide = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
+    // f/2.03 to f/8: (2.03 / 8)^2 = 0.064 of the light by paraxial pupil
+    // area; without Fresnel losses (ten uncoated surfaces pass about 0.67)
+    // that is about 0.096; the real f/2 pupil's aberration and the closer
+    // focus move it by some percent.
+    let mean = |c: &LensCamera| {
+        let mut out = Vec::new();
+        c.generate_rays(&samples(DVec2::ZERO, 2048, 9, 0.55), &mut out);
+        out.iter().map(|o| o.map_or(0.0, |r| r.weight)).sum::<f64>() / 2048.0
+    };
+    let ratio = mean(&camera) / mean(&wide);
+    assert!(
+        ratio > 0.08 && ratio < 0.12,
+        "f/8 over f/2.03 at 3 m without losses: {ratio}"
+    );
+    assert!(
+        LensCamera::new(
+            &lens,
+            &CameraSettings {
+                f_stop: Some(1.2),
+                ..CameraSettings::default()
+            }
+        )
+        .is_err()
+    );
+    assert!(
+        LensCamera::new(
+            &lens,
+            &CameraSettings {
+                focus_distance_m: Some(0.05),
+                ..CameraSettings::default()
+            }
+        )
+        .is_err()
+    );
+}
+
+#[test]
 fn no_light_beyond_the_fisheye_image_circle() {
     let camera = LensCamera::new(
         &find_shipped("fisheye-10mm").unwrap().load().unwrap(),

@@ -40,6 +40,8 @@ pub struct CameraSettings {
     pub f_stop: Option<f64>,
     /// Include Fresnel losses in the weight.
     pub fresnel: bool,
+    /// Film (sensor) size (None: the lens's, by default 36 x 24 mm).
+    pub film: Option<FilmSize>,
 }
 
 impl Default for CameraSettings {
@@ -48,6 +50,7 @@ impl Default for CameraSettings {
             focus_distance_m: None,
             f_stop: None,
             fresnel: true,
+            film: None,
         }
     }
 }
@@ -103,10 +106,13 @@ impl LensCamera {
     /// Sets up `lens` with `settings`: stops down, focuses (thick lens then
     /// real rays) and computes the pupil bounds out to the film corner.
     pub fn new(lens: &Lens, settings: &CameraSettings) -> Result<Self, LensError> {
-        let lens = match settings.f_stop {
+        let mut lens = match settings.f_stop {
             Some(n) => stop_down(lens, n)?,
             None => working_lens(lens)?,
         };
+        if let Some(film) = settings.film {
+            lens.film = film;
+        }
         let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
         let focus = focus_with(&an, settings.focus_distance_m.or(lens.focus_distance_m))?;
         let corner = lens.film.half_diagonal_mm();
