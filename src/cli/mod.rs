@@ -3,6 +3,7 @@
 
 mod analyze;
 mod pupil;
+mod render;
 
 use std::path::Path;
 
@@ -26,6 +27,8 @@ pub struct Cli {
 pub enum Command {
     /// First-order data, chief rays, distortion, spot, colour and focus.
     Analyze(analyze::AnalyzeArgs),
+    /// Render a frame through the real lens to PNG or EXR.
+    Render(render::RenderArgs),
     /// Exit-pupil bounds per film radius: area, survival, coverage.
     Pupil(pupil::PupilArgs),
     /// List the shipped lenses.
@@ -37,6 +40,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Pupil(args)) => pupil::run(&args),
+        Some(Command::Render(args)) => render::run(&args),
         Some(Command::Lenses) => {
             list_lenses();
             Ok(())

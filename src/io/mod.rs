@@ -5,6 +5,7 @@ pub mod catalog;
 pub mod dat;
 pub mod error;
 pub mod glass_csv;
+pub mod image_io;
 pub mod library;
 pub mod ron_lens;
 

@@ -3,11 +3,12 @@
 //! real lens, with its radiometric weight.
 //!
 //! Frames. The lens frame is the optics one: mm, first vertex at the origin,
-//! +z toward the film. Scene (camera) space is metres, the first vertex at
-//! the origin, +z forward into the scene, +y up, +x right; it is the lens
-//! frame turned half a turn about y and scaled, in [`camera_from_lens`].
-//! The image on the film is upside down, as in any camera: a film point at
-//! +y sees the scene below the axis.
+//! +z toward the film, +y up, +x to the right of someone behind the camera.
+//! Scene (camera) space is metres, the first vertex at the origin, +z
+//! forward into the scene, +y up, +x right (left-handed, as in pbrt): the
+//! lens frame with z mirrored and scaled, in [`camera_from_lens`]. The
+//! image on the film is upside down and mirrored, as in any camera: a film
+//! point at +x, +y sees the scene to the left of and below the axis.
 //!
 //! Weight. For a film point the irradiance is E = ∫ L T cos^4 θ / Z^2 dA
 //! over the sampling plane (see [`crate::optics::illumination`]). A sample
@@ -90,16 +91,17 @@ pub struct LensCamera {
     fresnel: bool,
 }
 
-/// Scene space from the lens frame: mm to m, half a turn about y.
+/// Scene space from the lens frame: mm to m, z mirrored (the one place
+/// where lens millimetres become scene metres).
 #[must_use]
 pub fn camera_from_lens(point_mm: DVec3) -> DVec3 {
-    DVec3::new(-point_mm.x, point_mm.y, -point_mm.z) * 1e-3
+    DVec3::new(point_mm.x, point_mm.y, -point_mm.z) * 1e-3
 }
 
 /// A lens-frame direction in scene space.
 #[must_use]
 pub fn camera_from_lens_direction(d: DVec3) -> DVec3 {
-    DVec3::new(-d.x, d.y, -d.z)
+    DVec3::new(d.x, d.y, -d.z)
 }
 
 impl LensCamera {

@@ -2,4 +2,11 @@
 //! film and integrator come later). Uses `optics`; knows nothing of the UI.
 
 pub mod camera;
+pub mod film;
+pub mod integrator;
+pub mod renderer;
 pub mod sampling;
+pub mod scene;
+pub mod scenes;
+pub mod spectrum;
+pub mod texture;

@@ -152,3 +152,43 @@ mod tests {
         );
     }
 }
+
+/// A small deterministic random generator (PCG32, O'Neill 2014) for path
+/// decisions after the first bounce, seeded per pixel, sample and
+/// wavelength.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pcg32 {
+    state: u64,
+}
+
+impl Pcg32 {
+    /// A generator for a seed.
+    #[must_use]
+    pub fn new(seed: u64) -> Self {
+        let mut rng = Self {
+            state: seed.wrapping_add(0x853c_49e6_748f_ea9b),
+        };
+        rng.next_u32();
+        rng
+    }
+
+    /// The next 32 random bits.
+    pub fn next_u32(&mut self) -> u32 {
+        let old = self.state;
+        self.state = old
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+        xorshifted.rotate_right((old >> 59) as u32)
+    }
+
+    /// A number in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        f64::from(self.next_u32()) / 4_294_967_296.0
+    }
+
+    /// A point of the unit square.
+    pub fn next_2d(&mut self) -> DVec2 {
+        DVec2::new(self.next_f64(), self.next_f64())
+    }
+}
