@@ -55,7 +55,7 @@ fn flat_field_falloff_matches_relative_illumination() {
     };
     // Ring means of the render and of the prediction, each relative to the
     // innermost ring.
-    let mut rings = vec![(0.0, 0.0, 0usize); 8];
+    let mut rings = [(0.0, 0.0, 0usize); 8];
     for y in 0..img.height {
         for x in 0..img.width {
             let r = film_of_pixel(&camera, &img, x as f64, y as f64).length();
