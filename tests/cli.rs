@@ -159,3 +159,100 @@ fn analyze_reports_relative_illumination_to_the_corner() {
     assert!((last["image_height_mm"].as_f64().unwrap() - 21.6333).abs() < 1e-3);
     assert!(last["relative"].as_f64().unwrap() < 1.0);
 }
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("lensbench-cli-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn render_writes_png_and_exr_frames_and_reports_stats() {
+    let dir = temp_dir("render");
+    let png = dir.join("frame.png");
+    let out = lensbench(&["render", "--out", png.to_str().unwrap(), "--width", "48", "--spp", "2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("samples/s"), "{}", stderr(&out));
+    let img = lensbench::io::image_io::load_texture(&png).unwrap();
+    assert_eq!((img.width, img.height), (48, 32));
+    let exr = dir.join("frame.exr");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/spheres.ron");
+    let out = lensbench(&[
+        "render",
+        "--scene",
+        scene,
+        "--out",
+        exr.to_str().unwrap(),
+        "--width",
+        "24",
+        "--spp",
+        "1",
+        "--no-dispersion",
+        "--exposure-ev",
+        "-1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(lensbench::io::image_io::load_texture(&exr).unwrap().width, 24);
+    // A photo on a backdrop.
+    let photo = dir.join("photo.png");
+    image::RgbImage::from_fn(8, 6, |x, y| image::Rgb([(x * 30) as u8, (y * 40) as u8, 128]))
+        .save(&photo)
+        .unwrap();
+    let out = lensbench(&[
+        "render",
+        "--backdrop",
+        photo.to_str().unwrap(),
+        "--backdrop-distance-m",
+        "3",
+        "--out",
+        png.to_str().unwrap(),
+        "--width",
+        "24",
+        "--spp",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn render_refuses_bad_output_and_scenes_without_leaving_files() {
+    let dir = temp_dir("render-bad");
+    let missing = dir.join("no-such-folder").join("frame.png");
+    let out = lensbench(&[
+        "render",
+        "--out",
+        missing.to_str().unwrap(),
+        "--width",
+        "16",
+        "--spp",
+        "1",
+    ]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("frame.png"), "{}", stderr(&out));
+    assert!(!missing.parent().unwrap().exists());
+    let out = lensbench(&["render", "--out", dir.join("frame.tiff").to_str().unwrap()]);
+    assert!(stderr(&out).contains(".png or .exr"), "{}", stderr(&out));
+    let out = lensbench(&[
+        "render",
+        "--scene",
+        "nowhere",
+        "--out",
+        dir.join("f.png").to_str().unwrap(),
+    ]);
+    assert!(stderr(&out).contains("unknown scene"), "{}", stderr(&out));
+    let out = lensbench(&[
+        "render",
+        "--focus-m",
+        "0.04",
+        "--out",
+        dir.join("f.png").to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&out).contains("closer than this lens can focus"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "nothing written");
+    std::fs::remove_dir_all(&dir).ok();
+}

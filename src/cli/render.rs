@@ -9,6 +9,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 use lensbench::io::image_io::{FrameFormat, load_texture, write_frame};
+use lensbench::io::scene_ron::load_scene;
 use lensbench::render::camera::{CameraSettings, LensCamera};
 use lensbench::render::film::Exposure;
 use lensbench::render::renderer::{RenderSettings, Renderer};
@@ -22,7 +23,7 @@ pub struct RenderArgs {
     /// A lens file or shipped lens id (default: the default lens).
     #[arg(long)]
     pub lens: Option<String>,
-    /// Built-in scene: `default` or `flat-field`.
+    /// A scene file (.ron) or a built-in scene: `default` or `flat-field`.
     #[arg(long, default_value = "default")]
     pub scene: String,
     /// A photo (PNG, JPEG or EXR) to put on a backdrop instead of a scene.
@@ -84,7 +85,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         }
         (None, "default") => default_scene(&camera),
         (None, "flat-field") => flat_field(),
-        (None, other) => anyhow::bail!("unknown scene {other:?} (built-in: default, flat-field)"),
+        (None, file) if file.ends_with(".ron") => load_scene(std::path::Path::new(file))?,
+        (None, other) => anyhow::bail!("unknown scene {other:?} (a .ron scene file, or built-in: default, flat-field)"),
     };
     let mut render = RenderSettings::for_film(args.width.max(1), &camera);
     render.height = args.height.unwrap_or(render.height).max(1);

@@ -8,6 +8,7 @@ pub mod glass_csv;
 pub mod image_io;
 pub mod library;
 pub mod ron_lens;
+pub mod scene_ron;
 
 use std::path::Path;
 
