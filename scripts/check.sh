@@ -14,7 +14,7 @@ echo "== reference check (release CLI against ../shared/reference)"
 tools=../shared/tools/check_reference.py
 if [ -f "$tools" ]; then
   cargo build --release
-  python3 "$tools" --lensbench target/release/lensbench --formats dat
+  python3 "$tools" --lensbench target/release/lensbench
 else
   echo "no $tools beside the checkout; the vendored references in tests/data were checked by cargo test"
 fi

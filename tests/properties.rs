@@ -181,3 +181,38 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    /// Any bytes at all give a lens or a clean error from every parser.
+    #[test]
+    fn parsers_never_panic_on_arbitrary_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        let path = std::path::Path::new("fuzz.zmx");
+        let _ = lensbench::io::zmx::parse_zmx_bytes(&bytes, path);
+        let text = String::from_utf8_lossy(&bytes);
+        let _ = lensbench::io::dat::parse_dat(&text, std::path::Path::new("fuzz.dat"));
+        let _ = lensbench::io::ron_lens::parse_ron_lens(&text, std::path::Path::new("fuzz.ron"));
+        let _ = lensbench::io::scene_ron::parse_scene(&text, std::path::Path::new("fuzz.ron"));
+    }
+
+    /// Lines of a real Zemax file, shuffled, dropped and damaged, never
+    /// make the importer panic.
+    #[test]
+    fn zmx_importer_survives_damaged_files(
+        keep in prop::collection::vec(any::<bool>(), 80),
+        damage in prop::collection::vec((0usize..80, "[ -~]{0,12}"), 0..6),
+    ) {
+        let original = include_str!("data/optiland_cooke_triplet.zmx");
+        let mut lines: Vec<String> = original.lines().zip(keep.iter().cycle()).filter(|(_, k)| **k).map(|(l, _)| l.to_owned()).collect();
+        for (at, text) in damage {
+            if !lines.is_empty() {
+                let i = at % lines.len();
+                lines[i] = format!("{} {text}", lines[i].split_whitespace().next().unwrap_or(""));
+            }
+        }
+        if let Ok(z) = lensbench::io::zmx::parse_zmx(&lines.join("\n"), std::path::Path::new("damaged.zmx")) {
+            prop_assert!(validate(&z.lens).is_ok());
+        }
+    }
+}

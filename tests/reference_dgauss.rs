@@ -3,5 +3,5 @@ mod common;
 
 #[test]
 fn dgauss_matches_reference() {
-    common::assert_matches_reference("dgauss.50mm.dat");
+    common::assert_matches_reference("lenses/pbrt/dgauss.50mm.dat", "dgauss.50mm");
 }

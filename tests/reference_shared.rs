@@ -1,12 +1,12 @@
-//! Every pbrt-format reference in ../shared/reference (when that folder is
-//! beside the checkout, as on CI), so references added there are checked by
-//! `cargo test` too, not only by the script.
+//! Every reference in ../shared/reference (when that folder is beside the
+//! checkout, as on CI), whatever the lens format, so references added there
+//! are checked by `cargo test` too, not only by the script.
 mod common;
 
 use std::path::PathBuf;
 
 #[test]
-fn every_shared_pbrt_reference_matches() {
+fn every_shared_reference_matches() {
     let shared = common::root().join("../shared");
     let Ok(entries) = std::fs::read_dir(shared.join("reference")) else {
         eprintln!("no ../shared/reference beside the checkout: nothing to check");

@@ -3,5 +3,5 @@ mod common;
 
 #[test]
 fn wide_matches_reference() {
-    common::assert_matches_reference("wide.22mm.dat");
+    common::assert_matches_reference("lenses/pbrt/wide.22mm.dat", "wide.22mm");
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use lensbench::io::library::{DEFAULT_LENS_ID, SHIPPED, find_shipped};
-use lensbench::io::load_lens;
+use lensbench::io::load_lens_with_warnings;
 use lensbench::optics::Lens;
 
 /// lensbench: see how a real camera lens behaves.
@@ -55,7 +55,11 @@ pub fn resolve_lens(arg: Option<&str>) -> anyhow::Result<(String, Lens)> {
     let name = arg.unwrap_or(DEFAULT_LENS_ID);
     let path = Path::new(name);
     if arg.is_some() && (path.exists() || path.extension().is_some()) {
-        return Ok((name.to_owned(), load_lens(path)?));
+        let (lens, warnings) = load_lens_with_warnings(path)?;
+        for w in warnings {
+            eprintln!("lensbench: warning: {name}: {w}");
+        }
+        return Ok((name.to_owned(), lens));
     }
     let shipped = find_shipped(name).with_context(|| {
         let ids: Vec<&str> = SHIPPED.iter().map(|l| l.id).collect();

@@ -35,7 +35,7 @@ pub enum FileError {
         source: LensError,
     },
     /// The format is not known from the file name.
-    #[error("{path}: unknown lens file type (expected .ron or .dat)")]
+    #[error("{path}: unknown lens file type (expected .ron, .dat or .zmx)")]
     UnknownFormat {
         /// The file.
         path: PathBuf,

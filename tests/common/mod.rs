@@ -90,10 +90,10 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
     failures
 }
 
-/// Asserts that the shipped pbrt lens `file` matches its reference.
-pub fn assert_matches_reference(file: &str) {
-    let stem = file.trim_end_matches(".dat");
-    let reference = root().join("tests/data/reference").join(format!("{stem}.json"));
-    let failures = check_reference(&reference, &root().join("lenses/pbrt").join(file));
-    assert!(failures.is_empty(), "{file}:\n{}", failures.join("\n"));
+/// Asserts that the lens file at `lens` (relative to the crate root)
+/// matches the reference `tests/data/reference/<name>.json`.
+pub fn assert_matches_reference(lens: &str, name: &str) {
+    let reference = root().join("tests/data/reference").join(format!("{name}.json"));
+    let failures = check_reference(&reference, &root().join(lens));
+    assert!(failures.is_empty(), "{lens}:\n{}", failures.join("\n"));
 }

@@ -1,0 +1,582 @@
+//! Zemax `.zmx` lens files: import (sequential lenses of STANDARD and
+//! EVENASPH surfaces) and export.
+//!
+//! Text in UTF-8 or UTF-16 (with its byte-order mark), either line ending.
+//! Units (UNIT: mm, cm, in, m) become mm. The aperture comes from ENPD
+//! (entrance-pupil diameter) or FNUM (image-space f-number), which size
+//! the stop from the paraxial trace ("floating stop"), or from the stop's
+//! DIAM (FLOA). Glasses resolve by name in the GCAT catalogs in their
+//! order, qualified by maker; a glass no catalog has falls back to the
+//! model nd/Vd of its GLAS line, with a warning. Anything that cannot be
+//! represented (coordinate breaks, mirrors, other surface types) is an
+//! error naming the surface: never a silently different lens.
+
+use std::path::Path;
+
+use super::catalog::{GlassCatalog, normalize_name};
+use super::error::FileError;
+use crate::optics::medium::D_LINE_UM;
+use crate::optics::paraxial::ParaxialModel;
+use crate::optics::surface::ASPHERE_TERMS;
+use crate::optics::validate::validate;
+use crate::optics::{FirstOrder, Lens, Medium, Surface};
+
+/// Margin on automatic clear apertures over the paraxial beam.
+const AUTO_APERTURE_MARGIN: f64 = 1.08;
+
+/// An imported lens and what the import had to say about it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ZmxImport {
+    /// The lens.
+    pub lens: Lens,
+    /// Warnings (glass fallbacks, automatic apertures), each naming the
+    /// surface.
+    pub warnings: Vec<String>,
+}
+
+/// How the file sets the aperture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Aperture {
+    EntrancePupilDiameter(f64),
+    ImageFNumber(f64),
+    FloatByStop,
+}
+
+#[derive(Clone, Debug, Default)]
+struct RawSurface {
+    line: usize,
+    kind: Option<String>,
+    curvature: f64,
+    thickness: Option<f64>,
+    glass: Option<(String, Option<(f64, f64)>)>,
+    semi_diameter: Option<f64>,
+    conic: f64,
+    parms: [f64; ASPHERE_TERMS],
+    stop: bool,
+    comment: String,
+}
+
+/// Decodes the bytes of a `.zmx` file to text: UTF-16 (LE or BE) with its
+/// byte-order mark, else UTF-8 (with or without one).
+pub fn decode_text(bytes: &[u8], path: &Path) -> Result<String, FileError> {
+    let utf16 = |pairs: &mut dyn Iterator<Item = u16>| {
+        char::decode_utf16(pairs)
+            .collect::<Result<String, _>>()
+            .map_err(|_| FileError::parse(path, 0, "invalid UTF-16 text"))
+    };
+    match bytes {
+        [0xFF, 0xFE, rest @ ..] => utf16(&mut rest.chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]]))),
+        [0xFE, 0xFF, rest @ ..] => utf16(&mut rest.chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]]))),
+        [0xEF, 0xBB, 0xBF, rest @ ..] => {
+            String::from_utf8(rest.to_vec()).map_err(|_| FileError::parse(path, 0, "invalid UTF-8 text"))
+        }
+        _ => String::from_utf8(bytes.to_vec()).map_err(|_| {
+            FileError::parse(
+                path,
+                0,
+                "not a text file (neither UTF-8 nor UTF-16 with a byte-order mark)",
+            )
+        }),
+    }
+}
+
+/// Parses `.zmx` bytes.
+pub fn parse_zmx_bytes(bytes: &[u8], path: &Path) -> Result<ZmxImport, FileError> {
+    parse_zmx(&decode_text(bytes, path)?, path)
+}
+
+fn number(token: Option<&str>, what: &str, path: &Path, line: usize) -> Result<f64, FileError> {
+    let t = token.ok_or_else(|| FileError::parse(path, line, format!("{what}: a number is missing")))?;
+    if t.eq_ignore_ascii_case("INFINITY") {
+        return Ok(f64::INFINITY);
+    }
+    t.parse::<f64>()
+        .map_err(|_| FileError::parse(path, line, format!("{what}: {t:?} is not a number")))
+}
+
+/// Parses `.zmx` text; `path` names it in errors.
+pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
+    let mut unit_mm = 1.0;
+    let mut aperture = None;
+    let mut wavelengths: Vec<(usize, f64)> = Vec::new();
+    let mut primary = 1usize;
+    let mut catalogs: Vec<String> = Vec::new();
+    let mut fields_y: Vec<f64> = Vec::new();
+    let mut name = String::new();
+    let mut notes = Vec::new();
+    let mut surfaces: Vec<RawSurface> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let mut t = raw.split_whitespace();
+        let Some(keyword) = t.next() else { continue };
+        let num = |tok: Option<&str>, what: &str| number(tok, what, path, line);
+        match keyword {
+            "UNIT" => {
+                unit_mm = match t.next().map(str::to_ascii_uppercase).as_deref() {
+                    Some("MM") => 1.0,
+                    Some("CM") => 10.0,
+                    Some("IN") => 25.4,
+                    Some("METER" | "M") => 1000.0,
+                    other => {
+                        return Err(FileError::parse(
+                            path,
+                            line,
+                            format!("UNIT {other:?} is not mm, cm, in or m"),
+                        ));
+                    }
+                }
+            }
+            "NAME" => name = t.collect::<Vec<_>>().join(" "),
+            "NOTE" => {
+                let text: Vec<&str> = t.skip(1).collect();
+                if !text.is_empty() {
+                    notes.push(text.join(" "));
+                }
+            }
+            "ENPD" => aperture = Some(Aperture::EntrancePupilDiameter(num(t.next(), "ENPD")?)),
+            "FNUM" => aperture = Some(Aperture::ImageFNumber(num(t.next(), "FNUM")?)),
+            "FLOA" => aperture = Some(Aperture::FloatByStop),
+            "OBNA" | "OBSN" => {
+                return Err(FileError::parse(
+                    path,
+                    line,
+                    "object-space NA apertures need a finite object; not supported",
+                ));
+            }
+            "WAVM" => {
+                let n = num(t.next(), "WAVM index")? as usize;
+                wavelengths.push((n, num(t.next(), "WAVM wavelength")?));
+            }
+            "WAVL" => {
+                for (k, w) in t.enumerate() {
+                    wavelengths.push((k + 1, num(Some(w), "WAVL")?));
+                }
+            }
+            "PWAV" => primary = num(t.next(), "PWAV")? as usize,
+            "GCAT" => catalogs = t.map(str::to_owned).collect(),
+            "YFLN" => fields_y = t.map(|v| num(Some(v), "YFLN")).collect::<Result<_, _>>()?,
+            "SURF" => surfaces.push(RawSurface {
+                line,
+                ..RawSurface::default()
+            }),
+            _ => {
+                let Some(s) = surfaces.last_mut() else { continue };
+                surface_line(s, keyword, t, path, line)?;
+            }
+        }
+    }
+    if surfaces.len() < 3 {
+        return Err(FileError::parse(
+            path,
+            0,
+            "a lens needs an object surface, at least one surface and an image surface",
+        ));
+    }
+    let design_um = wavelengths
+        .iter()
+        .find(|(n, _)| *n == primary)
+        .map_or(D_LINE_UM, |(_, w)| *w);
+    let mut warnings = Vec::new();
+    let lens_surfaces: Vec<RawSurface> = surfaces[1..surfaces.len() - 1].to_vec();
+    let mut out = Vec::with_capacity(lens_surfaces.len());
+    for (k, s) in lens_surfaces.iter().enumerate() {
+        out.push(convert_surface(s, k + 1, unit_mm, &catalogs, path, &mut warnings)?);
+    }
+    if !out.iter().any(|s| s.is_stop) {
+        return Err(FileError::parse(path, 0, "no surface is marked STOP"));
+    }
+    let mut lens = Lens::new(if name.is_empty() { stem(path) } else { name }, out);
+    lens.notes = notes.join("\n");
+    lens.design_wavelength_um = design_um;
+    let max_field_deg = fields_y.iter().copied().fold(0.0, f64::max);
+    size_apertures(
+        &mut lens,
+        aperture.unwrap_or(Aperture::FloatByStop),
+        max_field_deg,
+        path,
+        &mut warnings,
+    )?;
+    validate(&lens).map_err(|source| FileError::InvalidLens {
+        path: path.to_owned(),
+        source,
+    })?;
+    Ok(ZmxImport { lens, warnings })
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map_or_else(|| "zemax lens".to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
+fn surface_line<'a>(
+    s: &mut RawSurface,
+    keyword: &str,
+    mut t: impl Iterator<Item = &'a str>,
+    path: &Path,
+    line: usize,
+) -> Result<(), FileError> {
+    let num = |tok: Option<&str>, what: &str| number(tok, what, path, line);
+    match keyword {
+        "TYPE" => s.kind = t.next().map(str::to_owned),
+        "CURV" => s.curvature = num(t.next(), "CURV")?,
+        "DISZ" => s.thickness = Some(num(t.next(), "DISZ")?),
+        "DIAM" => s.semi_diameter = Some(num(t.next(), "DIAM")?),
+        "CONI" => s.conic = num(t.next(), "CONI")?,
+        "STOP" => s.stop = true,
+        "COMM" => s.comment = t.collect::<Vec<_>>().join(" "),
+        "PARM" => {
+            let n = num(t.next(), "PARM index")? as usize;
+            let v = num(t.next(), "PARM value")?;
+            if (1..=ASPHERE_TERMS).contains(&n) {
+                s.parms[n - 1] = v;
+            }
+        }
+        "GLAS" => {
+            let name = t
+                .next()
+                .ok_or_else(|| FileError::parse(path, line, "GLAS without a glass name"))?
+                .to_owned();
+            let fields: Vec<&str> = t.collect();
+            // GLAS name a b nd vd ...: the model columns when present.
+            let model = match (
+                fields.get(2).and_then(|v| v.parse::<f64>().ok()),
+                fields.get(3).and_then(|v| v.parse::<f64>().ok()),
+            ) {
+                (Some(nd), Some(vd)) if nd > 1.0 => Some((nd, vd)),
+                _ => None,
+            };
+            s.glass = Some((name, model));
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+fn convert_surface(
+    s: &RawSurface,
+    number: usize,
+    unit_mm: f64,
+    catalogs: &[String],
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Surface, FileError> {
+    let here = |what: String| FileError::parse(path, s.line, format!("surface {number}: {what}"));
+    let kind = s.kind.as_deref().unwrap_or("STANDARD");
+    let asphere = match kind {
+        "STANDARD" => false,
+        "EVENASPH" => true,
+        "COORDBRK" => return Err(here("coordinate breaks (tilts, decenters) are not supported".into())),
+        other => {
+            return Err(here(format!(
+                "surface type {other} is not supported (STANDARD and EVENASPH are)"
+            )));
+        }
+    };
+    let thickness = s.thickness.unwrap_or(0.0);
+    if !thickness.is_finite() {
+        return Err(here("an infinite thickness inside the lens".into()));
+    }
+    let medium = match &s.glass {
+        None => Medium::Air,
+        Some((g, _)) if g.eq_ignore_ascii_case("MIRROR") => return Err(here("mirrors are not supported".into())),
+        Some((g, model)) => resolve_glass(g, *model, catalogs)
+            .map_err(here)?
+            .inspect_warning(number, warnings),
+    };
+    let mut surface = Surface::spherical(
+        0.0,
+        thickness * unit_mm,
+        medium,
+        s.semi_diameter.unwrap_or(0.0) * unit_mm,
+    );
+    surface.radius_mm = if s.curvature == 0.0 {
+        f64::INFINITY
+    } else {
+        unit_mm / s.curvature
+    };
+    surface.conic = s.conic;
+    surface.is_stop = s.stop;
+    if asphere {
+        for (i, a) in s.parms.iter().enumerate() {
+            // A_2i r^2i: r in file units -> mm scales A by unit^(1 - 2i).
+            surface.asphere[i] = a * unit_mm.powi(1 - 2 * (i as i32 + 1));
+        }
+    }
+    Ok(surface)
+}
+
+/// A resolved medium, maybe with a warning about how.
+struct Resolved(Medium, Option<String>);
+
+impl Resolved {
+    fn inspect_warning(self, number: usize, warnings: &mut Vec<String>) -> Medium {
+        if let Some(w) = self.1 {
+            warnings.push(format!("surface {number}: {w}"));
+        }
+        self.0
+    }
+}
+
+fn resolve_glass(name: &str, model: Option<(f64, f64)>, catalogs: &[String]) -> Result<Resolved, String> {
+    let catalog = GlassCatalog::builtin();
+    for maker in catalogs {
+        if let Ok(glass) = catalog.find(Some(maker), name) {
+            return Ok(Resolved(Medium::Glass(Box::new(glass.clone())), None));
+        }
+    }
+    let searched = if catalogs.is_empty() {
+        "no catalog named (GCAT)".to_owned()
+    } else {
+        catalogs.join(", ")
+    };
+    match model {
+        Some((nd, vd)) => Ok(Resolved(
+            Medium::Model { nd, vd },
+            Some(format!(
+                "glass {name} is in none of {searched}; using its model nd {nd:.6}, Vd {vd:.3}"
+            )),
+        )),
+        None => Err(format!(
+            "glass {name} is in none of {searched}, and the file gives no model nd/Vd for it"
+        )),
+    }
+}
+
+/// Sets the stop from the aperture definition and fills clear apertures
+/// the file leaves out from the paraxial beam (axial marginal ray plus the
+/// chief ray at the largest field).
+fn size_apertures(
+    lens: &mut Lens,
+    aperture: Aperture,
+    max_field_deg: f64,
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<(), FileError> {
+    let invalid = |source| FileError::InvalidLens {
+        path: path.to_owned(),
+        source,
+    };
+    let stop = lens
+        .stop_index()
+        .ok_or(FileError::parse(path, 0, "no surface is marked STOP"))?;
+    // A provisional stop size so the paraxial model can be built.
+    if lens.surfaces[stop].semi_aperture_mm <= 0.0 {
+        lens.surfaces[stop].semi_aperture_mm = 1.0;
+    }
+    let provisional = |lens: &Lens| {
+        let mut l = lens.clone();
+        for s in l.surfaces.iter_mut().filter(|s| s.semi_aperture_mm <= 0.0) {
+            s.semi_aperture_mm = 1e-3;
+        }
+        l
+    };
+    let model = ParaxialModel::new(&provisional(lens), lens.design_wavelength_um).map_err(invalid)?;
+    let a = model.matrix_to_stop().a.abs();
+    let target_epd = match aperture {
+        Aperture::EntrancePupilDiameter(d) => Some(d),
+        Aperture::ImageFNumber(n) => {
+            let first = FirstOrder::from_model(&model, lens.length_mm(), lens.design_wavelength_um).map_err(invalid)?;
+            Some(first.efl_mm / n)
+        }
+        Aperture::FloatByStop => None,
+    };
+    if let Some(epd) = target_epd {
+        if !(epd.is_finite() && epd > 0.0) {
+            return Err(FileError::parse(
+                path,
+                0,
+                format!("the entrance pupil diameter {epd} is not positive"),
+            ));
+        }
+        lens.surfaces[stop].semi_aperture_mm = 0.5 * epd * a;
+    }
+    // Automatic clear apertures.
+    let epr = 0.5 * lens.surfaces[stop].semi_aperture_mm / a * 2.0;
+    let model = ParaxialModel::new(&provisional(lens), lens.design_wavelength_um).map_err(invalid)?;
+    let to_stop = model.matrix_to_stop();
+    let u = max_field_deg.to_radians().tan();
+    let marginal = model.trace(epr, 0.0);
+    let chief = model.trace(-to_stop.b / to_stop.a * u, u);
+    for (i, s) in lens.surfaces.iter_mut().enumerate() {
+        if s.semi_aperture_mm > 0.0 {
+            continue;
+        }
+        let beam = (marginal[i].y.abs() + chief[i].y.abs()) * AUTO_APERTURE_MARGIN;
+        let limit = if s.radius_mm.is_finite() {
+            0.98 * s.radius_mm.abs()
+        } else {
+            f64::INFINITY
+        };
+        s.semi_aperture_mm = beam.min(limit).max(1e-3);
+        warnings.push(format!(
+            "surface {}: no DIAM; clear semi-aperture {:.4} mm from the paraxial beam",
+            i + 1,
+            s.semi_aperture_mm
+        ));
+    }
+    Ok(())
+}
+
+/// Writes `lens` as `.zmx` text (mm; the stop sized by its DIAM, FLOA).
+#[must_use]
+pub fn write_zmx(lens: &Lens) -> String {
+    let mut out = String::new();
+    let mut line = |s: String| {
+        out.push_str(&s);
+        out.push('\n');
+    };
+    line("VERS 240000 3 0".into());
+    line("MODE SEQ".into());
+    line(format!("NAME {}", lens.name));
+    line("UNIT MM X W X CM MR CPMM".into());
+    line("FLOA".into());
+    line(format!("WAVM 1 {:.10E} 1", lens.design_wavelength_um));
+    line("PWAV 1".into());
+    let mut makers: Vec<String> = Vec::new();
+    for s in &lens.surfaces {
+        if let Medium::Glass(g) = &s.medium
+            && !makers.iter().any(|m| normalize_name(m) == normalize_name(&g.maker))
+        {
+            makers.push(g.maker.clone());
+        }
+    }
+    if !makers.is_empty() {
+        line(format!("GCAT {}", makers.join(" ")));
+    }
+    line("SURF 0".into());
+    line("  TYPE STANDARD".into());
+    line("  CURV 0.0".into());
+    line("  DISZ INFINITY".into());
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        line(format!("SURF {}", i + 1));
+        line(format!(
+            "  TYPE {}",
+            if s.has_asphere() { "EVENASPH" } else { "STANDARD" }
+        ));
+        if s.is_stop {
+            line("  STOP".into());
+        }
+        line(format!("  CURV {:.17E}", s.curvature_per_mm()));
+        line(format!("  DISZ {:.17E}", s.thickness_mm));
+        match &s.medium {
+            Medium::Air => {}
+            Medium::Glass(g) => line(format!("  GLAS {} 0 0 {:.10} {:.6} 0 0 0 0 0 0", g.name, g.nd, g.vd)),
+            Medium::Model { nd, vd } => line(format!("  GLAS MODEL{} 0 0 {nd:.10} {vd:.6} 0 0 0 0 0 0", i + 1)),
+            Medium::Constant { index } => line(format!("  GLAS MODEL{} 0 0 {index:.10} 0 0 0 0 0 0 0", i + 1)),
+        }
+        line(format!("  DIAM {:.17E}", s.semi_aperture_mm));
+        if s.conic != 0.0 {
+            line(format!("  CONI {:.17E}", s.conic));
+        }
+        if s.has_asphere() {
+            for (k, a) in s.asphere.iter().enumerate() {
+                line(format!("  PARM {} {:.17E}", k + 1, a));
+            }
+        }
+    }
+    line(format!("SURF {}", lens.surfaces.len() + 1));
+    line("  TYPE STANDARD".into());
+    line("  CURV 0.0".into());
+    line("  DISZ 0".into());
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ZMX: &str = "VERS 240000\nUNIT MM X W X CM MR CPMM\nENPD 10\nWAVM 1 0.5875618 1\nPWAV 1\nGCAT SCHOTT\nYFLN 0 10\n\
+        SURF 0\n  DISZ INFINITY\nSURF 1\n  STOP\n  CURV 0.02\n  DISZ 5\n  GLAS N-BK7 0 0 1.5168 64.17\nSURF 2\n  CURV -0.02\n  DISZ 90\nSURF 3\n";
+
+    fn check_err(text: &str, expected: &str) {
+        let err = parse_zmx(text, Path::new("l.zmx"))
+            .expect_err("should fail")
+            .to_string();
+        assert!(err.contains(expected), "{err:?} should contain {expected:?}");
+    }
+
+    #[test]
+    fn reads_a_minimal_lens_with_floating_stop() {
+        let z = parse_zmx(ZMX, Path::new("l.zmx")).unwrap();
+        assert_eq!(z.lens.surfaces.len(), 2);
+        assert_eq!(z.lens.surfaces[0].radius_mm, 50.0);
+        assert!(matches!(&z.lens.surfaces[0].medium, Medium::Glass(g) if g.maker == "SCHOTT"));
+        let fo = FirstOrder::compute(&z.lens, 0.5875618).unwrap();
+        assert!((fo.entrance_pupil_diameter_mm - 10.0).abs() < 1e-12);
+        assert!(z.warnings.iter().any(|w| w.contains("no DIAM")));
+    }
+
+    #[test]
+    fn units_utf16_and_crlf() {
+        let cm = ZMX.replace("UNIT MM", "UNIT CM").replace("ENPD 10", "ENPD 1");
+        let z = parse_zmx(&cm.replace('\n', "\r\n"), Path::new("l.zmx")).unwrap();
+        assert_eq!(z.lens.surfaces[0].radius_mm, 500.0);
+        let mut bytes = vec![0xFF, 0xFE];
+        bytes.extend(ZMX.encode_utf16().flat_map(u16::to_le_bytes));
+        assert_eq!(
+            parse_zmx_bytes(&bytes, Path::new("l.zmx")).unwrap().lens,
+            parse_zmx(ZMX, Path::new("l.zmx")).unwrap().lens
+        );
+    }
+
+    #[test]
+    fn glass_fallback_and_errors_name_the_surface() {
+        let z = parse_zmx(&ZMX.replace("N-BK7", "SK16"), Path::new("l.zmx")).unwrap();
+        assert!(matches!(z.lens.surfaces[0].medium, Medium::Model { nd, .. } if nd == 1.5168));
+        assert!(
+            z.warnings
+                .iter()
+                .any(|w| w.contains("surface 1: glass SK16 is in none of SCHOTT"))
+        );
+        check_err(
+            &ZMX.replace("GLAS N-BK7 0 0 1.5168 64.17", "GLAS UNOBTAINIUM"),
+            "surface 1: glass UNOBTAINIUM",
+        );
+        check_err(
+            &ZMX.replace("SURF 2\n", "SURF 2\n  TYPE COORDBRK\n"),
+            "surface 2: coordinate breaks",
+        );
+        check_err(
+            &ZMX.replace("SURF 2\n", "SURF 2\n  TYPE TOROIDAL\n"),
+            "surface type TOROIDAL",
+        );
+        check_err(
+            &ZMX.replace("GLAS N-BK7 0 0 1.5168 64.17", "GLAS MIRROR"),
+            "mirrors are not supported",
+        );
+        check_err(&ZMX.replace("  STOP\n", ""), "no surface is marked STOP");
+        check_err(&ZMX.replace("CURV 0.02", "CURV abc"), "l.zmx:12: CURV");
+        check_err("SURF 0\n", "at least one surface");
+        assert!(decode_text(&[0xC3, 0x28, 0xFF], Path::new("l.zmx")).is_err());
+    }
+
+    #[test]
+    fn evenasph_parm_one_adds_paraxial_power() {
+        let asph = ZMX.replace("SURF 2\n", "SURF 2\n  TYPE EVENASPH\n  PARM 1 0.001\n  PARM 2 1e-6\n");
+        let z = parse_zmx(&asph, Path::new("l.zmx")).unwrap();
+        assert_eq!(z.lens.surfaces[1].asphere[0], 0.001);
+        let plain = FirstOrder::compute(&parse_zmx(ZMX, Path::new("l.zmx")).unwrap().lens, 0.55).unwrap();
+        let with = FirstOrder::compute(&z.lens, 0.55).unwrap();
+        assert!((with.efl_mm - plain.efl_mm).abs() > 0.1);
+    }
+
+    #[test]
+    fn export_reads_back_to_the_same_first_order_data() {
+        for shipped in &crate::io::library::SHIPPED {
+            let lens = shipped.load().unwrap();
+            let back = parse_zmx(&write_zmx(&lens), Path::new("x.zmx")).unwrap().lens;
+            let (a, b) = (
+                FirstOrder::compute(&lens, 0.55).unwrap(),
+                FirstOrder::compute(&back, 0.55).unwrap(),
+            );
+            for (x, y) in [
+                (a.efl_mm, b.efl_mm),
+                (a.bfl_mm, b.bfl_mm),
+                (a.entrance_pupil_diameter_mm, b.entrance_pupil_diameter_mm),
+                (a.exit_pupil_position_mm, b.exit_pupil_position_mm),
+            ] {
+                assert!((x - y).abs() < 1e-9 * x.abs().max(1.0), "{}: {x} vs {y}", shipped.id);
+            }
+        }
+    }
+}
