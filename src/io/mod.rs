@@ -1,6 +1,7 @@
 //! File formats at the edge of the library: lens files (our RON, pbrt
 //! `.dat`), glass catalogs, and the embedded lens library.
 
+pub mod agf;
 pub mod catalog;
 pub mod dat;
 pub mod error;

@@ -31,6 +31,29 @@ pub enum Dispersion {
     /// Hikari's nine-term series:
     /// n^2 = A0 + A1 λ^2 + A2 λ^4 + A3 λ^-2 + ... + A8 λ^-12.
     Power9([f64; 9]),
+    /// The general form of the other n^2 formulas of Zemax AGF catalogs
+    /// (Sellmeier 1-5, Handbook of Optics 1-2, Extended 1-3):
+    /// n^2 = constant + sum c λ^e + sum K λ^2 / (λ^2 - L).
+    Terms {
+        /// The constant term.
+        constant: f64,
+        /// (exponent of λ, coefficient) pairs.
+        powers: Vec<(i32, f64)>,
+        /// (K, L in um^2) Sellmeier poles.
+        poles: Vec<(f64, f64)>,
+    },
+    /// Conrady: n = n0 + A / λ + B / λ^3.5.
+    Conrady {
+        /// n0.
+        n0: f64,
+        /// A.
+        a: f64,
+        /// B.
+        b: f64,
+    },
+    /// Herzberger: n = A + B L + C L^2 + D λ^2 + E λ^4 + F λ^6 with
+    /// L = 1 / (λ^2 - 0.028).
+    Herzberger([f64; 6]),
 }
 
 impl Dispersion {
@@ -51,6 +74,24 @@ impl Dispersion {
                 let inv = 1.0 / l2;
                 a[0] + l2 * (a[1] + l2 * a[2])
                     + inv * (a[3] + inv * (a[4] + inv * (a[5] + inv * (a[6] + inv * (a[7] + inv * a[8])))))
+            }
+            Self::Terms {
+                constant,
+                powers,
+                poles,
+            } => {
+                constant
+                    + powers.iter().map(|&(e, c)| c * wavelength_um.powi(e)).sum::<f64>()
+                    + poles.iter().map(|&(k, l)| k * l2 / (l2 - l)).sum::<f64>()
+            }
+            Self::Conrady { n0, a, b } => {
+                let n = n0 + a / wavelength_um + b / wavelength_um.powf(3.5);
+                n * n
+            }
+            Self::Herzberger(c) => {
+                let l = 1.0 / (l2 - 0.028);
+                let n = c[0] + c[1] * l + c[2] * l * l + l2 * (c[3] + l2 * (c[4] + l2 * c[5]));
+                n * n
             }
         };
         n2.sqrt()
