@@ -4,6 +4,7 @@
 //! Layers: [`optics`] (pure math) is used by everything else; [`io`] reads
 //! and writes lens files and glass catalogs.
 
+pub mod app;
 pub mod io;
 pub mod optics;
 pub mod render;

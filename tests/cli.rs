@@ -18,8 +18,8 @@ fn stderr(o: &Output) -> String {
 }
 
 #[test]
-fn no_arguments_analyses_the_default_lens() {
-    let out = lensbench(&[]);
+fn analyze_without_a_lens_analyses_the_default_lens() {
+    let out = lensbench(&["analyze"]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stdout(&out).contains("Double Gauss 50mm f/2"));
     assert!(stdout(&out).contains("EFL"));

@@ -1,5 +1,5 @@
-//! The headless command line over the library: `analyze`, `lenses`; with no
-//! command, `analyze` on the default lens (until the desktop app exists).
+//! The command line: headless commands over the library (`analyze`, `pupil`,
+//! `render`, `lenses`); with no command, the desktop app.
 
 mod analyze;
 mod pupil;
@@ -17,7 +17,7 @@ use lensbench::optics::Lens;
 #[derive(Debug, Parser)]
 #[command(name = "lensbench", version, about)]
 pub struct Cli {
-    /// What to do; with none, analyse the default lens.
+    /// What to do; with none, open the desktop app.
     #[command(subcommand)]
     pub command: Option<Command>,
 }
@@ -45,7 +45,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             list_lenses();
             Ok(())
         }
-        None => analyze::run(&analyze::AnalyzeArgs::default()),
+        None => lensbench::app::run().map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}")),
     }
 }
 

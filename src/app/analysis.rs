@@ -1,0 +1,254 @@
+//! The analysis worker: first-order data, ray fans, distortion, relative
+//! illumination and the traced rays of the cross-section, computed off the
+//! UI thread for the newest document revision only.
+
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+use glam::{DVec2, DVec3};
+
+use crate::optics::aim::ObjectPoint;
+use crate::optics::analysis::fan::{FanAxis, FanSpec, RayFan, ray_fan};
+use crate::optics::analysis::{Analyzer, chief_ray, distortion_curve, max_field_rad};
+use crate::optics::aperture::{stop_down, working_lens};
+use crate::optics::focus::{Focus, focus_with};
+use crate::optics::illumination::{IlluminationPoint, relative_illumination};
+use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
+use crate::optics::pupil::ExitPupil;
+use crate::optics::trace::{Apertures, Outcome, TraceOptions};
+use crate::optics::{FirstOrder, Lens, LensError};
+
+use super::document::ViewSettings;
+
+/// A request: the newest document state.
+#[derive(Clone, Debug)]
+pub struct ComputeRequest {
+    /// The document revision.
+    pub revision: u64,
+    /// The lens.
+    pub lens: Lens,
+    /// The view settings.
+    pub view: ViewSettings,
+}
+
+/// A traced ray for the cross-section, lens frame (z, y) in mm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DrawnRay {
+    /// Points along it, from the object side to where it ends.
+    pub points: Vec<DVec2>,
+    /// Which field (0 axis, 1, 2) it belongs to.
+    pub field: usize,
+    /// True when it reached the film.
+    pub reached_film: bool,
+}
+
+/// Everything the panels draw, for one revision.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The revision it was computed for.
+    pub revision: u64,
+    /// First-order data at the design wavelength.
+    pub first: FirstOrder,
+    /// Focus at the view's distance.
+    pub focus: Focus,
+    /// The three field angles, degrees.
+    pub fields_deg: [f64; 3],
+    /// Tangential and sagittal fans per field, for F, d, C.
+    pub fans: Vec<(usize, f64, RayFan, RayFan)>,
+    /// (field deg, distortion %).
+    pub distortion: Vec<[f64; 2]>,
+    /// Relative illumination and vignetting.
+    pub illumination: Vec<IlluminationPoint>,
+    /// Rays for the cross-section.
+    pub rays: Vec<DrawnRay>,
+    /// The film plane, z mm.
+    pub film_z_mm: f64,
+}
+
+/// Computes the analysis of a request.
+pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
+    let lens = match request.view.f_stop {
+        Some(n) => stop_down(&request.lens, n)?,
+        None => working_lens(&request.lens)?,
+    };
+    let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
+    let focus = focus_with(&an, Some(request.view.focus_m))?;
+    let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
+    let half = max_field_rad(&an, lens.film.half_diagonal_mm());
+    let fields = [0.0, 0.7 * half, half];
+    let primary: Vec<f64> = fields
+        .iter()
+        .map(|&f| chief_ray(&an, f, film_z_mm).map_or(0.0, |c| c.image_height_mm))
+        .collect();
+    let mut fans = Vec::new();
+    for wavelength in [F_LINE_UM, lens.design_wavelength_um, C_LINE_UM] {
+        let Ok(at) = Analyzer::new(&lens, wavelength) else {
+            continue;
+        };
+        for (k, &field) in fields.iter().enumerate() {
+            let spec = |axis| FanSpec {
+                field_rad: field,
+                axis,
+                rays: 31,
+                image_z_mm: film_z_mm,
+                reference_mm: Some(DVec2::new(0.0, primary[k])),
+                clip: true,
+            };
+            if let (Ok(t), Ok(s)) = (
+                ray_fan(&at, spec(FanAxis::Tangential)),
+                ray_fan(&at, spec(FanAxis::Sagittal)),
+            ) {
+                fans.push((k, wavelength, t, s));
+            }
+        }
+    }
+    let distortion = distortion_curve(&an, half, 24)
+        .iter()
+        .map(|p| [p.field_deg, p.distortion_percent])
+        .collect();
+    let corner = lens.film.half_diagonal_mm();
+    let bounds = |a| {
+        ExitPupil::for_film(
+            &an.system,
+            an.first.exit_pupil_position_mm,
+            focus.film_distance_mm,
+            corner,
+            a,
+        )
+    };
+    let (all, stop) = (bounds(Apertures::All), bounds(Apertures::StopOnly));
+    let illumination = relative_illumination(&an.system, &all, Some(&stop), corner, 16, 16, true);
+    let rays = drawn_rays(&an, &fields, film_z_mm);
+    Ok(Analysis {
+        revision: request.revision,
+        first: an.first.clone(),
+        focus,
+        fields_deg: fields.map(f64::to_degrees),
+        fans,
+        distortion,
+        illumination,
+        rays,
+        film_z_mm,
+    })
+}
+
+/// Meridional fans of real rays from the three fields for the drawing:
+/// they stop where they are blocked.
+fn drawn_rays(an: &Analyzer, fields: &[f64; 3], film_z_mm: f64) -> Vec<DrawnRay> {
+    let aimer = an.aimer();
+    let stop = an.model.stop_semi_aperture_mm;
+    let mut out = Vec::new();
+    for (k, &field) in fields.iter().enumerate() {
+        let object = ObjectPoint::AtInfinity { field_rad: field };
+        let mut guess = None;
+        for i in 0..7 {
+            let p = -1.0 + 2.0 * f64::from(i) / 6.0;
+            let Some(entry) = aimer.aim(object, DVec2::new(0.0, p * stop * 0.999), guess) else {
+                continue;
+            };
+            guess = Some(entry);
+            let (path, outcome) = an
+                .system
+                .trace_path(aimer.ray_through(object, entry), TraceOptions::PHYSICAL);
+            let mut points: Vec<DVec2> = path.iter().map(|p| DVec2::new(p.z, p.y)).collect();
+            let reached_film = matches!(outcome, Outcome::Passed { .. });
+            if let Outcome::Passed { ray, .. } = outcome
+                && let Some(end) = ray.at_z(film_z_mm)
+            {
+                points.push(DVec2::new(end.z, end.y));
+            }
+            // Start the drawing a little in front of the first surface.
+            if let (Some(first), Some(second)) = (points.first().copied(), points.get(1).copied()) {
+                let dir = (second - first).normalize_or_zero();
+                let start_z = -0.15 * film_z_mm.abs().max(10.0);
+                let t = if dir.x.abs() > 1e-9 {
+                    (start_z - second.x) / dir.x
+                } else {
+                    0.0
+                };
+                points[0] = second + dir * t;
+            }
+            out.push(DrawnRay {
+                points,
+                field: k,
+                reached_film,
+            });
+        }
+    }
+    let _ = DVec3::ZERO;
+    out
+}
+
+/// The worker thread: takes requests, drops all but the newest, computes,
+/// sends results and pokes the UI.
+pub struct AnalysisWorker {
+    requests: Sender<ComputeRequest>,
+    results: Receiver<(u64, Result<Analysis, String>)>,
+}
+
+impl AnalysisWorker {
+    /// Starts the thread; `wake` is called after each result.
+    #[must_use]
+    pub fn start(wake: impl Fn() + Send + 'static) -> Self {
+        let (requests, inbox) = channel::<ComputeRequest>();
+        let (outbox, results) = channel();
+        std::thread::Builder::new()
+            .name("analysis".into())
+            .spawn(move || {
+                while let Ok(mut request) = inbox.recv() {
+                    // Latest request wins: skip everything older.
+                    while let Ok(newer) = inbox.try_recv() {
+                        request = newer;
+                    }
+                    let result = compute(&request).map_err(|e| e.to_string());
+                    if outbox.send((request.revision, result)).is_err() {
+                        break;
+                    }
+                    wake();
+                }
+            })
+            .ok();
+        Self { requests, results }
+    }
+
+    /// Queues a request.
+    pub fn request(&self, request: ComputeRequest) {
+        self.requests.send(request).ok();
+    }
+
+    /// The newest finished result, if any arrived.
+    #[must_use]
+    pub fn latest(&self) -> Option<(u64, Result<Analysis, String>)> {
+        self.results.try_iter().last()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::library::default_lens;
+
+    #[test]
+    fn the_worker_answers_the_newest_request_only() {
+        let worker = AnalysisWorker::start(|| {});
+        for revision in 1..=5 {
+            let mut lens = default_lens();
+            lens.surfaces[0].radius_mm += revision as f64 * 0.1;
+            worker.request(ComputeRequest {
+                revision,
+                lens,
+                view: ViewSettings::default(),
+            });
+        }
+        let mut seen = Vec::new();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        while !seen.contains(&5) && std::time::Instant::now() < deadline {
+            if let Some((r, result)) = worker.latest() {
+                assert!(result.is_ok());
+                seen.push(r);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        assert!(seen.contains(&5), "the newest revision is answered");
+        assert!(seen.len() < 5, "older requests were dropped: {seen:?}");
+    }
+}

@@ -1,0 +1,158 @@
+//! The cross-section: the lens to scale (true sag curves, glass tinted by
+//! index, the stop, the film) with the traced rays of three fields.
+
+use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2};
+use glam::DVec2;
+
+use crate::optics::Lens;
+
+use super::analysis::Analysis;
+
+/// Colours of the three fields' rays.
+pub const FIELD_COLOURS: [Color32; 3] = [
+    Color32::from_rgb(40, 120, 230),
+    Color32::from_rgb(40, 170, 80),
+    Color32::from_rgb(220, 60, 50),
+];
+
+/// Maps lens-frame (z, y) mm to screen points in `rect`.
+struct View {
+    rect: Rect,
+    scale: f32,
+    z0: f64,
+}
+
+impl View {
+    fn fit(rect: Rect, z_min: f64, z_max: f64, y_max: f64) -> Self {
+        let sx = rect.width() as f64 / (z_max - z_min).max(1e-6);
+        let sy = rect.height() as f64 / (2.0 * y_max).max(1e-6);
+        Self {
+            rect,
+            scale: (0.92 * sx.min(sy)) as f32,
+            z0: z_min - 0.04 * (z_max - z_min),
+        }
+    }
+
+    fn pos(&self, p: DVec2) -> Pos2 {
+        Pos2::new(
+            self.rect.left() + ((p.x - self.z0) as f32) * self.scale,
+            self.rect.center().y - (p.y as f32) * self.scale,
+        )
+    }
+}
+
+/// Profile of surface `i` from -a to +a (lens frame z, y).
+fn profile(lens: &Lens, z: &[f64], i: usize, a: f64) -> Vec<DVec2> {
+    let s = &lens.surfaces[i];
+    (0..=32)
+        .map(|k| {
+            let y = -a + 2.0 * a * f64::from(k) / 32.0;
+            DVec2::new(z[i] + s.sag(y * y).unwrap_or(0.0), y)
+        })
+        .collect()
+}
+
+/// Draws the cross-section; returns the surface clicked, if any.
+pub fn cross_section_ui(
+    ui: &mut Ui,
+    lens: &Lens,
+    analysis: Option<&Analysis>,
+    selected: Option<usize>,
+) -> Option<usize> {
+    let size = Vec2::new(
+        ui.available_width(),
+        (ui.available_width() * 0.55)
+            .min(ui.available_height() * 0.5)
+            .max(160.0),
+    );
+    let (response, painter) = ui.allocate_painter(size, Sense::click());
+    let rect = response.rect;
+    painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
+    let z = lens.vertex_positions_mm();
+    let last_z = z.last().copied().unwrap_or(0.0);
+    let film_z = analysis.map_or(last_z + 40.0, |a| a.film_z_mm);
+    let y_max = lens
+        .surfaces
+        .iter()
+        .map(|s| s.semi_aperture_mm)
+        .fold(0.0, f64::max)
+        .max(lens.film.half_diagonal_mm());
+    let view = View::fit(rect, -0.15 * film_z.abs().max(10.0), film_z, y_max * 1.05);
+    // Glass between consecutive surfaces, tinted by index.
+    for i in 0..lens.surfaces.len().saturating_sub(1) {
+        let n = lens.surfaces[i].medium.index_at(lens.design_wavelength_um);
+        if n <= 1.0 {
+            continue;
+        }
+        let a = lens.surfaces[i]
+            .semi_aperture_mm
+            .min(lens.surfaces[i + 1].semi_aperture_mm);
+        let mut outline: Vec<Pos2> = profile(lens, &z, i, a).iter().map(|p| view.pos(*p)).collect();
+        outline.extend(profile(lens, &z, i + 1, a).iter().rev().map(|p| view.pos(*p)));
+        let t = ((n - 1.4) / 0.5).clamp(0.0, 1.0) as f32;
+        let tint = Color32::from_rgba_unmultiplied((120.0 + 60.0 * t) as u8, (180.0 - 40.0 * t) as u8, 230, 90);
+        painter.add(Shape::convex_polygon(outline, tint, Stroke::NONE));
+    }
+    // Surfaces, the stop and the film.
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        let highlight = selected == Some(i);
+        let stroke = Stroke::new(
+            if highlight { 2.5 } else { 1.2 },
+            if highlight {
+                Color32::YELLOW
+            } else {
+                ui.visuals().text_color()
+            },
+        );
+        if s.is_stop {
+            let a = s.semi_aperture_mm as f32 * view.scale;
+            let c = view.pos(DVec2::new(z[i], 0.0));
+            let blade = y_max as f32 * view.scale * 1.02;
+            painter.line_segment(
+                [Pos2::new(c.x, c.y - a), Pos2::new(c.x, c.y - blade)],
+                Stroke::new(3.0, stroke.color),
+            );
+            painter.line_segment(
+                [Pos2::new(c.x, c.y + a), Pos2::new(c.x, c.y + blade)],
+                Stroke::new(3.0, stroke.color),
+            );
+        } else {
+            let points: Vec<Pos2> = profile(lens, &z, i, s.semi_aperture_mm)
+                .iter()
+                .map(|p| view.pos(*p))
+                .collect();
+            painter.add(Shape::line(points, stroke));
+        }
+    }
+    let film_half = lens.film.half_diagonal_mm();
+    painter.line_segment(
+        [
+            view.pos(DVec2::new(film_z, -film_half)),
+            view.pos(DVec2::new(film_z, film_half)),
+        ],
+        Stroke::new(2.0, Color32::GRAY),
+    );
+    painter.line_segment(
+        [view.pos(DVec2::new(view.z0, 0.0)), view.pos(DVec2::new(film_z, 0.0))],
+        Stroke::new(0.5, Color32::DARK_GRAY),
+    );
+    if let Some(a) = analysis {
+        for ray in &a.rays {
+            let points: Vec<Pos2> = ray.points.iter().map(|p| view.pos(*p)).collect();
+            let colour = FIELD_COLOURS[ray.field.min(2)];
+            let colour = if ray.reached_film {
+                colour
+            } else {
+                colour.gamma_multiply(0.5)
+            };
+            painter.add(Shape::line(points, Stroke::new(1.0, colour)));
+        }
+    }
+    // Click selects the surface whose vertex is nearest in z.
+    let clicked = response.clicked().then(|| response.interact_pointer_pos()).flatten()?;
+    let zc = view.z0 + f64::from((clicked.x - rect.left()) / view.scale);
+    z.iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - zc).abs().total_cmp(&(b.1 - zc).abs()))
+        .map(|(i, _)| i)
+}

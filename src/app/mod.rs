@@ -1,0 +1,240 @@
+//! The desktop viewer (eframe/egui): the cross-section and prescription
+//! table (left), the progressive render (centre) and the ray fans and
+//! analyses (right), all drawn from one document. Edits bump the document's
+//! revision; the analysis and render workers compute the newest revision
+//! off the UI thread, and results of older revisions are never shown over
+//! newer ones.
+
+pub mod analysis;
+pub mod cross_section;
+pub mod document;
+pub mod plots;
+pub mod render_worker;
+pub mod table;
+pub mod viewport;
+
+use egui::{Key, KeyboardShortcut, Modifiers, Ui};
+
+use crate::io::image_io::write_frame;
+use crate::io::library::{SHIPPED, default_lens};
+use crate::optics::Lens;
+
+use analysis::{Analysis, AnalysisWorker, ComputeRequest};
+use document::Document;
+use plots::Tab;
+use render_worker::{RenderRequest, RenderWorker};
+use table::TableAction;
+use viewport::Viewport;
+
+const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+const REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
+
+/// The application.
+pub struct LensbenchApp {
+    doc: Document,
+    analysis_worker: AnalysisWorker,
+    render_worker: RenderWorker,
+    analysis: Option<Analysis>,
+    analysis_error: Option<String>,
+    edit_error: Option<String>,
+    sent_revision: u64,
+    selected: Option<usize>,
+    tab: Tab,
+    viewport: Viewport,
+}
+
+impl LensbenchApp {
+    /// The app on the default lens; workers wake the UI through `ctx`.
+    #[must_use]
+    pub fn new(ctx: &egui::Context) -> Self {
+        let (a, r) = (ctx.clone(), ctx.clone());
+        let mut app = Self {
+            doc: Document::new(default_lens()),
+            analysis_worker: AnalysisWorker::start(move || a.request_repaint()),
+            render_worker: RenderWorker::start(move || r.request_repaint()),
+            analysis: None,
+            analysis_error: None,
+            edit_error: None,
+            sent_revision: 0,
+            selected: None,
+            tab: Tab::Fans,
+            viewport: Viewport::new("lensbench-frame.png"),
+        };
+        app.send_requests();
+        app
+    }
+
+    /// The document (for tests).
+    #[must_use]
+    pub fn document(&self) -> &Document {
+        &self.doc
+    }
+
+    /// The newest analysis shown (for tests).
+    #[must_use]
+    pub fn analysis(&self) -> Option<&Analysis> {
+        self.analysis.as_ref()
+    }
+
+    /// Loads a lens as the document.
+    pub fn load_lens(&mut self, lens: Lens) {
+        self.doc.load(lens);
+        self.selected = None;
+        self.edit_error = None;
+    }
+
+    fn send_requests(&mut self) {
+        let revision = self.doc.revision();
+        if revision == self.sent_revision {
+            return;
+        }
+        let state = self.doc.state().clone();
+        self.analysis_worker.request(ComputeRequest {
+            revision,
+            lens: state.lens.clone(),
+            view: state.view,
+        });
+        self.render_worker.request(RenderRequest {
+            revision,
+            lens: state.lens,
+            view: state.view,
+        });
+        self.sent_revision = revision;
+    }
+
+    fn receive(&mut self) {
+        if let Some((revision, result)) = self.analysis_worker.latest() {
+            // Keep only results at least as new as what is shown.
+            if self.analysis.as_ref().is_none_or(|a| a.revision <= revision) {
+                match result {
+                    Ok(a) => {
+                        self.analysis = Some(a);
+                        self.analysis_error = None;
+                    }
+                    Err(e) => self.analysis_error = Some(e),
+                }
+            }
+        }
+    }
+
+    fn shortcuts(&mut self, ui: &Ui) {
+        // Redo first: its shortcut is undo's plus shift.
+        let (redo, undo) = ui.input_mut(|i| (i.consume_shortcut(&REDO), i.consume_shortcut(&UNDO)));
+        if redo {
+            self.doc.redo();
+        } else if undo {
+            self.doc.undo();
+        }
+    }
+
+    fn menu_ui(&mut self, ui: &mut Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("Lens", |ui| {
+                for shipped in &SHIPPED {
+                    if ui.button(shipped.id).clicked() {
+                        if let Ok(lens) = shipped.load() {
+                            self.load_lens(lens);
+                        }
+                        ui.close();
+                    }
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                if ui
+                    .add(egui::Button::new("Undo").shortcut_text(ui.ctx().format_shortcut(&UNDO)))
+                    .clicked()
+                {
+                    self.doc.undo();
+                }
+                if ui
+                    .add(egui::Button::new("Redo").shortcut_text(ui.ctx().format_shortcut(&REDO)))
+                    .clicked()
+                {
+                    self.doc.redo();
+                }
+            });
+            let dirty = if self.doc.dirty() { " •" } else { "" };
+            ui.label(format!("{}{dirty}", self.doc.state().lens.name));
+        });
+    }
+
+    fn export(&mut self) {
+        let message = match self.render_worker.frame() {
+            Some(f) if f.width > 0 => {
+                match write_frame(std::path::Path::new(&self.viewport.export_path), &f.linear, 1.0) {
+                    Ok(()) => format!("wrote {} ({} spp)", self.viewport.export_path, f.spp),
+                    Err(e) => format!("export failed: {e}"),
+                }
+            }
+            _ => "nothing rendered yet".to_owned(),
+        };
+        self.viewport.export_message = Some(message);
+    }
+}
+
+impl eframe::App for LensbenchApp {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        self.receive();
+        self.shortcuts(ui);
+        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        let lens = self.doc.state().lens.clone();
+        egui::Panel::left("lens")
+            .resizable(true)
+            .default_size(520.0)
+            .show(ui, |ui| {
+                if let Some(clicked) = cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected)
+                {
+                    self.selected = Some(clicked);
+                }
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    match table::table_ui(ui, &lens, self.selected, self.edit_error.as_deref()) {
+                        TableAction::Edit(next) => match self.doc.edit_lens(next) {
+                            Ok(()) => self.edit_error = None,
+                            Err(e) => self.edit_error = Some(e.to_string()),
+                        },
+                        TableAction::Select(i) => self.selected = Some(i),
+                        TableAction::None => {}
+                    }
+                });
+            });
+        egui::Panel::right("analysis")
+            .resizable(true)
+            .default_size(460.0)
+            .show(ui, |ui| {
+                if let Some(e) = &self.analysis_error {
+                    ui.colored_label(egui::Color32::from_rgb(230, 90, 70), e);
+                }
+                if let Some(a) = &self.analysis {
+                    ui.label(format!("EFL {:.3} mm   f/{:.2}", a.first.efl_mm, a.first.f_number));
+                }
+                plots::analysis_ui(ui, &mut self.tab, self.analysis.as_ref());
+            });
+        egui::CentralPanel::default().show(ui, |ui| {
+            let view = self.doc.state().view;
+            let frame = self.render_worker.frame().filter(|f| f.revision <= self.doc.revision());
+            let (changed, export) = self.viewport.ui(ui, &view, frame.as_ref());
+            if let Some(next) = changed {
+                self.doc.edit_view(next);
+            }
+            if export {
+                self.export();
+            }
+        });
+        self.send_requests();
+    }
+}
+
+/// Opens the desktop app.
+pub fn run() -> eframe::Result {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1440.0, 860.0])
+            .with_title("lensbench"),
+        ..eframe::NativeOptions::default()
+    };
+    eframe::run_native(
+        "lensbench",
+        options,
+        Box::new(|cc| Ok(Box::new(LensbenchApp::new(&cc.egui_ctx)))),
+    )
+}

@@ -1,0 +1,142 @@
+//! The analysis panel: ray fans for three fields and three wavelengths,
+//! and tabs for distortion, relative illumination and first-order data.
+//! Everything drawn here was computed in `optics`.
+
+use egui::{Color32, Ui};
+use egui_plot::{Legend, Line, Plot};
+
+use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
+
+use super::analysis::Analysis;
+
+/// The tabs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tab {
+    /// Transverse ray fans.
+    #[default]
+    Fans,
+    /// Distortion against field.
+    Distortion,
+    /// Relative illumination and vignetting.
+    Illumination,
+    /// First-order data.
+    FirstOrder,
+}
+
+fn wavelength_colour(um: f64) -> Color32 {
+    if (um - F_LINE_UM).abs() < 1e-6 {
+        Color32::from_rgb(70, 110, 240)
+    } else if (um - C_LINE_UM).abs() < 1e-6 {
+        Color32::from_rgb(220, 60, 50)
+    } else {
+        Color32::from_rgb(60, 170, 70)
+    }
+}
+
+/// Draws the panel.
+pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
+    ui.horizontal(|ui| {
+        ui.selectable_value(tab, Tab::Fans, "Ray fans");
+        ui.selectable_value(tab, Tab::Distortion, "Distortion");
+        ui.selectable_value(tab, Tab::Illumination, "Illumination");
+        ui.selectable_value(tab, Tab::FirstOrder, "First order");
+    });
+    let Some(a) = analysis else {
+        ui.label("computing…");
+        return;
+    };
+    match tab {
+        Tab::Fans => fans_ui(ui, a),
+        Tab::Distortion => {
+            Plot::new("distortion")
+                .height(220.0)
+                .x_axis_label("field (deg)")
+                .y_axis_label("distortion (%)")
+                .show(ui, |p| {
+                    p.line(Line::new("f tan θ", a.distortion.clone()).color(Color32::from_rgb(60, 170, 70)));
+                });
+        }
+        Tab::Illumination => {
+            let ri: Vec<[f64; 2]> = a.illumination.iter().map(|p| [p.image_height_mm, p.relative]).collect();
+            let vig: Vec<[f64; 2]> = a
+                .illumination
+                .iter()
+                .filter_map(|p| Some([p.image_height_mm, p.unvignetted_fraction?]))
+                .collect();
+            Plot::new("illumination")
+                .height(220.0)
+                .legend(Legend::default())
+                .x_axis_label("image height (mm)")
+                .show(ui, |p| {
+                    p.line(Line::new("relative illumination", ri).color(Color32::from_rgb(230, 170, 40)));
+                    p.line(Line::new("unvignetted fraction", vig).color(Color32::from_rgb(90, 140, 230)));
+                });
+        }
+        Tab::FirstOrder => first_order_ui(ui, a),
+    }
+}
+
+fn fans_ui(ui: &mut Ui, a: &Analysis) {
+    ui.columns(3, |cols| {
+        for (k, col) in cols.iter_mut().enumerate() {
+            col.label(format!("{:.1}°", a.fields_deg[k]));
+            for (axis, name) in [(0, "ey vs Py (mm)"), (1, "ex vs Px (mm)")] {
+                Plot::new(("fan", k, axis))
+                    .height(120.0)
+                    .show_axes([axis == 0, true])
+                    .y_axis_label(name)
+                    .show(col, |p| {
+                        for (field, wavelength, t, s) in &a.fans {
+                            if *field != k {
+                                continue;
+                            }
+                            let fan = if axis == 0 { t } else { s };
+                            let pts: Vec<[f64; 2]> =
+                                fan.points.iter().filter_map(|q| Some([q.pupil, q.error_mm?])).collect();
+                            p.line(Line::new(format!("{wavelength:.4} um"), pts).color(wavelength_colour(*wavelength)));
+                        }
+                    });
+            }
+        }
+    });
+}
+
+fn first_order_ui(ui: &mut Ui, a: &Analysis) {
+    let f = &a.first;
+    egui::Grid::new("first-order").striped(true).show(ui, |ui| {
+        let mut row = |label: &str, value: String| {
+            ui.label(label);
+            ui.label(value);
+            ui.end_row();
+        };
+        row("EFL", format!("{:.4} mm", f.efl_mm));
+        row("BFL", format!("{:.4} mm", f.bfl_mm));
+        row("FFL", format!("{:.4} mm", f.ffl_mm));
+        row("f-number", format!("f/{:.3}", f.f_number));
+        row("working f-number", format!("f/{:.3}", a.focus.working_f_number));
+        row(
+            "entrance pupil",
+            format!(
+                "{:.4} mm at {:.4} mm",
+                f.entrance_pupil_diameter_mm, f.entrance_pupil_position_mm
+            ),
+        );
+        row(
+            "exit pupil",
+            format!(
+                "{:.4} mm at {:.4} mm",
+                f.exit_pupil_diameter_mm, f.exit_pupil_position_mm
+            ),
+        );
+        row(
+            "principal planes",
+            format!(
+                "{:.4} / {:.4} mm",
+                f.front_principal_plane_mm, f.rear_principal_plane_mm
+            ),
+        );
+        row("total track", format!("{:.4} mm", f.total_track_mm));
+        row("Petzval sum", format!("{:.6} 1/mm", f.petzval_sum_per_mm));
+        row("film distance", format!("{:.4} mm", a.focus.film_distance_mm));
+    });
+}

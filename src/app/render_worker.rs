@@ -1,0 +1,188 @@
+//! The render worker: a progressive render of the newest document state,
+//! one sample per pixel per pass, restarted on every new revision. Frames
+//! go to the UI as display-ready images; the UI thread never renders.
+
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use crate::optics::Lens;
+use crate::render::camera::{CameraSettings, LensCamera};
+use crate::render::film::{Exposure, LinearImage, srgb_encode, tone_map};
+use crate::render::renderer::{RenderSettings, Renderer};
+use crate::render::scenes::{default_scene, flat_field};
+
+use super::document::{SceneChoice, ViewSettings};
+
+/// Passes after which the render stops refining.
+const MAX_SPP: u32 = 1024;
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct RenderRequest {
+    /// Document revision.
+    pub revision: u64,
+    /// The lens.
+    pub lens: Lens,
+    /// The view settings.
+    pub view: ViewSettings,
+}
+
+/// A display-ready frame.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// The revision it shows.
+    pub revision: u64,
+    /// Samples per pixel so far.
+    pub spp: u32,
+    /// Samples per second of the last pass.
+    pub samples_per_second: f64,
+    /// Width, pixels.
+    pub width: usize,
+    /// Height, pixels.
+    pub height: usize,
+    /// 8-bit sRGB RGBA pixels.
+    pub rgba: Vec<u8>,
+    /// The linear image (for export), exposure applied.
+    pub linear: LinearImage,
+    /// An error setting the camera up, if any.
+    pub error: Option<String>,
+}
+
+/// The worker handle.
+pub struct RenderWorker {
+    requests: Sender<RenderRequest>,
+    frame: Arc<Mutex<Option<Frame>>>,
+}
+
+impl RenderWorker {
+    /// Starts the thread; `wake` is called after each pass.
+    #[must_use]
+    pub fn start(wake: impl Fn() + Send + 'static) -> Self {
+        let (requests, inbox) = channel::<RenderRequest>();
+        let frame = Arc::new(Mutex::new(None));
+        let shared = Arc::clone(&frame);
+        std::thread::Builder::new()
+            .name("render".into())
+            .spawn(move || run(&inbox, &shared, &wake))
+            .ok();
+        Self { requests, frame }
+    }
+
+    /// Restarts the render for a new state.
+    pub fn request(&self, request: RenderRequest) {
+        self.requests.send(request).ok();
+    }
+
+    /// The newest frame.
+    #[must_use]
+    pub fn frame(&self) -> Option<Frame> {
+        self.frame.lock().ok().and_then(|f| f.clone())
+    }
+}
+
+fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Frame>>, wake: &dyn Fn()) {
+    let Ok(mut request) = inbox.recv() else { return };
+    loop {
+        while let Ok(newer) = inbox.try_recv() {
+            request = newer;
+        }
+        match setup(&request) {
+            Ok(mut renderer) => {
+                // Refine until done or a newer request arrives.
+                loop {
+                    let start = Instant::now();
+                    renderer.render_pass(1);
+                    let seconds = start.elapsed().as_secs_f64().max(1e-9);
+                    publish(frame, &request, &renderer, seconds);
+                    wake();
+                    match inbox.try_recv() {
+                        Ok(newer) => {
+                            request = newer;
+                            break;
+                        }
+                        Err(TryRecvError::Disconnected) => return,
+                        Err(TryRecvError::Empty) if renderer.samples_per_pixel() >= MAX_SPP => match inbox.recv() {
+                            Ok(newer) => {
+                                request = newer;
+                                break;
+                            }
+                            Err(_) => return,
+                        },
+                        Err(TryRecvError::Empty) => {}
+                    }
+                }
+            }
+            Err(error) => {
+                if let Ok(mut f) = frame.lock() {
+                    *f = Some(Frame {
+                        revision: request.revision,
+                        spp: 0,
+                        samples_per_second: 0.0,
+                        width: 0,
+                        height: 0,
+                        rgba: Vec::new(),
+                        linear: LinearImage {
+                            width: 0,
+                            height: 0,
+                            pixels: Vec::new(),
+                        },
+                        error: Some(error),
+                    });
+                }
+                wake();
+                match inbox.recv() {
+                    Ok(newer) => request = newer,
+                    Err(_) => return,
+                }
+            }
+        }
+    }
+}
+
+fn setup(request: &RenderRequest) -> Result<Renderer, String> {
+    let view = &request.view;
+    let settings = CameraSettings {
+        focus_distance_m: Some(view.focus_m),
+        f_stop: view.f_stop,
+        ..CameraSettings::default()
+    };
+    let camera = LensCamera::new(&request.lens, &settings).map_err(|e| e.to_string())?;
+    let scene = match view.scene {
+        SceneChoice::Default => default_scene(&camera),
+        SceneChoice::FlatField => flat_field(),
+    };
+    let mut render = RenderSettings::for_film(view.render_width.max(16), &camera);
+    render.dispersion = view.dispersion;
+    Ok(Renderer::new(camera, scene, render))
+}
+
+fn publish(frame: &Mutex<Option<Frame>>, request: &RenderRequest, renderer: &Renderer, seconds: f64) {
+    let image = renderer.image();
+    let exposure = match request.view.exposure_ev {
+        Some(ev) => Exposure::Manual { ev },
+        None => Exposure::Auto,
+    };
+    let scale = exposure.scale(&image);
+    let rgba = image
+        .pixels
+        .iter()
+        .flat_map(|p| {
+            let c = |v: f64| (srgb_encode(tone_map(v * scale)) * 255.0).round() as u8;
+            [c(p.x), c(p.y), c(p.z), 255]
+        })
+        .collect();
+    let samples = (image.width * image.height) as f64;
+    if let Ok(mut f) = frame.lock() {
+        *f = Some(Frame {
+            revision: request.revision,
+            spp: renderer.samples_per_pixel(),
+            samples_per_second: samples / seconds,
+            width: image.width,
+            height: image.height,
+            rgba,
+            linear: image.scaled(scale),
+            error: None,
+        });
+    }
+}
