@@ -47,9 +47,18 @@ impl LensbenchApp {
     /// The app on the default lens; workers wake the UI through `ctx`.
     #[must_use]
     pub fn new(ctx: &egui::Context) -> Self {
+        Self::with(ctx, default_lens(), document::ViewSettings::default())
+    }
+
+    /// The app on `lens` with `view` settings.
+    #[must_use]
+    pub fn with(ctx: &egui::Context, lens: Lens, view: document::ViewSettings) -> Self {
         let (a, r) = (ctx.clone(), ctx.clone());
+        let mut doc = Document::new(lens);
+        doc.edit_view(view);
+        doc.mark_saved();
         let mut app = Self {
-            doc: Document::new(default_lens()),
+            doc,
             analysis_worker: AnalysisWorker::start(move || a.request_repaint()),
             render_worker: RenderWorker::start(move || r.request_repaint()),
             analysis: None,
@@ -224,8 +233,13 @@ impl eframe::App for LensbenchApp {
     }
 }
 
-/// Opens the desktop app.
+/// Opens the desktop app on the default lens.
 pub fn run() -> eframe::Result {
+    run_with(default_lens(), document::ViewSettings::default())
+}
+
+/// Opens the desktop app on `lens` with `view` settings.
+pub fn run_with(lens: Lens, view: document::ViewSettings) -> eframe::Result {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1440.0, 860.0])
@@ -235,6 +249,6 @@ pub fn run() -> eframe::Result {
     eframe::run_native(
         "lensbench",
         options,
-        Box::new(|cc| Ok(Box::new(LensbenchApp::new(&cc.egui_ctx)))),
+        Box::new(move |cc| Ok(Box::new(LensbenchApp::with(&cc.egui_ctx, lens, view)))),
     )
 }

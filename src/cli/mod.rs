@@ -27,6 +27,8 @@ pub struct Cli {
 pub enum Command {
     /// First-order data, chief rays, distortion, spot, colour and focus.
     Analyze(analyze::AnalyzeArgs),
+    /// Open the desktop app on a lens (the default with no command).
+    App(AppArgs),
     /// Render a frame through the real lens to PNG or EXR.
     Render(render::RenderArgs),
     /// Exit-pupil bounds per film radius: area, survival, coverage.
@@ -40,6 +42,17 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Pupil(args)) => pupil::run(&args),
+        Some(Command::App(args)) => {
+            let (_, lens) = resolve_lens(args.lens.as_deref())?;
+            let mut view = lensbench::app::document::ViewSettings {
+                f_stop: args.f_stop,
+                ..Default::default()
+            };
+            if let Some(d) = args.focus_m {
+                view.focus_m = d;
+            }
+            lensbench::app::run_with(lens, view).map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
+        }
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Lenses) => {
             list_lenses();
@@ -47,6 +60,19 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         None => lensbench::app::run().map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}")),
     }
+}
+
+/// Arguments of `app`.
+#[derive(Debug, clap::Args)]
+pub struct AppArgs {
+    /// A lens file or shipped lens id (default: the default lens).
+    pub lens: Option<String>,
+    /// Working f-number (default: wide open).
+    #[arg(long)]
+    pub f_stop: Option<f64>,
+    /// Focus distance, object plane to film, m (default 2).
+    #[arg(long)]
+    pub focus_m: Option<f64>,
 }
 
 /// Loads a lens named on the command line: a file path, else a shipped id;
