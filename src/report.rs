@@ -7,10 +7,8 @@ use serde::Serialize;
 use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::focus_with;
-use crate::optics::illumination::relative_illumination;
-use crate::optics::pupil::ExitPupil;
+use crate::optics::illumination::illumination_curve;
 use crate::optics::seidel::SeidelSums;
-use crate::optics::trace::Apertures;
 use crate::optics::{Lens, LensError};
 
 /// Pupil rings for the on-axis RMS spot (Gauss-Legendre in rho^2).
@@ -230,30 +228,12 @@ const ILLUMINATION_STEPS: usize = 12;
 const ILLUMINATION_GRID: usize = 24;
 
 fn illumination(an: &Analyzer, film_distance_mm: f64, corner_mm: f64) -> Vec<IlluminationReport> {
-    let bounds = |apertures| {
-        ExitPupil::for_film(
-            &an.system,
-            an.first.exit_pupil_position_mm,
-            film_distance_mm,
-            corner_mm,
-            apertures,
-        )
-    };
-    let (all, stop) = (bounds(Apertures::All), bounds(Apertures::StopOnly));
-    relative_illumination(
-        &an.system,
-        &all,
-        Some(&stop),
-        corner_mm,
-        ILLUMINATION_STEPS,
-        ILLUMINATION_GRID,
-        true,
-    )
-    .into_iter()
-    .map(|p| IlluminationReport {
-        image_height_mm: p.image_height_mm,
-        relative: p.relative,
-        unvignetted_fraction: p.unvignetted_fraction,
-    })
-    .collect()
+    illumination_curve(an, film_distance_mm, corner_mm, ILLUMINATION_STEPS, ILLUMINATION_GRID)
+        .into_iter()
+        .map(|p| IlluminationReport {
+            image_height_mm: p.image_height_mm,
+            relative: p.relative,
+            unvignetted_fraction: p.unvignetted_fraction,
+        })
+        .collect()
 }

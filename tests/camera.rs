@@ -2,7 +2,7 @@
 //! that focus, deterministic and thread-independent sampling, agreement of
 //! the f32 batch path with the exact path, and no light where none falls.
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use lensbench::io::library::{SHIPPED, default_lens, find_shipped};
 use lensbench::optics::illumination::irradiance;
 use lensbench::optics::pupil_check::coverage;
@@ -240,5 +240,4 @@ fn no_light_beyond_the_fisheye_image_circle() {
             .is_none()
     );
     assert!(camera.generate_ray(DVec2::ZERO, DVec2::splat(0.5), 0.55).is_some());
-    let _ = DVec3::ZERO;
 }

@@ -4,17 +4,16 @@
 
 use std::sync::mpsc::{Receiver, Sender, channel};
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 
 use crate::optics::aim::ObjectPoint;
 use crate::optics::analysis::fan::{FanAxis, FanSpec, RayFan, ray_fan};
 use crate::optics::analysis::{Analyzer, chief_ray, distortion_curve, max_field_rad};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::{Focus, focus_with};
-use crate::optics::illumination::{IlluminationPoint, relative_illumination};
+use crate::optics::illumination::{IlluminationPoint, illumination_curve};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
-use crate::optics::pupil::ExitPupil;
-use crate::optics::trace::{Apertures, Outcome, TraceOptions};
+use crate::optics::trace::{Outcome, TraceOptions};
 use crate::optics::{FirstOrder, Lens, LensError};
 
 use super::document::ViewSettings;
@@ -106,17 +105,7 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
         .map(|p| [p.field_deg, p.distortion_percent])
         .collect();
     let corner = lens.film.half_diagonal_mm();
-    let bounds = |a| {
-        ExitPupil::for_film(
-            &an.system,
-            an.first.exit_pupil_position_mm,
-            focus.film_distance_mm,
-            corner,
-            a,
-        )
-    };
-    let (all, stop) = (bounds(Apertures::All), bounds(Apertures::StopOnly));
-    let illumination = relative_illumination(&an.system, &all, Some(&stop), corner, 16, 16, true);
+    let illumination = illumination_curve(&an, focus.film_distance_mm, corner, 16, 16);
     let rays = drawn_rays(&an, &fields, film_z_mm);
     Ok(Analysis {
         revision: request.revision,
@@ -174,7 +163,6 @@ fn drawn_rays(an: &Analyzer, fields: &[f64; 3], film_z_mm: f64) -> Vec<DrawnRay>
             });
         }
     }
-    let _ = DVec3::ZERO;
     out
 }
 

@@ -108,3 +108,29 @@ pub fn relative_illumination(
         })
         .collect()
 }
+
+/// The relative-illumination curve of a lens as an analyzer sees it, with
+/// the film `film_distance_mm` behind the last vertex, from the axis to
+/// `corner_mm`: builds the pupil bounds (all apertures, and the stop alone
+/// for the vignetting fraction) and integrates `steps` + 1 points on n x n
+/// grids, Fresnel losses included.
+#[must_use]
+pub fn illumination_curve(
+    an: &super::analysis::Analyzer,
+    film_distance_mm: f64,
+    corner_mm: f64,
+    steps: usize,
+    n: usize,
+) -> Vec<IlluminationPoint> {
+    let bounds = |apertures| {
+        ExitPupil::for_film(
+            &an.system,
+            an.first.exit_pupil_position_mm,
+            film_distance_mm,
+            corner_mm,
+            apertures,
+        )
+    };
+    let (all, stop) = (bounds(Apertures::All), bounds(Apertures::StopOnly));
+    relative_illumination(&an.system, &all, Some(&stop), corner_mm, steps, n, true)
+}
