@@ -39,6 +39,7 @@ fn analysis_panel_snapshots() {
     let mut results = egui_kittest::SnapshotResults::new();
     for (tab, name) in [
         (Tab::Fans, "fans"),
+        (Tab::Spots, "spots"),
         (Tab::Distortion, "distortion"),
         (Tab::Illumination, "illumination"),
         (Tab::FirstOrder, "first_order"),

@@ -8,7 +8,7 @@ use glam::DVec2;
 
 use crate::optics::aim::ObjectPoint;
 use crate::optics::analysis::fan::{FanAxis, FanSpec, RayFan, ray_fan};
-use crate::optics::analysis::{Analyzer, chief_ray, distortion_curve, max_field_rad};
+use crate::optics::analysis::{Analyzer, chief_ray, distortion_curve, max_field_rad, spot_diagram};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
@@ -55,6 +55,9 @@ pub struct Analysis {
     pub fans: Vec<(usize, f64, RayFan, RayFan)>,
     /// (field deg, distortion %).
     pub distortion: Vec<[f64; 2]>,
+    /// Spot diagrams at the film for the three fields (design wavelength):
+    /// points relative to the centroid in um, and the RMS radius in um.
+    pub spots: Vec<(Vec<[f64; 2]>, f64)>,
     /// Relative illumination and vignetting.
     pub illumination: Vec<IlluminationPoint>,
     /// Rays for the cross-section.
@@ -72,11 +75,15 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
     let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
     let focus = focus_with(&an, Some(request.view.focus_m))?;
     let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
+    // Fans and spots are for an object at infinity, on the lens's own best
+    // focus for it (the usual design conjugate); the drawing and the render
+    // use the focused film.
+    let image_z_mm = an.system.last_vertex_z_mm() + focus_with(&an, None)?.film_distance_mm;
     let half = max_field_rad(&an, lens.film.half_diagonal_mm());
     let fields = [0.0, 0.7 * half, half];
     let primary: Vec<f64> = fields
         .iter()
-        .map(|&f| chief_ray(&an, f, film_z_mm).map_or(0.0, |c| c.image_height_mm))
+        .map(|&f| chief_ray(&an, f, image_z_mm).map_or(0.0, |c| c.image_height_mm))
         .collect();
     let mut fans = Vec::new();
     for wavelength in [F_LINE_UM, lens.design_wavelength_um, C_LINE_UM] {
@@ -88,7 +95,7 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
                 field_rad: field,
                 axis,
                 rays: 31,
-                image_z_mm: film_z_mm,
+                image_z_mm,
                 reference_mm: Some(DVec2::new(0.0, primary[k])),
                 clip: true,
             };
@@ -104,6 +111,27 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
         .iter()
         .map(|p| [p.field_deg, p.distortion_percent])
         .collect();
+    let spots = fields
+        .iter()
+        .map(|&f| {
+            let spot = spot_diagram(
+                &an,
+                f,
+                image_z_mm,
+                8,
+                TraceOptions {
+                    clip: true,
+                    fresnel: false,
+                },
+            );
+            let points = spot
+                .points
+                .iter()
+                .map(|p| ((p.position_mm - spot.centroid_mm) * 1e3).to_array())
+                .collect();
+            (points, spot.rms_radius_mm * 1e3)
+        })
+        .collect();
     let corner = lens.film.half_diagonal_mm();
     let illumination = illumination_curve(&an, focus.film_distance_mm, corner, 16, 16);
     let rays = drawn_rays(&an, &fields, film_z_mm);
@@ -114,6 +142,7 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
         fields_deg: fields.map(f64::to_degrees),
         fans,
         distortion,
+        spots,
         illumination,
         rays,
         film_z_mm,

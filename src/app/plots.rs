@@ -15,6 +15,8 @@ pub enum Tab {
     /// Transverse ray fans.
     #[default]
     Fans,
+    /// Spot diagrams.
+    Spots,
     /// Distortion against field.
     Distortion,
     /// Relative illumination and vignetting.
@@ -37,6 +39,7 @@ fn wavelength_colour(um: f64) -> Color32 {
 pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
     ui.horizontal(|ui| {
         ui.selectable_value(tab, Tab::Fans, "Ray fans");
+        ui.selectable_value(tab, Tab::Spots, "Spots");
         ui.selectable_value(tab, Tab::Distortion, "Distortion");
         ui.selectable_value(tab, Tab::Illumination, "Illumination");
         ui.selectable_value(tab, Tab::FirstOrder, "First order");
@@ -45,6 +48,9 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
         ui.label("computing…");
         return;
     };
+    if matches!(tab, Tab::Fans | Tab::Spots) {
+        ui.weak("object at infinity, best focus; F (blue), d (green), C (red)");
+    }
     match tab {
         Tab::Fans => fans_ui(ui, a),
         Tab::Distortion => {
@@ -73,6 +79,7 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
                 });
         }
         Tab::FirstOrder => first_order_ui(ui, a),
+        Tab::Spots => spots_ui(ui, a),
     }
 }
 
@@ -97,6 +104,22 @@ fn fans_ui(ui: &mut Ui, a: &Analysis) {
                         }
                     });
             }
+        }
+    });
+}
+
+fn spots_ui(ui: &mut Ui, a: &Analysis) {
+    ui.columns(3, |cols| {
+        for (k, col) in cols.iter_mut().enumerate() {
+            let Some((points, rms)) = a.spots.get(k) else { continue };
+            col.label(format!("{:.1}°  RMS {rms:.1} um", a.fields_deg[k]));
+            Plot::new(("spot", k)).height(150.0).data_aspect(1.0).show(col, |p| {
+                p.points(
+                    egui_plot::Points::new("rays", points.clone())
+                        .radius(1.0)
+                        .color(Color32::from_rgb(60, 170, 70)),
+                );
+            });
         }
     });
 }
