@@ -162,3 +162,33 @@ fn loading_a_lens_from_the_library_and_exporting_a_frame() {
     assert!(img.width > 0);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn opening_a_file_over_unsaved_changes_asks_first() {
+    let mut harness = app();
+    // Make a change: stop down through the viewport's checkbox.
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    assert!(harness.state().document().dirty());
+    let dat = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lenses/pbrt/wide.22mm.dat");
+    harness.state_mut().open_path(&dat);
+    harness.run_steps(2);
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().document().state().lens.name,
+        "Double Gauss 50mm f/2",
+        "cancel keeps the document"
+    );
+    harness.state_mut().open_path(&dat);
+    harness.run_steps(2);
+    harness.get_by_label("Discard").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.name, "wide.22mm");
+    assert!(!harness.state().document().dirty());
+    // A broken file is a message, not a change.
+    harness.state_mut().open_path(std::path::Path::new("no-such-lens.ron"));
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.name, "wide.22mm");
+    assert!(harness.query_by_label_contains("no-such-lens.ron").is_some());
+}

@@ -41,6 +41,16 @@ pub struct LensbenchApp {
     selected: Option<usize>,
     tab: Tab,
     viewport: Viewport,
+    /// A lens waiting for the user to agree to drop unsaved changes.
+    pending_open: Option<Lens>,
+    /// The user asked to quit with unsaved changes.
+    confirm_quit: bool,
+    /// Quit without asking again.
+    allow_close: bool,
+    /// The last file message (errors, warnings, saved).
+    file_message: Option<String>,
+    /// The window title last sent.
+    title: String,
 }
 
 impl LensbenchApp {
@@ -68,6 +78,11 @@ impl LensbenchApp {
             selected: None,
             tab: Tab::Fans,
             viewport: Viewport::new("lensbench-frame.png"),
+            pending_open: None,
+            confirm_quit: false,
+            allow_close: false,
+            file_message: None,
+            title: String::new(),
         };
         app.send_requests();
         app
@@ -136,8 +151,115 @@ impl LensbenchApp {
         }
     }
 
+    /// Opens a lens file, asking first when there are unsaved changes.
+    pub fn open_path(&mut self, path: &std::path::Path) {
+        match crate::io::load_lens_with_warnings(path) {
+            Ok((lens, warnings)) => {
+                self.file_message = (!warnings.is_empty()).then(|| warnings.join("\n"));
+                if self.doc.dirty() {
+                    self.pending_open = Some(lens);
+                } else {
+                    self.load_lens(lens);
+                }
+            }
+            Err(e) => self.file_message = Some(e.to_string()),
+        }
+    }
+
+    fn open_dialog(&mut self) {
+        if let Some(path) = rfd::FileDialog::new()
+            .add_filter("lens", &["ron", "dat", "zmx"])
+            .pick_file()
+        {
+            self.open_path(&path);
+        }
+    }
+
+    fn save_as_dialog(&mut self) {
+        let name = format!("{}.ron", self.doc.state().lens.name.replace(['/', '\\'], "-"));
+        if let Some(path) = rfd::FileDialog::new()
+            .add_filter("lensbench lens", &["ron"])
+            .set_file_name(name)
+            .save_file()
+        {
+            let text = crate::io::ron_lens::write_ron_lens(&self.doc.state().lens);
+            match crate::io::image_io::write_atomically(&path, text.as_bytes()) {
+                Ok(()) => {
+                    self.doc.mark_saved();
+                    self.file_message = Some(format!("saved {}", path.display()));
+                }
+                Err(e) => self.file_message = Some(e.to_string()),
+            }
+        }
+    }
+
+    /// Drag and drop of a lens file onto the window.
+    fn dropped_files(&mut self, ui: &Ui) {
+        let dropped: Vec<std::path::PathBuf> = ui.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        if let Some(path) = dropped.first() {
+            self.open_path(path);
+        }
+    }
+
+    /// Asks before dropping unsaved changes (on open and on quit).
+    fn confirm_ui(&mut self, ui: &mut Ui) {
+        if ui.input(|i| i.viewport().close_requested()) && self.doc.dirty() && !self.allow_close {
+            ui.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.confirm_quit = true;
+        }
+        if self.pending_open.is_none() && !self.confirm_quit {
+            return;
+        }
+        let mut decision = None;
+        egui::Modal::new(egui::Id::unique("discard unsaved changes")).show(ui.ctx(), |ui| {
+            ui.label("The lens has unsaved changes. Discard them?");
+            ui.horizontal(|ui| {
+                if ui.button("Discard").clicked() {
+                    decision = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    decision = Some(false);
+                }
+            });
+        });
+        match decision {
+            Some(true) => {
+                if let Some(lens) = self.pending_open.take() {
+                    self.load_lens(lens);
+                }
+                if self.confirm_quit {
+                    self.allow_close = true;
+                    ui.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+                self.confirm_quit = false;
+            }
+            Some(false) => {
+                self.pending_open = None;
+                self.confirm_quit = false;
+            }
+            None => {}
+        }
+    }
+
     fn menu_ui(&mut self, ui: &mut Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…").clicked() {
+                    ui.close();
+                    self.open_dialog();
+                }
+                if ui.button("Save As…").clicked() {
+                    ui.close();
+                    self.save_as_dialog();
+                }
+            });
             ui.menu_button("Lens", |ui| {
                 for shipped in &SHIPPED {
                     if ui.button(shipped.id).clicked() {
@@ -164,6 +286,9 @@ impl LensbenchApp {
             });
             let dirty = if self.doc.dirty() { " •" } else { "" };
             ui.label(format!("{}{dirty}", self.doc.state().lens.name));
+            if let Some(m) = &self.file_message {
+                ui.weak(m.clone());
+            }
         });
     }
 
@@ -185,6 +310,17 @@ impl eframe::App for LensbenchApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         self.receive();
         self.shortcuts(ui);
+        self.dropped_files(ui);
+        self.confirm_ui(ui);
+        let title = format!(
+            "{}{} — lensbench",
+            if self.doc.dirty() { "• " } else { "" },
+            self.doc.state().lens.name
+        );
+        if title != self.title {
+            ui.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         let lens = self.doc.state().lens.clone();
         egui::Panel::left("lens")
