@@ -357,7 +357,7 @@ impl eframe::App for LensbenchApp {
         egui::CentralPanel::default().show(ui, |ui| {
             let view = self.doc.state().view;
             let frame = self.render_worker.frame().filter(|f| f.revision <= self.doc.revision());
-            let (changed, export) = self.viewport.ui(ui, &view, frame.as_ref());
+            let (changed, export) = self.viewport.ui(ui, &view, frame.as_deref());
             if let Some(next) = changed {
                 self.doc.edit_view(next);
             }

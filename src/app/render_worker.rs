@@ -52,7 +52,7 @@ pub struct Frame {
 /// The worker handle.
 pub struct RenderWorker {
     requests: Sender<RenderRequest>,
-    frame: Arc<Mutex<Option<Frame>>>,
+    frame: Arc<Mutex<Option<Arc<Frame>>>>,
 }
 
 impl RenderWorker {
@@ -74,14 +74,14 @@ impl RenderWorker {
         self.requests.send(request).ok();
     }
 
-    /// The newest frame.
+    /// The newest frame (shared, so the UI thread copies no pixels).
     #[must_use]
-    pub fn frame(&self) -> Option<Frame> {
+    pub fn frame(&self) -> Option<Arc<Frame>> {
         self.frame.lock().ok().and_then(|f| f.clone())
     }
 }
 
-fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Frame>>, wake: &dyn Fn()) {
+fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Arc<Frame>>>, wake: &dyn Fn()) {
     let Ok(mut request) = inbox.recv() else { return };
     loop {
         while let Ok(newer) = inbox.try_recv() {
@@ -115,7 +115,7 @@ fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Frame>>, wake: &dyn
             }
             Err(error) => {
                 if let Ok(mut f) = frame.lock() {
-                    *f = Some(Frame {
+                    *f = Some(Arc::new(Frame {
                         revision: request.revision,
                         spp: 0,
                         samples_per_second: 0.0,
@@ -128,7 +128,7 @@ fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Frame>>, wake: &dyn
                             pixels: Vec::new(),
                         },
                         error: Some(error),
-                    });
+                    }));
                 }
                 wake();
                 match inbox.recv() {
@@ -157,7 +157,7 @@ fn setup(request: &RenderRequest) -> Result<Renderer, String> {
     Ok(Renderer::new(camera, scene, render))
 }
 
-fn publish(frame: &Mutex<Option<Frame>>, request: &RenderRequest, renderer: &Renderer, seconds: f64) {
+fn publish(frame: &Mutex<Option<Arc<Frame>>>, request: &RenderRequest, renderer: &Renderer, seconds: f64) {
     let image = renderer.image();
     let exposure = match request.view.exposure_ev {
         Some(ev) => Exposure::Manual { ev },
@@ -174,7 +174,7 @@ fn publish(frame: &Mutex<Option<Frame>>, request: &RenderRequest, renderer: &Ren
         .collect();
     let samples = (image.width * image.height) as f64;
     if let Ok(mut f) = frame.lock() {
-        *f = Some(Frame {
+        *f = Some(Arc::new(Frame {
             revision: request.revision,
             spp: renderer.samples_per_pixel(),
             samples_per_second: samples / seconds,
@@ -183,6 +183,6 @@ fn publish(frame: &Mutex<Option<Frame>>, request: &RenderRequest, renderer: &Ren
             rgba,
             linear: image.scaled(scale),
             error: None,
-        });
+        }));
     }
 }

@@ -21,28 +21,6 @@ pub enum StopShape {
 }
 
 impl StopShape {
-    /// True when a point (x, y) in the stop plane, in units of the stop's
-    /// semi-aperture, lies inside the opening.
-    #[must_use]
-    pub fn contains_normalized(&self, x: f64, y: f64) -> bool {
-        let r2 = x * x + y * y;
-        if r2 > 1.0 {
-            return false;
-        }
-        match *self {
-            Self::Circular => true,
-            Self::Polygon { blades, rotation_rad } => {
-                let n = f64::from(blades.max(3));
-                let sector = std::f64::consts::TAU / n;
-                // Angle from the nearest edge's normal, which sits halfway
-                // between two vertices.
-                let phi = (y.atan2(x) - rotation_rad).rem_euclid(sector) - 0.5 * sector;
-                let apothem = (0.5 * sector).cos();
-                r2.sqrt() * phi.cos() <= apothem
-            }
-        }
-    }
-
     /// Area of the opening as a fraction of the full circle's area.
     #[must_use]
     pub fn area_fraction(&self) -> f64 {
