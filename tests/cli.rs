@@ -256,3 +256,32 @@ fn render_refuses_bad_output_and_scenes_without_leaving_files() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "nothing written");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn glass_catalog_adds_a_users_agf_to_lens_and_zmx_resolution() {
+    let dir = temp_dir("agf");
+    // ACME's only glass: N-BK7's Sellmeier terms under another name.
+    let agf = "CC ACME test catalog\nNM ACME-CROWN 2 1.5168 64.17 0 0 0\n\
+        CD 1.03961212 0.00600069867 0.231792344 0.0200179144 1.01046945 103.560653 0 0 0 0\nLD 0.3 2.5\n";
+    std::fs::write(dir.join("acme.agf"), agf).unwrap();
+    let zmx = "UNIT MM\nENPD 10\nGCAT ACME SCHOTT\nYFLN 0 5\nSURF 0\n  DISZ INFINITY\nSURF 1\n  STOP\n  CURV 0.02\n  \
+        DISZ 5\n  GLAS ACME-CROWN\nSURF 2\n  CURV -0.02\n  DISZ 90\nSURF 3\n";
+    let lens = dir.join("acme.zmx");
+    std::fs::write(&lens, zmx).unwrap();
+    let catalog = dir.join("acme.agf");
+    let lens = lens.to_str().unwrap();
+    let without = lensbench(&["analyze", lens]);
+    assert!(!without.status.success());
+    assert!(stderr(&without).contains("ACME-CROWN"), "{}", stderr(&without));
+    let with = lensbench(&["analyze", lens, "--json", "--glass-catalog", catalog.to_str().unwrap()]);
+    assert!(with.status.success(), "{}", stderr(&with));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&with)).unwrap();
+    // R = 50 mm both sides, 5 mm of N-BK7: the thick-lens EFL.
+    let n = 1.516_8_f64;
+    let efl = 1.0 / ((n - 1.0) * (2.0 / 50.0 - (n - 1.0) * 5.0 / (n * 50.0 * 50.0)));
+    let got = report["efl_mm"].as_f64().unwrap();
+    assert!((got - efl).abs() < 0.05, "{got} vs {efl}");
+    let missing = lensbench(&["analyze", lens, "--glass-catalog", "/nonexistent/x.agf"]);
+    assert!(!missing.status.success() && stderr(&missing).contains("x.agf"));
+    std::fs::remove_dir_all(&dir).ok();
+}

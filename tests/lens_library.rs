@@ -28,6 +28,8 @@ fn shipped_lenses_have_their_nominal_focal_lengths() {
         ("cooke-triplet-50mm", 50.0, 5.0),
         ("tessar-100mm", 100.0, 3.5),
         ("petzval-85mm", 85.0, 3.4),
+        ("achromat-100mm", 100.0, 8.0),
+        ("singlet-50mm", 50.0, 8.0),
     ];
     for (id, efl, fno) in cases {
         let lens = SHIPPED.iter().find(|l| l.id == id).unwrap().load().unwrap();
@@ -40,4 +42,19 @@ fn shipped_lenses_have_their_nominal_focal_lengths() {
 #[test]
 fn the_default_lens_is_the_double_gauss() {
     assert_eq!(default_lens().name, "Double Gauss 50mm f/2");
+}
+
+#[test]
+fn zmx_library_lenses_match_the_vendors_focal_data() {
+    // The vendors' drawings state f and the back focal length (BFL), both
+    // rounded to 0.1 mm: Thorlabs LA1131 f 50.0, BFL 46.5; AC254-100-A
+    // f 100.0, BFL 97.1.
+    for (id, efl, bfl) in [("singlet-50mm", 50.0, 46.5), ("achromat-100mm", 100.0, 97.1)] {
+        let shipped = SHIPPED.iter().find(|l| l.id == id).unwrap();
+        assert_eq!(shipped.format, lensbench::io::library::ShippedFormat::Zmx);
+        let lens = shipped.load().unwrap();
+        let fo = FirstOrder::compute(&lens, lens.design_wavelength_um).unwrap();
+        assert!((fo.efl_mm - efl).abs() < 0.15, "{id}: EFL {}", fo.efl_mm);
+        assert!((fo.bfl_mm - bfl).abs() < 0.15, "{id}: BFL {}", fo.bfl_mm);
+    }
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use lensbench::io::library::{DEFAULT_LENS_ID, SHIPPED, find_shipped};
-use lensbench::io::load_lens_with_warnings;
+use lensbench::io::{GlassCatalog, load_lens_in};
 use lensbench::optics::Lens;
 
 /// lensbench: see how a real camera lens behaves.
@@ -20,6 +20,18 @@ pub struct Cli {
     /// What to do; with none, open the desktop app.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// A Zemax AGF glass catalog to search besides the built-in ones
+    /// (repeatable; the file stem names the maker, as in GCAT).
+    #[arg(long = "glass-catalog", value_name = "FILE.agf", global = true)]
+    pub glass_catalogs: Vec<std::path::PathBuf>,
+}
+
+/// The glass catalogs lens files resolve in: the built-in ones plus the
+/// command line's AGF files, loaded once at start.
+static CATALOG: std::sync::OnceLock<GlassCatalog> = std::sync::OnceLock::new();
+
+fn catalog() -> &'static GlassCatalog {
+    CATALOG.get().unwrap_or_else(|| GlassCatalog::builtin())
 }
 
 /// The subcommands.
@@ -39,6 +51,10 @@ pub enum Command {
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    if !cli.glass_catalogs.is_empty() {
+        let user = GlassCatalog::with_agf_files(&cli.glass_catalogs).context("reading --glass-catalog")?;
+        CATALOG.set(user).ok();
+    }
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Pupil(args)) => pupil::run(&args),
@@ -81,7 +97,7 @@ pub fn resolve_lens(arg: Option<&str>) -> anyhow::Result<(String, Lens)> {
     let name = arg.unwrap_or(DEFAULT_LENS_ID);
     let path = Path::new(name);
     if arg.is_some() && (path.exists() || path.extension().is_some()) {
-        let (lens, warnings) = load_lens_with_warnings(path)?;
+        let (lens, warnings) = load_lens_in(path, catalog())?;
         for w in warnings {
             eprintln!("lensbench: warning: {name}: {w}");
         }
@@ -91,7 +107,7 @@ pub fn resolve_lens(arg: Option<&str>) -> anyhow::Result<(String, Lens)> {
         let ids: Vec<&str> = SHIPPED.iter().map(|l| l.id).collect();
         format!("{name}: no such file, and not a shipped lens ({})", ids.join(", "))
     })?;
-    Ok((format!("lenses/{}.ron", shipped.id), shipped.load()?))
+    Ok((shipped.file_name(), shipped.load()?))
 }
 
 fn list_lenses() {

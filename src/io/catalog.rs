@@ -8,6 +8,8 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
+use super::FileError;
+use super::agf::parse_agf;
 use super::glass_csv::parse_glass_csv;
 use crate::optics::Glass;
 
@@ -79,6 +81,33 @@ impl GlassCatalog {
         })
     }
 
+    /// The built-in catalogs with user catalogs added: each AGF file is the
+    /// catalog of the maker named by its file stem (`MYVENDOR.agf` is
+    /// MYVENDOR, as Zemax names catalogs), and replaces a built-in catalog
+    /// of the same maker (a newer SCHOTT.agf shadows the embedded one).
+    pub fn with_agf_files(paths: &[std::path::PathBuf]) -> Result<Self, FileError> {
+        let mut glasses = Self::builtin().glasses.clone();
+        for path in paths {
+            let maker = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_uppercase())
+                .unwrap_or_default();
+            let text = std::fs::read(path).map_err(|source| FileError::Io {
+                path: path.clone(),
+                source,
+            })?;
+            let text = super::zmx::decode_text(&text, path)?.0;
+            let user = parse_agf(&text, &maker, path)?;
+            if user.is_empty() {
+                return Err(FileError::parse(path, 0, "no glass (NM line) in the catalog"));
+            }
+            let key = normalize_name(&maker);
+            glasses.retain(|g| normalize_name(&g.maker) != key);
+            glasses.extend(user.into_iter().map(|g| g.glass));
+        }
+        Ok(Self { glasses })
+    }
+
     /// Every glass.
     #[must_use]
     pub fn glasses(&self) -> &[Glass] {
@@ -112,7 +141,7 @@ impl GlassCatalog {
             [one] => Ok(one),
             [] => Err(LookupError::NotFound {
                 name: name.to_owned(),
-                searched: maker.map_or_else(|| "any built-in catalog".to_owned(), |m| format!("the {m} catalog")),
+                searched: maker.map_or_else(|| "any loaded catalog".to_owned(), |m| format!("the {m} catalog")),
             }),
             many => Err(LookupError::Ambiguous {
                 name: name.to_owned(),
@@ -180,6 +209,32 @@ mod tests {
             let (dn, dv) = ((n(D_LINE_UM) - g.nd).abs(), (vd - g.vd).abs());
             assert!(dn < 2.5e-5 && dv < 0.25, "{} {}: dnd {dn:e} dvd {dv}", g.maker, g.name);
         }
+    }
+
+    #[test]
+    fn user_agf_catalogs_add_a_maker_and_shadow_a_builtin_one() {
+        let dir = std::env::temp_dir().join(format!("lensbench-agf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bk7 = GlassCatalog::builtin().find(Some("SCHOTT"), "N-BK7").unwrap().clone();
+        let mut mine = bk7.clone();
+        mine.name = "MY-CROWN".into();
+        let agf = super::super::agf::write_agf(&[mine]).unwrap();
+        std::fs::write(dir.join("acme.agf"), &agf).unwrap();
+        std::fs::write(dir.join("SCHOTT.agf"), &agf).unwrap();
+        let cat = GlassCatalog::with_agf_files(&[dir.join("acme.agf")]).unwrap();
+        let found = cat.find(Some("ACME"), "my-crown").unwrap();
+        assert_eq!(found.maker, "ACME");
+        assert!((found.dispersion.index_at(0.5) - bk7.dispersion.index_at(0.5)).abs() < 1e-12);
+        assert!(cat.find(Some("SCHOTT"), "N-BK7").is_ok());
+        let shadowed = GlassCatalog::with_agf_files(&[dir.join("SCHOTT.agf")]).unwrap();
+        assert!(shadowed.find(Some("SCHOTT"), "N-BK7").is_err());
+        assert!(shadowed.find(Some("SCHOTT"), "MY-CROWN").is_ok());
+        let missing = GlassCatalog::with_agf_files(&[dir.join("none.agf")]).unwrap_err();
+        assert!(missing.to_string().contains("none.agf"), "{missing}");
+        std::fs::write(dir.join("empty.agf"), "CC nothing\n").unwrap();
+        let empty = GlassCatalog::with_agf_files(&[dir.join("empty.agf")]).unwrap_err();
+        assert!(empty.to_string().contains("no glass"), "{empty}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

@@ -5,41 +5,73 @@ use std::path::Path;
 
 use super::error::FileError;
 use super::ron_lens::parse_ron_lens;
+use super::zmx::parse_zmx;
 use crate::optics::Lens;
 
-/// A shipped lens: a short id (its file stem) and its RON text.
+/// The file format of a shipped lens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShippedFormat {
+    /// Our RON lens format.
+    Ron,
+    /// A Zemax `.zmx` file, imported on load like a user's.
+    Zmx,
+}
+
+/// A shipped lens: a short id (its file stem), its format and its text.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ShippedLens {
     /// Identifier, e.g. "dgauss-50mm".
     pub id: &'static str,
-    /// The RON text of lenses/<id>.ron.
+    /// The format of lenses/<id>.<ext>.
+    pub format: ShippedFormat,
+    /// The file's text.
     pub text: &'static str,
 }
 
 macro_rules! shipped {
-    ($($id:literal),* $(,)?) => {
-        [$(ShippedLens { id: $id, text: include_str!(concat!("../../lenses/", $id, ".ron")) }),*]
+    ($($id:literal $fmt:ident $ext:literal),* $(,)?) => {
+        [$(ShippedLens {
+            id: $id,
+            format: ShippedFormat::$fmt,
+            text: include_str!(concat!("../../lenses/", $id, ".", $ext)),
+        }),*]
     };
 }
 
 /// Every shipped lens, the default first.
-pub const SHIPPED: [ShippedLens; 7] = shipped![
-    "dgauss-50mm",
-    "wide-22mm",
-    "fisheye-10mm",
-    "telephoto-250mm",
-    "cooke-triplet-50mm",
-    "tessar-100mm",
-    "petzval-85mm",
+pub const SHIPPED: [ShippedLens; 9] = shipped![
+    "dgauss-50mm" Ron "ron",
+    "wide-22mm" Ron "ron",
+    "fisheye-10mm" Ron "ron",
+    "telephoto-250mm" Ron "ron",
+    "cooke-triplet-50mm" Ron "ron",
+    "tessar-100mm" Ron "ron",
+    "petzval-85mm" Ron "ron",
+    "achromat-100mm" Zmx "zmx",
+    "singlet-50mm" Zmx "zmx",
 ];
 
 /// The id of the lens the app and CLI use when none is given.
 pub const DEFAULT_LENS_ID: &str = "dgauss-50mm";
 
 impl ShippedLens {
-    /// Parses this lens.
+    /// The path of its source file in the repository.
+    #[must_use]
+    pub fn file_name(&self) -> String {
+        match self.format {
+            ShippedFormat::Ron => format!("lenses/{}.ron", self.id),
+            ShippedFormat::Zmx => format!("lenses/{}.zmx", self.id),
+        }
+    }
+
+    /// Parses this lens (a Zemax one through the importer; its warnings
+    /// are dropped: the shipped files give every aperture they need).
     pub fn load(&self) -> Result<Lens, FileError> {
-        parse_ron_lens(self.text, Path::new(&format!("lenses/{}.ron", self.id)))
+        let path = self.file_name();
+        match self.format {
+            ShippedFormat::Ron => parse_ron_lens(self.text, Path::new(&path)),
+            ShippedFormat::Zmx => parse_zmx(self.text, Path::new(&path)).map(|z| z.lens),
+        }
     }
 }
 

@@ -14,6 +14,7 @@ pub mod zmx;
 
 use std::path::Path;
 
+pub use catalog::GlassCatalog;
 pub use error::FileError;
 
 use crate::optics::Lens;
@@ -25,18 +26,26 @@ pub fn load_lens(path: &Path) -> Result<Lens, FileError> {
 }
 
 /// Reads a lens file with the import's warnings (Zemax glass fallbacks,
-/// automatic apertures; none for our own formats).
+/// automatic apertures; none for our own formats), glasses from the
+/// built-in catalogs.
 pub fn load_lens_with_warnings(path: &Path) -> Result<(Lens, Vec<String>), FileError> {
+    load_lens_in(path, GlassCatalog::builtin())
+}
+
+/// Reads a lens file with its warnings, resolving glasses in `catalog`
+/// (the built-in catalogs plus the user's AGF files, see
+/// [`GlassCatalog::with_agf_files`]).
+pub fn load_lens_in(path: &Path, catalog: &GlassCatalog) -> Result<(Lens, Vec<String>), FileError> {
     let bytes = std::fs::read(path).map_err(|source| FileError::Io {
         path: path.to_owned(),
         source,
     })?;
     if is_zmx(path) {
-        let import = zmx::parse_zmx_bytes(&bytes, path)?;
+        let import = zmx::parse_zmx_bytes_in(&bytes, path, catalog)?;
         return Ok((import.lens, import.warnings));
     }
     let text = String::from_utf8(bytes).map_err(|_| FileError::parse(path, 0, "not UTF-8 text"))?;
-    parse_lens(&text, path).map(|lens| (lens, Vec::new()))
+    parse_lens_in(&text, path, catalog).map(|lens| (lens, Vec::new()))
 }
 
 fn is_zmx(path: &Path) -> bool {
@@ -47,6 +56,11 @@ fn is_zmx(path: &Path) -> bool {
 
 /// Parses lens text; the extension of `path` picks the format.
 pub fn parse_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
+    parse_lens_in(text, path, GlassCatalog::builtin())
+}
+
+/// Parses lens text with glasses from `catalog`.
+pub fn parse_lens_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Lens, FileError> {
     match path
         .extension()
         .and_then(|e| e.to_str())
@@ -54,8 +68,8 @@ pub fn parse_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
         .as_deref()
     {
         Some("dat") => dat::parse_dat(text, path),
-        Some("ron") => ron_lens::parse_ron_lens(text, path),
-        Some("zmx") => zmx::parse_zmx(text, path).map(|z| z.lens),
+        Some("ron") => ron_lens::parse_ron_lens_in(text, path, catalog),
+        Some("zmx") => zmx::parse_zmx_in(text, path, catalog).map(|z| z.lens),
         _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
     }
 }

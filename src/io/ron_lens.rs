@@ -147,8 +147,14 @@ fn is_false(v: &bool) -> bool {
     !*v
 }
 
-/// Parses RON lens text; `path` names it in errors.
+/// Parses RON lens text with the built-in glass catalogs; `path` names it
+/// in errors.
 pub fn parse_ron_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
+    parse_ron_lens_in(text, path, GlassCatalog::builtin())
+}
+
+/// Parses RON lens text, resolving glasses in `catalog`.
+pub fn parse_ron_lens_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Lens, FileError> {
     let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     let doc: LensDoc = options
         .from_str(text)
@@ -163,7 +169,7 @@ pub fn parse_ron_lens(text: &str, path: &Path) -> Result<Lens, FileError> {
             ),
         ));
     }
-    let lens = lens_from_doc(&doc, path)?;
+    let lens = lens_from_doc(&doc, path, catalog)?;
     validate(&lens).map_err(|source| FileError::InvalidLens {
         path: path.to_owned(),
         source,
@@ -181,12 +187,12 @@ pub fn write_ron_lens(lens: &Lens) -> String {
         .unwrap_or_default()
 }
 
-fn lens_from_doc(doc: &LensDoc, path: &Path) -> Result<Lens, FileError> {
+fn lens_from_doc(doc: &LensDoc, path: &Path, catalog: &GlassCatalog) -> Result<Lens, FileError> {
     let surfaces = doc
         .surfaces
         .iter()
         .enumerate()
-        .map(|(i, s)| surface_from_doc(s, i + 1, path))
+        .map(|(i, s)| surface_from_doc(s, i + 1, path, catalog))
         .collect::<Result<Vec<_>, _>>()?;
     let mut lens = Lens::new(doc.name.clone(), surfaces);
     lens.notes = doc.notes.clone();
@@ -216,7 +222,7 @@ fn lens_from_doc(doc: &LensDoc, path: &Path) -> Result<Lens, FileError> {
     Ok(lens)
 }
 
-fn surface_from_doc(s: &SurfaceDoc, number: usize, path: &Path) -> Result<Surface, FileError> {
+fn surface_from_doc(s: &SurfaceDoc, number: usize, path: &Path, catalog: &GlassCatalog) -> Result<Surface, FileError> {
     if s.asphere.len() > ASPHERE_TERMS {
         return Err(FileError::parse(
             path,
@@ -234,19 +240,19 @@ fn surface_from_doc(s: &SurfaceDoc, number: usize, path: &Path) -> Result<Surfac
         conic: s.conic,
         asphere,
         thickness_mm: s.thickness_mm,
-        medium: medium_from_doc(&s.material, number, path)?,
+        medium: medium_from_doc(&s.material, number, path, catalog)?,
         semi_aperture_mm: s.semi_aperture_mm,
         is_stop: s.stop,
     })
 }
 
-fn medium_from_doc(m: &MaterialDoc, number: usize, path: &Path) -> Result<Medium, FileError> {
+fn medium_from_doc(m: &MaterialDoc, number: usize, path: &Path, catalog: &GlassCatalog) -> Result<Medium, FileError> {
     Ok(match m {
         MaterialDoc::Air => Medium::Air,
         MaterialDoc::Index(index) => Medium::Constant { index: *index },
         MaterialDoc::Model { nd, vd } => Medium::Model { nd: *nd, vd: *vd },
         MaterialDoc::Glass { maker, name } => {
-            let glass = GlassCatalog::builtin().find(maker.as_deref(), name).map_err(|e| {
+            let glass = catalog.find(maker.as_deref(), name).map_err(|e| {
                 let where_ = match e {
                     LookupError::NotFound { searched, .. } => searched,
                     LookupError::Ambiguous { makers, .. } => {

@@ -34,6 +34,37 @@ pub struct ZmxImport {
     pub warnings: Vec<String>,
 }
 
+/// What the field values (XFLN/YFLN) mean (FTYP's first number).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FieldType {
+    /// Field angles, degrees (0; also theodolite angles, 4).
+    Angle,
+    /// Paraxial image heights, file units (2).
+    ParaxialImageHeight,
+    /// Real image heights, file units (3).
+    RealImageHeight,
+}
+
+impl FieldType {
+    fn from_code(code: f64, path: &Path, line: usize) -> Result<Self, FileError> {
+        match code as i64 {
+            0 | 4 => Ok(Self::Angle),
+            2 => Ok(Self::ParaxialImageHeight),
+            3 => Ok(Self::RealImageHeight),
+            1 => Err(FileError::parse(
+                path,
+                line,
+                "FTYP 1 (object heights) needs a finite object; lensbench lenses image objects at infinity",
+            )),
+            other => Err(FileError::parse(
+                path,
+                line,
+                format!("FTYP {other} is not a known field type"),
+            )),
+        }
+    }
+}
+
 /// How the file sets the aperture.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Aperture {
@@ -56,33 +87,82 @@ struct RawSurface {
     comment: String,
 }
 
-/// Decodes the bytes of a `.zmx` file to text: UTF-16 (LE or BE) with its
-/// byte-order mark, else UTF-8 (with or without one).
-pub fn decode_text(bytes: &[u8], path: &Path) -> Result<String, FileError> {
+/// Decodes the bytes of a `.zmx` (or AGF) file to text: UTF-16 (LE or BE)
+/// with its byte-order mark, else UTF-8 (with or without one), else the
+/// Windows-1252 ("ANSI") text that older Zemax versions and many vendors'
+/// files use (a name such as "Ø18 mm" in Latin-1). The flag is true for
+/// that last fallback. Bytes with NULs or other control characters are not
+/// text and are refused.
+pub fn decode_text(bytes: &[u8], path: &Path) -> Result<(String, bool), FileError> {
     let utf16 = |pairs: &mut dyn Iterator<Item = u16>| {
         char::decode_utf16(pairs)
             .collect::<Result<String, _>>()
             .map_err(|_| FileError::parse(path, 0, "invalid UTF-16 text"))
     };
-    match bytes {
-        [0xFF, 0xFE, rest @ ..] => utf16(&mut rest.chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]]))),
-        [0xFE, 0xFF, rest @ ..] => utf16(&mut rest.chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]]))),
+    let text = match bytes {
+        [0xFF, 0xFE, rest @ ..] => utf16(&mut rest.chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]])))?,
+        [0xFE, 0xFF, rest @ ..] => utf16(&mut rest.chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])))?,
         [0xEF, 0xBB, 0xBF, rest @ ..] => {
-            String::from_utf8(rest.to_vec()).map_err(|_| FileError::parse(path, 0, "invalid UTF-8 text"))
+            String::from_utf8(rest.to_vec()).map_err(|_| FileError::parse(path, 0, "invalid UTF-8 text"))?
         }
-        _ => String::from_utf8(bytes.to_vec()).map_err(|_| {
-            FileError::parse(
-                path,
-                0,
-                "not a text file (neither UTF-8 nor UTF-16 with a byte-order mark)",
-            )
-        }),
+        _ => match String::from_utf8(bytes.to_vec()) {
+            Ok(text) => text,
+            Err(_) => {
+                let text: String = bytes.iter().map(|&b| windows_1252(b)).collect();
+                refuse_binary(&text, path)?;
+                return Ok((text, true));
+            }
+        },
+    };
+    refuse_binary(&text, path)?;
+    Ok((text, false))
+}
+
+/// Refuses text with control characters other than tab, CR, LF and form
+/// feed: such bytes are a binary file, not a lens.
+fn refuse_binary(text: &str, path: &Path) -> Result<(), FileError> {
+    match text
+        .char_indices()
+        .find(|(_, c)| c.is_control() && !matches!(c, '\t' | '\n' | '\r' | '\x0c'))
+    {
+        Some((at, c)) => Err(FileError::parse(
+            path,
+            text[..at].lines().count().max(1),
+            format!("not a text file (control character U+{:04X})", u32::from(c)),
+        )),
+        None => Ok(()),
     }
 }
 
-/// Parses `.zmx` bytes.
+/// One Windows-1252 byte as a char (0x80..0x9F are its typographic
+/// characters; the five unassigned bytes map to U+FFFD).
+fn windows_1252(b: u8) -> char {
+    const HIGH: [char; 32] = [
+        '€', '\u{FFFD}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{FFFD}', 'Ž', '\u{FFFD}',
+        '\u{FFFD}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ', '\u{FFFD}', 'ž', 'Ÿ',
+    ];
+    match b {
+        0x80..=0x9F => HIGH[usize::from(b - 0x80)],
+        _ => char::from(b),
+    }
+}
+
+/// Parses `.zmx` bytes with the built-in glass catalogs.
 pub fn parse_zmx_bytes(bytes: &[u8], path: &Path) -> Result<ZmxImport, FileError> {
-    parse_zmx(&decode_text(bytes, path)?, path)
+    parse_zmx_bytes_in(bytes, path, GlassCatalog::builtin())
+}
+
+/// Parses `.zmx` bytes, resolving glasses in `catalog`.
+pub fn parse_zmx_bytes_in(bytes: &[u8], path: &Path, catalog: &GlassCatalog) -> Result<ZmxImport, FileError> {
+    let (text, legacy) = decode_text(bytes, path)?;
+    let mut import = parse_zmx_in(&text, path, catalog)?;
+    if legacy {
+        import.warnings.insert(
+            0,
+            "the file is not UTF-8; read it as Windows-1252 (ANSI) text".to_owned(),
+        );
+    }
+    Ok(import)
 }
 
 fn number(token: Option<&str>, what: &str, path: &Path, line: usize) -> Result<f64, FileError> {
@@ -94,14 +174,23 @@ fn number(token: Option<&str>, what: &str, path: &Path, line: usize) -> Result<f
         .map_err(|_| FileError::parse(path, line, format!("{what}: {t:?} is not a number")))
 }
 
-/// Parses `.zmx` text; `path` names it in errors.
+/// Parses `.zmx` text with the built-in glass catalogs; `path` names it in
+/// errors.
 pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
+    parse_zmx_in(text, path, GlassCatalog::builtin())
+}
+
+/// Parses `.zmx` text, resolving glasses in `catalog` (the GCAT names are
+/// its makers).
+pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<ZmxImport, FileError> {
     let mut unit_mm = 1.0;
     let mut aperture = None;
     let mut wavelengths: Vec<(usize, f64)> = Vec::new();
     let mut primary = 1usize;
     let mut catalogs: Vec<String> = Vec::new();
     let mut fields_y: Vec<f64> = Vec::new();
+    let mut fields_x: Vec<f64> = Vec::new();
+    let mut field_type = FieldType::Angle;
     let mut name = String::new();
     let mut notes = Vec::new();
     let mut surfaces: Vec<RawSurface> = Vec::new();
@@ -155,6 +244,8 @@ pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
             "PWAV" => primary = num(t.next(), "PWAV")? as usize,
             "GCAT" => catalogs = t.map(str::to_owned).collect(),
             "YFLN" => fields_y = t.map(|v| num(Some(v), "YFLN")).collect::<Result<_, _>>()?,
+            "XFLN" => fields_x = t.map(|v| num(Some(v), "XFLN")).collect::<Result<_, _>>()?,
+            "FTYP" => field_type = FieldType::from_code(num(t.next(), "FTYP")?, path, line)?,
             "SURF" => surfaces.push(RawSurface {
                 line,
                 ..RawSurface::default()
@@ -180,7 +271,14 @@ pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
     let lens_surfaces: Vec<RawSurface> = surfaces[1..surfaces.len() - 1].to_vec();
     let mut out = Vec::with_capacity(lens_surfaces.len());
     for (k, s) in lens_surfaces.iter().enumerate() {
-        out.push(convert_surface(s, k + 1, unit_mm, &catalogs, path, &mut warnings)?);
+        out.push(convert_surface(
+            s,
+            k + 1,
+            unit_mm,
+            (catalog, &catalogs),
+            path,
+            &mut warnings,
+        )?);
     }
     if !out.iter().any(|s| s.is_stop) {
         return Err(FileError::parse(path, 0, "no surface is marked STOP"));
@@ -188,11 +286,24 @@ pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
     let mut lens = Lens::new(if name.is_empty() { stem(path) } else { name }, out);
     lens.notes = notes.join("\n");
     lens.design_wavelength_um = design_um;
-    let max_field_deg = fields_y.iter().copied().fold(0.0, f64::max);
+    // The largest radial field, in file units (degrees or lengths).
+    let max_field = (0..fields_x.len().max(fields_y.len()))
+        .map(|k| {
+            fields_x
+                .get(k)
+                .copied()
+                .unwrap_or(0.0)
+                .hypot(fields_y.get(k).copied().unwrap_or(0.0))
+        })
+        .fold(0.0, f64::max);
+    let max_field = match field_type {
+        FieldType::Angle => max_field,
+        _ => max_field * unit_mm,
+    };
     size_apertures(
         &mut lens,
         aperture.unwrap_or(Aperture::FloatByStop),
-        max_field_deg,
+        (field_type, max_field),
         path,
         &mut warnings,
     )?;
@@ -256,7 +367,7 @@ fn convert_surface(
     s: &RawSurface,
     number: usize,
     unit_mm: f64,
-    catalogs: &[String],
+    (catalog, catalogs): (&GlassCatalog, &[String]),
     path: &Path,
     warnings: &mut Vec<String>,
 ) -> Result<Surface, FileError> {
@@ -279,7 +390,7 @@ fn convert_surface(
     let medium = match &s.glass {
         None => Medium::Air,
         Some((g, _)) if g.eq_ignore_ascii_case("MIRROR") => return Err(here("mirrors are not supported".into())),
-        Some((g, model)) => resolve_glass(g, *model, catalogs)
+        Some((g, model)) => resolve_glass(g, *model, catalog, catalogs)
             .map_err(here)?
             .inspect_warning(number, warnings),
     };
@@ -317,8 +428,12 @@ impl Resolved {
     }
 }
 
-fn resolve_glass(name: &str, model: Option<(f64, f64)>, catalogs: &[String]) -> Result<Resolved, String> {
-    let catalog = GlassCatalog::builtin();
+fn resolve_glass(
+    name: &str,
+    model: Option<(f64, f64)>,
+    catalog: &GlassCatalog,
+    catalogs: &[String],
+) -> Result<Resolved, String> {
     for maker in catalogs {
         if let Ok(glass) = catalog.find(Some(maker), name) {
             return Ok(Resolved(Medium::Glass(Box::new(glass.clone())), None));
@@ -348,7 +463,7 @@ fn resolve_glass(name: &str, model: Option<(f64, f64)>, catalogs: &[String]) -> 
 fn size_apertures(
     lens: &mut Lens,
     aperture: Aperture,
-    max_field_deg: f64,
+    (field_type, max_field): (FieldType, f64),
     path: &Path,
     warnings: &mut Vec<String>,
 ) -> Result<(), FileError> {
@@ -394,7 +509,7 @@ fn size_apertures(
     let epr = 0.5 * lens.surfaces[stop].semi_aperture_mm / a * 2.0;
     let model = ParaxialModel::new(&provisional(lens), lens.design_wavelength_um).map_err(invalid)?;
     let to_stop = model.matrix_to_stop();
-    let u = max_field_deg.to_radians().tan();
+    let u = max_field_slope(&provisional(lens), &model, field_type, max_field);
     let marginal = model.trace(epr, 0.0);
     let chief = model.trace(-to_stop.b / to_stop.a * u, u);
     for (i, s) in lens.surfaces.iter_mut().enumerate() {
@@ -415,6 +530,28 @@ fn size_apertures(
         ));
     }
     Ok(())
+}
+
+/// The paraxial chief-ray slope of the largest field: angles directly,
+/// paraxial image heights over the focal length, real image heights by
+/// solving the real chief ray for that height (so a distorting wide angle
+/// gets its true field).
+fn max_field_slope(lens: &Lens, model: &ParaxialModel, field_type: FieldType, max_field: f64) -> f64 {
+    if max_field <= 0.0 {
+        return 0.0;
+    }
+    let efl =
+        FirstOrder::from_model(model, lens.length_mm(), lens.design_wavelength_um).map_or(f64::NAN, |f| f.efl_mm.abs());
+    match field_type {
+        FieldType::Angle => max_field.to_radians().tan(),
+        FieldType::ParaxialImageHeight => max_field / efl,
+        // The chief ray is traced unclipped, so the provisional apertures
+        // do not matter.
+        FieldType::RealImageHeight => crate::optics::analysis::Analyzer::new(lens, lens.design_wavelength_um)
+            .map_or(max_field / efl, |an| {
+                crate::optics::analysis::max_field_rad(&an, max_field).tan()
+            }),
+    }
 }
 
 /// Writes `lens` as `.zmx` text (mm; the stop sized by its DIAM, FLOA).
@@ -547,7 +684,56 @@ mod tests {
         check_err(&ZMX.replace("  STOP\n", ""), "no surface is marked STOP");
         check_err(&ZMX.replace("CURV 0.02", "CURV abc"), "l.zmx:12: CURV");
         check_err("SURF 0\n", "at least one surface");
-        assert!(decode_text(&[0xC3, 0x28, 0xFF], Path::new("l.zmx")).is_err());
+        assert!(decode_text(&[b'V', 0, b'E', 0x01], Path::new("l.zmx")).is_err());
+        check_err(
+            &ZMX.replace("YFLN 0 10", "FTYP 1 0 2\nYFLN 0 10"),
+            "FTYP 1 (object heights)",
+        );
+        check_err(
+            &ZMX.replace("YFLN 0 10", "FTYP 7\nYFLN 0 10"),
+            "FTYP 7 is not a known field type",
+        );
+    }
+
+    #[test]
+    fn windows_1252_files_are_read_with_a_warning() {
+        let mut bytes = b"NAME AL-X \xD8 18 mm \x96 test\n".to_vec();
+        bytes.extend_from_slice(ZMX.as_bytes());
+        let z = parse_zmx_bytes(&bytes, Path::new("l.zmx")).unwrap();
+        assert_eq!(z.lens.name, "AL-X Ø 18 mm – test");
+        assert!(z.warnings[0].contains("Windows-1252"));
+        let (text, legacy) = decode_text(ZMX.as_bytes(), Path::new("l.zmx")).unwrap();
+        assert!(!legacy && text == ZMX);
+    }
+
+    /// The automatic clear aperture of the last surface, which the chief
+    /// ray of the largest field widens.
+    fn auto_aperture(text: &str) -> f64 {
+        parse_zmx(text, Path::new("l.zmx")).unwrap().lens.surfaces[1].semi_aperture_mm
+    }
+
+    #[test]
+    fn field_types_and_xfln_size_the_automatic_apertures() {
+        let by_angle = auto_aperture(ZMX);
+        // The same field as an X field, and as a radial (X, Y) pair.
+        assert!((auto_aperture(&ZMX.replace("YFLN 0 10", "XFLN 0 10")) - by_angle).abs() < 1e-12);
+        let diagonal = ZMX.replace("YFLN 0 10", "XFLN 0 6\nYFLN 0 8");
+        assert!((auto_aperture(&diagonal) - by_angle).abs() < 1e-9);
+        // Field as a paraxial image height f tan(10 deg), in cm too.
+        let efl = FirstOrder::compute(&parse_zmx(ZMX, Path::new("l.zmx")).unwrap().lens, 0.5875618)
+            .unwrap()
+            .efl_mm;
+        let h = efl * 10f64.to_radians().tan();
+        let paraxial = ZMX.replace("YFLN 0 10", &format!("FTYP 2 0 2\nYFLN 0 {h}"));
+        assert!((auto_aperture(&paraxial) - by_angle).abs() < 1e-9);
+        // A real image height: the singlet's real chief ray lands at a
+        // different height than the paraxial one, so the field differs
+        // a little from the paraxial reading, in the right direction.
+        let real = auto_aperture(&ZMX.replace("YFLN 0 10", &format!("FTYP 3 0 2\nYFLN 0 {h}")));
+        assert!(
+            (real - by_angle).abs() > 1e-6 && (real - by_angle).abs() < 0.05 * by_angle,
+            "{real} vs {by_angle}"
+        );
     }
 
     #[test]
