@@ -55,6 +55,19 @@ fn analysis_panel_snapshots() {
     }
 }
 
+#[test]
+fn material_picker_snapshot() {
+    let lens = default_lens();
+    let mut picker = lensbench::app::picker::MaterialPicker::new(0, &lens.surfaces[0].medium, 0.5876);
+    picker.query = "N-SK".into();
+    let catalog = lensbench::io::GlassCatalog::builtin();
+    let mut harness = Harness::builder().with_size([480.0, 660.0]).wgpu().build_ui(move |ui| {
+        picker.ui(ui, catalog, &lens.surfaces[0].medium);
+    });
+    harness.run();
+    harness.snapshot("material_picker");
+}
+
 /// Steps the app until `done` holds (workers run on their own threads).
 fn wait(harness: &mut Harness<'_, LensbenchApp>, done: impl Fn(&LensbenchApp) -> bool) {
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -191,4 +204,196 @@ fn opening_a_file_over_unsaved_changes_asks_first() {
     harness.run_steps(2);
     assert_eq!(harness.state().document().state().lens.name, "wide.22mm");
     assert!(harness.query_by_label_contains("no-such-lens.ron").is_some());
+}
+
+/// Selects surface `n` (1-based) by its row number.
+fn select_surface(harness: &mut Harness<'_, LensbenchApp>, n: usize) {
+    let label = n.to_string();
+    let row = harness
+        .query_by_role_and_label(egui::accesskit::Role::Button, &label)
+        .expect("the row number");
+    row.click();
+    harness.run_steps(2);
+}
+
+#[test]
+fn inserting_deleting_and_moving_surfaces_through_the_table() {
+    let mut harness = app();
+    let count = default_lens().surfaces.len();
+    select_surface(&mut harness, 1);
+    harness.get_by_label("insert after").click();
+    harness.run_steps(2);
+    let lens = &harness.state().document().state().lens;
+    assert_eq!(lens.surfaces.len(), count + 1);
+    assert!(
+        lens.surfaces[1].radius_mm.is_infinite(),
+        "a flat surface went in after surface 1"
+    );
+    harness.get_by_label("delete").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.surfaces.len(), count);
+    // The stop cannot go; the refusal is shown and nothing changes.
+    let stop = default_lens().stop_index().unwrap();
+    select_surface(&mut harness, stop + 1);
+    let before = harness.state().document().revision();
+    harness.get_by_label("delete").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().revision(), before);
+    assert!(
+        harness
+            .query_by_label_contains("make another surface the stop first")
+            .is_some()
+    );
+    // Undo twice gets back the lens as loaded.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens, default_lens());
+}
+
+#[test]
+fn the_material_picker_finds_a_glass_by_name() {
+    let mut harness = app();
+    harness.get_all_by_label("SCHOTT N-BAF10").next().unwrap().click();
+    harness.run_steps(3);
+    assert!(
+        harness.query_by_label_contains("after surface 1").is_some(),
+        "the picker opened"
+    );
+    harness.get_by_label("search").click();
+    harness.run_steps(1);
+    harness.get_by_label("search").type_text("n-bk7");
+    harness.run_steps(3);
+    harness.get_by_label_contains("N-BK7   ").click();
+    harness.run_steps(2);
+    let lens = &harness.state().document().state().lens;
+    assert!(
+        matches!(&lens.surfaces[0].medium, lensbench::optics::Medium::Glass(g) if g.name == "N-BK7" && g.maker == "SCHOTT"),
+        "{:?}",
+        lens.surfaces[0].medium.label()
+    );
+    // The model glass path: nd/Vd straight from the picker.
+    harness.get_by_label("use model nd/Vd").click();
+    harness.run_steps(2);
+    assert!(matches!(
+        harness.state().document().state().lens.surfaces[0].medium,
+        lensbench::optics::Medium::Model { .. }
+    ));
+}
+
+#[test]
+fn dragging_handles_in_the_drawing_edits_thickness_and_radius_in_one_undo_step() {
+    let mut harness = app();
+    let lens = default_lens();
+    let rect = harness.get_by_label("vertex handle 3").rect();
+    harness.drag_at(rect.center());
+    harness.run_steps(1);
+    for k in 1..=5 {
+        harness.hover_at(rect.center() + egui::vec2(4.0 * k as f32, 0.0));
+        harness.run_steps(1);
+    }
+    harness.drop_at(rect.center() + egui::vec2(20.0, 0.0));
+    harness.run_steps(2);
+    let dragged = harness.state().document().state().lens.clone();
+    assert!(
+        dragged.surfaces[1].thickness_mm > lens.surfaces[1].thickness_mm + 0.1,
+        "the gap before surface 3 grew: {}",
+        dragged.surfaces[1].thickness_mm
+    );
+    assert_eq!(dragged.surfaces[2], lens.surfaces[2]);
+    // The rim handle of surface 1 changes its radius.
+    let rim = harness.get_by_label("rim handle 1").rect();
+    harness.drag_at(rim.center());
+    harness.run_steps(1);
+    harness.hover_at(rim.center() + egui::vec2(-6.0, 0.0));
+    harness.run_steps(1);
+    harness.drop_at(rim.center() + egui::vec2(-6.0, 0.0));
+    harness.run_steps(2);
+    let curved = harness.state().document().state().lens.surfaces[0].radius_mm;
+    assert!(curved != lens.surfaces[0].radius_mm, "radius changed");
+    // Each drag is one undo step.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(1);
+    assert_eq!(harness.state().document().state().lens, dragged);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(1);
+    assert_eq!(harness.state().document().state().lens, lens);
+}
+
+#[test]
+fn clicking_the_render_focuses_on_what_is_under_the_cursor() {
+    let view = ViewSettings {
+        focus_m: 6.0,
+        ..ViewSettings::default()
+    };
+    let mut harness = Harness::builder()
+        .with_size([1440.0, 860.0])
+        .wgpu()
+        .build_eframe(move |cc| LensbenchApp::with(&cc.egui_ctx, default_lens(), view.clone()));
+    wait(&mut harness, |a| a.frame().is_some_and(|f| f.picker.is_some()));
+    // The floor near the bottom edge is much nearer than the chart.
+    let uv = glam::DVec2::new(0.5, 0.95);
+    let expected = harness
+        .state()
+        .frame()
+        .and_then(|f| f.picker.as_ref()?.focus_distance_at(uv))
+        .expect("the floor is there");
+    let rect = harness.get_by_label("rendered frame").rect();
+    let at = rect.min + egui::vec2(0.5 * rect.width(), 0.95 * rect.height());
+    harness.drag_at(at);
+    harness.run_steps(1);
+    harness.drop_at(at);
+    harness.run_steps(2);
+    let focus = harness.state().document().state().view.focus_m;
+    assert!((focus - expected).abs() < 0.1, "focus {focus} vs floor {expected}");
+    assert!((focus - 6.0).abs() > 1.0, "the focus moved to the floor: {focus}");
+}
+
+#[test]
+fn save_writes_the_opened_ron_file_and_remembers_it() {
+    let dir = std::env::temp_dir().join(format!("lensbench-app-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mine.ron");
+    std::fs::write(&path, lensbench::io::ron_lens::write_ron_lens(&default_lens())).unwrap();
+    let mut harness = app();
+    harness.state_mut().open_path(&path);
+    harness.run_steps(2);
+    assert_eq!(harness.state().path(), Some(path.as_path()));
+    assert_eq!(harness.state().persisted().recent[0], path);
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    let mut lens = harness.state().document().state().lens.clone();
+    lens.name = "Mine".into();
+    // An edit through the table, then Ctrl+S.
+    harness
+        .get_all_by_role(egui::accesskit::Role::SpinButton)
+        .nth(1)
+        .unwrap()
+        .click();
+    harness.step();
+    harness
+        .get_all_by_role(egui::accesskit::Role::TextInput)
+        .next()
+        .unwrap()
+        .type_text("4");
+    harness.key_press(egui::Key::Enter);
+    harness.run_steps(2);
+    assert!(harness.state().document().dirty());
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    harness.run_steps(2);
+    assert!(
+        !harness.state().document().dirty(),
+        "{:?}",
+        harness.state().file_message()
+    );
+    let saved = lensbench::io::load_lens(&path).unwrap();
+    assert_eq!(saved, harness.state().document().state().lens);
+    assert_eq!(saved.surfaces[0].thickness_mm, 4.0);
+    // The recent-files menu lists it.
+    harness.get_by_label("File").click();
+    harness.run_steps(2);
+    harness.get_by_label("Open Recent").hover();
+    harness.run_steps(2);
+    assert!(harness.query_by_label("mine.ron").is_some());
+    std::fs::remove_dir_all(&dir).ok();
 }

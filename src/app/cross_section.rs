@@ -1,5 +1,8 @@
 //! The cross-section: the lens to scale (true sag curves, glass tinted by
-//! index, the stop, the film) with the traced rays of three fields.
+//! index, the stop, the film) with the traced rays of three fields, and
+//! handles to edit it directly: drag a vertex (the square on the axis) to
+//! change the thickness in front of it, drag a rim (the dot at a surface's
+//! top edge) to change the surface's sag there and so its radius.
 
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2};
 use glam::DVec2;
@@ -14,6 +17,31 @@ pub const FIELD_COLOURS: [Color32; 3] = [
     Color32::from_rgb(40, 170, 80),
     Color32::from_rgb(220, 60, 50),
 ];
+
+/// What the drawing asks of the document.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CrossSectionAction {
+    /// Nothing.
+    None,
+    /// Select a surface.
+    Select(usize),
+    /// Apply this lens; one undo step per `gesture` (handle drag).
+    Edit {
+        /// The edited lens.
+        lens: Lens,
+        /// The drag it belongs to.
+        gesture: u64,
+    },
+}
+
+/// The radius giving sag `sag_mm` at height `y_mm` with conic `k` (the
+/// base conic; aspheric terms are left as they are): c = 2 s / (y² +
+/// (1 + k) s²). A vanishing sag is a flat surface (infinite radius).
+#[must_use]
+pub fn radius_for_sag(sag_mm: f64, y_mm: f64, k: f64) -> f64 {
+    let c = 2.0 * sag_mm / (y_mm * y_mm + (1.0 + k) * sag_mm * sag_mm);
+    if c.abs() < 1e-9 { f64::INFINITY } else { 1.0 / c }
+}
 
 /// Maps lens-frame (z, y) mm to screen points in `rect`.
 struct View {
@@ -52,13 +80,13 @@ fn profile(lens: &Lens, z: &[f64], i: usize, a: f64) -> Vec<DVec2> {
         .collect()
 }
 
-/// Draws the cross-section; returns the surface clicked, if any.
+/// Draws the cross-section with its handles.
 pub fn cross_section_ui(
     ui: &mut Ui,
     lens: &Lens,
     analysis: Option<&Analysis>,
     selected: Option<usize>,
-) -> Option<usize> {
+) -> CrossSectionAction {
     let size = Vec2::new(
         ui.available_width(),
         (ui.available_width() * 0.55)
@@ -148,11 +176,92 @@ pub fn cross_section_ui(
             painter.add(Shape::line(points, Stroke::new(1.0, colour)));
         }
     }
+    if let Some(edit) = handles_ui(ui, lens, &view, &z) {
+        return edit;
+    }
     // Click selects the surface whose vertex is nearest in z.
-    let clicked = response.clicked().then(|| response.interact_pointer_pos()).flatten()?;
+    let Some(clicked) = response.clicked().then(|| response.interact_pointer_pos()).flatten() else {
+        return CrossSectionAction::None;
+    };
     let zc = view.z0 + f64::from((clicked.x - rect.left()) / view.scale);
     z.iter()
         .enumerate()
         .min_by(|a, b| (a.1 - zc).abs().total_cmp(&(b.1 - zc).abs()))
-        .map(|(i, _)| i)
+        .map_or(CrossSectionAction::None, |(i, _)| CrossSectionAction::Select(i))
+}
+
+/// The vertex and rim handles; an edit when one is dragged.
+fn handles_ui(ui: &mut Ui, lens: &Lens, view: &View, z: &[f64]) -> Option<CrossSectionAction> {
+    let painter = ui.painter().clone();
+    let colour = ui.visuals().widgets.active.fg_stroke.color;
+    let mut edit = None;
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        // Vertex: the first one is the origin of the frame, not a gap.
+        if i > 0 {
+            let at = view.pos(DVec2::new(z[i], 0.0));
+            let id = ui.scope_id().with(("vertex handle", i));
+            let r = ui
+                .interact(Rect::from_center_size(at, Vec2::splat(10.0)), id, Sense::drag())
+                .on_hover_text(format!("drag: thickness {} (before surface {})", i, i + 1));
+            let label = format!("vertex handle {}", i + 1);
+            r.widget_info(|| egui::WidgetInfo::labeled(egui::accesskit::Role::Slider, true, &label));
+            let lit = r.hovered() || r.dragged();
+            painter.rect_stroke(
+                Rect::from_center_size(at, Vec2::splat(if lit { 8.0 } else { 6.0 })),
+                1.0,
+                Stroke::new(1.5, colour),
+                egui::StrokeKind::Middle,
+            );
+            let dz = f64::from(r.drag_delta().x / view.scale);
+            if r.dragged() && dz != 0.0 {
+                let mut next = lens.clone();
+                next.surfaces[i - 1].thickness_mm += dz;
+                edit = Some(CrossSectionAction::Edit {
+                    lens: next,
+                    gesture: id.value(),
+                });
+            }
+        }
+        if s.is_stop {
+            continue;
+        }
+        // Rim: the surface's sag at its clear semi-aperture.
+        let a = s.semi_aperture_mm;
+        let sag = s.sag(a * a).unwrap_or(0.0);
+        let at = view.pos(DVec2::new(z[i] + sag, a));
+        let id = ui.scope_id().with(("rim handle", i));
+        let r = ui
+            .interact(Rect::from_center_size(at, Vec2::splat(10.0)), id, Sense::drag())
+            .on_hover_text(format!("drag: radius of surface {}", i + 1));
+        let label = format!("rim handle {}", i + 1);
+        r.widget_info(|| egui::WidgetInfo::labeled(egui::accesskit::Role::Slider, true, &label));
+        let lit = r.hovered() || r.dragged();
+        painter.circle_stroke(at, if lit { 4.5 } else { 3.5 }, Stroke::new(1.5, colour));
+        let dz = f64::from(r.drag_delta().x / view.scale);
+        if r.dragged() && dz != 0.0 {
+            let mut next = lens.clone();
+            next.surfaces[i].radius_mm = radius_for_sag(sag + dz, a, s.conic);
+            edit = Some(CrossSectionAction::Edit {
+                lens: next,
+                gesture: id.value(),
+            });
+        }
+    }
+    edit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn radius_for_sag_inverts_the_conic_sag() {
+        for (r, k) in [(50.0, 0.0), (-30.0, 0.0), (40.0, -1.0), (-80.0, 0.5)] {
+            let mut s = crate::optics::Surface::spherical(r, 1.0, crate::optics::Medium::Air, 10.0);
+            s.conic = k;
+            let sag = s.sag(100.0).unwrap();
+            assert!((radius_for_sag(sag, 10.0, k) - r).abs() < 1e-9 * r.abs(), "{r} {k}");
+        }
+        assert!(radius_for_sag(0.0, 10.0, 0.0).is_infinite());
+    }
 }

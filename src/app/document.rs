@@ -5,16 +5,23 @@ use crate::optics::validate::validate;
 use crate::optics::{Lens, LensError};
 
 /// Which scene the viewport renders.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum SceneChoice {
     /// The default lens-test scene.
     Default,
     /// The uniform white flat field.
     FlatField,
+    /// A photo (PNG, JPEG or EXR) on a backdrop this far away, m.
+    Backdrop {
+        /// The image file.
+        path: std::sync::Arc<std::path::Path>,
+        /// Its distance in front of the lens, m.
+        distance_m: f64,
+    },
 }
 
 /// Camera and render settings the user edits beside the lens.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ViewSettings {
     /// Focus distance, object plane to film, m.
     pub focus_m: f64,
@@ -60,6 +67,9 @@ pub struct Document {
     redo: Vec<State>,
     revision: u64,
     saved_revision: u64,
+    /// The gesture (a drag) the newest undo step belongs to: further edits
+    /// of the same gesture replace the state instead of adding steps.
+    gesture: Option<u64>,
 }
 
 impl Document {
@@ -75,6 +85,7 @@ impl Document {
             redo: Vec::new(),
             revision: 1,
             saved_revision: 1,
+            gesture: None,
         }
     }
 
@@ -104,21 +115,48 @@ impl Document {
     /// Applies an edit of the lens; an invalid lens is refused with the
     /// reason and the document keeps its last valid state.
     pub fn edit_lens(&mut self, lens: Lens) -> Result<(), LensError> {
+        self.edit_lens_in(lens, None)
+    }
+
+    /// Like [`Self::edit_lens`], but all edits with the same `gesture` in a
+    /// row (the frames of one drag) make a single undo step.
+    pub fn edit_lens_in(&mut self, lens: Lens, gesture: Option<u64>) -> Result<(), LensError> {
         validate(&lens)?;
-        if lens != self.current.lens {
+        if lens == self.current.lens {
+            return Ok(());
+        }
+        if gesture.is_some() && gesture == self.gesture {
+            self.current.lens = lens;
+            self.redo.clear();
+            self.revision += 1;
+        } else {
             let mut next = self.current.clone();
             next.lens = lens;
             self.push(next);
+            self.gesture = gesture;
         }
         Ok(())
     }
 
     /// Applies a change of the view settings.
     pub fn edit_view(&mut self, view: ViewSettings) {
-        if view != self.current.view {
+        self.edit_view_in(view, None);
+    }
+
+    /// Like [`Self::edit_view`], one undo step per `gesture`.
+    pub fn edit_view_in(&mut self, view: ViewSettings, gesture: Option<u64>) {
+        if view == self.current.view {
+            return;
+        }
+        if gesture.is_some() && gesture == self.gesture {
+            self.current.view = view;
+            self.redo.clear();
+            self.revision += 1;
+        } else {
             let mut next = self.current.clone();
             next.view = view;
             self.push(next);
+            self.gesture = gesture;
         }
     }
 
@@ -134,11 +172,13 @@ impl Document {
         self.undo.push(std::mem::replace(&mut self.current, next));
         self.redo.clear();
         self.revision += 1;
+        self.gesture = None;
     }
 
     /// Steps back; false when there is nothing to undo.
     pub fn undo(&mut self) -> bool {
         let Some(prev) = self.undo.pop() else { return false };
+        self.gesture = None;
         self.redo.push(std::mem::replace(&mut self.current, prev));
         self.revision += 1;
         true
@@ -147,6 +187,7 @@ impl Document {
     /// Steps forward again; false when there is nothing to redo.
     pub fn redo(&mut self) -> bool {
         let Some(next) = self.redo.pop() else { return false };
+        self.gesture = None;
         self.undo.push(std::mem::replace(&mut self.current, next));
         self.revision += 1;
         true
@@ -171,6 +212,26 @@ mod tests {
         assert!(doc.redo());
         assert_eq!(doc.state().lens, lens);
         assert!(!doc.redo());
+    }
+
+    #[test]
+    fn a_drag_gesture_is_one_undo_step() {
+        let mut doc = Document::new(default_lens());
+        let mut lens = doc.state().lens.clone();
+        for k in 1..=10 {
+            lens.surfaces[1].thickness_mm += 0.01 * f64::from(k);
+            doc.edit_lens_in(lens.clone(), Some(7)).unwrap();
+        }
+        let after_drag = doc.revision();
+        // A second drag is a second step.
+        lens.surfaces[1].thickness_mm += 0.5;
+        doc.edit_lens_in(lens.clone(), Some(8)).unwrap();
+        assert!(doc.revision() > after_drag);
+        assert!(doc.undo());
+        assert!(doc.state().lens.surfaces[1].thickness_mm > default_lens().surfaces[1].thickness_mm);
+        assert!(doc.undo());
+        assert_eq!(doc.state().lens, default_lens());
+        assert!(!doc.undo());
     }
 
     #[test]

@@ -8,26 +8,57 @@
 pub mod analysis;
 pub mod cross_section;
 pub mod document;
+pub mod files;
+pub mod picker;
 pub mod plots;
 pub mod render_worker;
+pub mod stats;
 pub mod table;
 pub mod viewport;
 
+mod menus;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
 
+use crate::io::GlassCatalog;
 use crate::io::image_io::write_frame;
-use crate::io::library::{SHIPPED, default_lens};
+use crate::io::library::default_lens;
 use crate::optics::Lens;
 
 use analysis::{Analysis, AnalysisWorker, ComputeRequest};
+use cross_section::CrossSectionAction;
 use document::Document;
+use files::Persisted;
+use picker::{MaterialPicker, PickerAction};
 use plots::Tab;
 use render_worker::{RenderRequest, RenderWorker};
+use stats::Stats;
 use table::TableAction;
 use viewport::Viewport;
 
 const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
 const REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
+const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
+const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
+const SAVE_AS: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
+const EXPORT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
+
+/// The gesture of view edits made while a pointer button is held (a
+/// slider or value being dragged): one undo step per press.
+const VIEW_DRAG_GESTURE: u64 = 0x7669_6577;
+
+/// How the app starts.
+#[derive(Clone, Debug, Default)]
+pub struct AppOptions {
+    /// Show the frame-time overlay and print it to stderr every 5 s.
+    pub stats: bool,
+    /// AGF catalogs to add (besides the ones remembered from earlier runs).
+    pub glass_catalogs: Vec<PathBuf>,
+}
 
 /// The application.
 pub struct LensbenchApp {
@@ -41,8 +72,9 @@ pub struct LensbenchApp {
     selected: Option<usize>,
     tab: Tab,
     viewport: Viewport,
-    /// A lens waiting for the user to agree to drop unsaved changes.
-    pending_open: Option<Lens>,
+    /// A lens (and its file) waiting for the user to agree to drop
+    /// unsaved changes.
+    pending_open: Option<(Lens, Option<PathBuf>)>,
     /// The user asked to quit with unsaved changes.
     confirm_quit: bool,
     /// Quit without asking again.
@@ -51,6 +83,18 @@ pub struct LensbenchApp {
     file_message: Option<String>,
     /// The window title last sent.
     title: String,
+    /// The file the document was opened from or saved to.
+    path: Option<PathBuf>,
+    /// Recent files and glass catalogs, kept between runs.
+    persisted: Persisted,
+    /// The glass catalogs lens files and the picker search.
+    catalog: Arc<GlassCatalog>,
+    /// The material picker, while open.
+    picker: Option<MaterialPicker>,
+    stats: Stats,
+    show_stats: bool,
+    /// The newest frame revision already counted as shown.
+    shown_revision: u64,
 }
 
 impl LensbenchApp {
@@ -63,10 +107,35 @@ impl LensbenchApp {
     /// The app on `lens` with `view` settings.
     #[must_use]
     pub fn with(ctx: &egui::Context, lens: Lens, view: document::ViewSettings) -> Self {
+        Self::with_options(ctx, lens, view, Persisted::default(), &AppOptions::default())
+    }
+
+    /// The app on `lens` with `view` settings, what earlier runs
+    /// remembered and the start options.
+    #[must_use]
+    pub fn with_options(
+        ctx: &egui::Context,
+        lens: Lens,
+        view: document::ViewSettings,
+        mut persisted: Persisted,
+        options: &AppOptions,
+    ) -> Self {
         let (a, r) = (ctx.clone(), ctx.clone());
         let mut doc = Document::new(lens);
         doc.edit_view(view);
         doc.mark_saved();
+        for p in &options.glass_catalogs {
+            if !persisted.glass_catalogs.contains(p) {
+                persisted.glass_catalogs.push(p.clone());
+            }
+        }
+        let (catalog, file_message) = match files::catalog_with(&persisted.glass_catalogs) {
+            Ok(c) => (c, None),
+            Err(e) => {
+                persisted.glass_catalogs.clear();
+                (Arc::new(GlassCatalog::builtin().clone()), Some(e))
+            }
+        };
         let mut app = Self {
             doc,
             analysis_worker: AnalysisWorker::start(move || a.request_repaint()),
@@ -81,8 +150,15 @@ impl LensbenchApp {
             pending_open: None,
             confirm_quit: false,
             allow_close: false,
-            file_message: None,
+            file_message,
             title: String::new(),
+            path: None,
+            persisted,
+            catalog,
+            picker: None,
+            stats: Stats::default(),
+            show_stats: options.stats,
+            shown_revision: 0,
         };
         app.send_requests();
         app
@@ -100,11 +176,50 @@ impl LensbenchApp {
         self.analysis.as_ref()
     }
 
+    /// What the app remembers between runs (for tests).
+    #[must_use]
+    pub fn persisted(&self) -> &Persisted {
+        &self.persisted
+    }
+
+    /// The frame statistics.
+    #[must_use]
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// The last file message (for tests).
+    #[must_use]
+    pub fn file_message(&self) -> Option<&str> {
+        self.file_message.as_deref()
+    }
+
+    /// The file the document belongs to.
+    #[must_use]
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
+    }
+
+    /// The newest rendered frame (for tests).
+    #[must_use]
+    pub fn frame(&self) -> Option<Arc<render_worker::Frame>> {
+        self.render_worker.frame()
+    }
+
     /// Loads a lens as the document.
     pub fn load_lens(&mut self, lens: Lens) {
+        self.load_document(lens, None);
+    }
+
+    fn load_document(&mut self, lens: Lens, path: Option<PathBuf>) {
         self.doc.load(lens);
         self.selected = None;
         self.edit_error = None;
+        self.picker = None;
+        if let Some(p) = &path {
+            self.persisted.remember(p);
+        }
+        self.path = path;
     }
 
     fn send_requests(&mut self) {
@@ -113,16 +228,19 @@ impl LensbenchApp {
             return;
         }
         let state = self.doc.state().clone();
+        let sent_at = Instant::now();
         self.analysis_worker.request(ComputeRequest {
             revision,
             lens: state.lens.clone(),
-            view: state.view,
+            view: state.view.clone(),
         });
         self.render_worker.request(RenderRequest {
             revision,
             lens: state.lens,
             view: state.view,
+            sent_at,
         });
+        self.stats.edited(revision, sent_at);
         self.sent_revision = revision;
     }
 
@@ -142,60 +260,107 @@ impl LensbenchApp {
     }
 
     fn shortcuts(&mut self, ui: &Ui) {
-        // Redo first: its shortcut is undo's plus shift.
-        let (redo, undo) = ui.input_mut(|i| (i.consume_shortcut(&REDO), i.consume_shortcut(&UNDO)));
+        // Shift variants first: their shortcuts contain the plain ones.
+        let [redo, undo, save_as, save, open, export] =
+            [REDO, UNDO, SAVE_AS, SAVE, OPEN, EXPORT].map(|s| ui.input_mut(|i| i.consume_shortcut(&s)));
         if redo {
             self.doc.redo();
         } else if undo {
             self.doc.undo();
         }
-    }
-
-    /// Opens a lens file, asking first when there are unsaved changes.
-    pub fn open_path(&mut self, path: &std::path::Path) {
-        match crate::io::load_lens_with_warnings(path) {
-            Ok((lens, warnings)) => {
-                self.file_message = (!warnings.is_empty()).then(|| warnings.join("\n"));
-                if self.doc.dirty() {
-                    self.pending_open = Some(lens);
-                } else {
-                    self.load_lens(lens);
-                }
-            }
-            Err(e) => self.file_message = Some(e.to_string()),
+        if save_as {
+            self.save_as();
+        } else if save {
+            self.save();
+        }
+        if open {
+            self.open_with_dialog();
+        }
+        if export {
+            self.export_with_dialog();
         }
     }
 
-    fn open_dialog(&mut self) {
-        if let Some(path) = rfd::FileDialog::new()
-            .add_filter("lens", &["ron", "dat", "zmx"])
-            .pick_file()
-        {
+    /// Opens a lens file, asking first when there are unsaved changes.
+    pub fn open_path(&mut self, path: &Path) {
+        match crate::io::load_lens_in(path, &self.catalog) {
+            Ok((lens, warnings)) => {
+                self.file_message = (!warnings.is_empty()).then(|| warnings.join("\n"));
+                if self.doc.dirty() {
+                    self.pending_open = Some((lens, Some(path.to_owned())));
+                } else {
+                    self.load_document(lens, Some(path.to_owned()));
+                }
+            }
+            Err(e) => {
+                self.persisted.forget(path);
+                self.file_message = Some(e.to_string());
+            }
+        }
+    }
+
+    fn open_with_dialog(&mut self) {
+        if let Some(path) = files::open_dialog() {
             self.open_path(&path);
         }
     }
 
-    fn save_as_dialog(&mut self) {
-        let name = format!("{}.ron", self.doc.state().lens.name.replace(['/', '\\'], "-"));
-        if let Some(path) = rfd::FileDialog::new()
-            .add_filter("lensbench lens", &["ron"])
-            .set_file_name(name)
-            .save_file()
-        {
-            let text = crate::io::ron_lens::write_ron_lens(&self.doc.state().lens);
-            match crate::io::image_io::write_atomically(&path, text.as_bytes()) {
-                Ok(()) => {
-                    self.doc.mark_saved();
-                    self.file_message = Some(format!("saved {}", path.display()));
-                }
-                Err(e) => self.file_message = Some(e.to_string()),
+    /// Saves to the document's file when it is a `.ron`, else asks where.
+    pub fn save(&mut self) {
+        match self.path.clone() {
+            Some(p) if files::saves_in_place(&p) => self.save_to(&p),
+            _ => self.save_as(),
+        }
+    }
+
+    fn save_as(&mut self) {
+        if let Some(path) = files::save_dialog(&self.doc.state().lens.name) {
+            self.save_to(&path);
+        }
+    }
+
+    /// Writes the document to `path` (RON) and makes it the document's
+    /// file; on failure the document stays unsaved and says why.
+    pub fn save_to(&mut self, path: &Path) {
+        match files::save_lens(&self.doc.state().lens, path) {
+            Ok(()) => {
+                self.doc.mark_saved();
+                self.persisted.remember(path);
+                self.path = Some(path.to_owned());
+                self.file_message = Some(format!("saved {}", path.display()));
             }
+            Err(e) => self.file_message = Some(e),
+        }
+    }
+
+    /// Adds an AGF catalog to the glass search and to the catalogs opened
+    /// files resolve in.
+    pub fn add_glass_catalog(&mut self, path: &Path) {
+        let mut paths = self.persisted.glass_catalogs.clone();
+        if !paths.iter().any(|p| p == path) {
+            paths.push(path.to_owned());
+        }
+        self.set_glass_catalogs(paths);
+    }
+
+    fn set_glass_catalogs(&mut self, paths: Vec<PathBuf>) {
+        match files::catalog_with(&paths) {
+            Ok(c) => {
+                self.file_message = Some(format!(
+                    "{} glasses in {} makers' catalogs",
+                    c.glasses().len(),
+                    c.makers().len()
+                ));
+                self.catalog = c;
+                self.persisted.glass_catalogs = paths;
+            }
+            Err(e) => self.file_message = Some(e),
         }
     }
 
     /// Drag and drop of a lens file onto the window.
     fn dropped_files(&mut self, ui: &Ui) {
-        let dropped: Vec<std::path::PathBuf> = ui.input(|i| {
+        let dropped: Vec<PathBuf> = ui.input(|i| {
             i.raw
                 .dropped_files
                 .iter()
@@ -231,8 +396,8 @@ impl LensbenchApp {
         });
         match decision {
             Some(true) => {
-                if let Some(lens) = self.pending_open.take() {
-                    self.load_lens(lens);
+                if let Some((lens, path)) = self.pending_open.take() {
+                    self.load_document(lens, path);
                 }
                 if self.confirm_quit {
                     self.allow_close = true;
@@ -248,66 +413,131 @@ impl LensbenchApp {
         }
     }
 
-    fn menu_ui(&mut self, ui: &mut Ui) {
-        egui::MenuBar::new().ui(ui, |ui| {
-            ui.menu_button("File", |ui| {
-                if ui.button("Open…").clicked() {
-                    ui.close();
-                    self.open_dialog();
-                }
-                if ui.button("Save As…").clicked() {
-                    ui.close();
-                    self.save_as_dialog();
-                }
-            });
-            ui.menu_button("Lens", |ui| {
-                for shipped in &SHIPPED {
-                    if ui.button(shipped.id).clicked() {
-                        if let Ok(lens) = shipped.load() {
-                            self.load_lens(lens);
-                        }
-                        ui.close();
-                    }
-                }
-            });
-            ui.menu_button("Edit", |ui| {
-                if ui
-                    .add(egui::Button::new("Undo").shortcut_text(ui.ctx().format_shortcut(&UNDO)))
-                    .clicked()
-                {
-                    self.doc.undo();
-                }
-                if ui
-                    .add(egui::Button::new("Redo").shortcut_text(ui.ctx().format_shortcut(&REDO)))
-                    .clicked()
-                {
-                    self.doc.redo();
-                }
-            });
-            let dirty = if self.doc.dirty() { " •" } else { "" };
-            ui.label(format!("{}{dirty}", self.doc.state().lens.name));
-            if let Some(m) = &self.file_message {
-                ui.weak(m.clone());
-            }
-        });
-    }
-
-    fn export(&mut self) {
+    /// Writes the newest frame to `path` (PNG or EXR by extension).
+    pub fn export_to(&mut self, path: &Path) {
         let message = match self.render_worker.frame() {
-            Some(f) if f.width > 0 => {
-                match write_frame(std::path::Path::new(&self.viewport.export_path), &f.linear, 1.0) {
-                    Ok(()) => format!("wrote {} ({} spp)", self.viewport.export_path, f.spp),
-                    Err(e) => format!("export failed: {e}"),
-                }
-            }
+            Some(f) if f.width > 0 => match write_frame(path, &f.linear, 1.0) {
+                Ok(()) => format!("wrote {} ({} spp)", path.display(), f.spp),
+                Err(e) => format!("export failed: {e}"),
+            },
             _ => "nothing rendered yet".to_owned(),
         };
         self.viewport.export_message = Some(message);
     }
+
+    fn export_with_dialog(&mut self) {
+        if let Some(path) = files::export_dialog() {
+            self.viewport.export_path = path.display().to_string();
+            self.export_to(&path);
+        }
+    }
+
+    fn apply_lens_edit(&mut self, lens: Lens, gesture: Option<u64>) {
+        match self.doc.edit_lens_in(lens, gesture) {
+            Ok(()) => self.edit_error = None,
+            Err(e) => self.edit_error = Some(e.to_string()),
+        }
+    }
+
+    fn lens_panel(&mut self, ui: &mut Ui) {
+        let lens = self.doc.state().lens.clone();
+        match cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected) {
+            CrossSectionAction::Select(i) => self.selected = Some(i),
+            CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(lens, Some(gesture)),
+            CrossSectionAction::None => {}
+        }
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            match table::table_ui(ui, &lens, self.selected, self.edit_error.as_deref()) {
+                TableAction::Edit { lens, gesture } => self.apply_lens_edit(lens, gesture),
+                TableAction::Select(i) => self.selected = Some(i),
+                TableAction::PickMaterial(i) => {
+                    self.selected = Some(i);
+                    self.picker = Some(MaterialPicker::new(
+                        i,
+                        &lens.surfaces[i].medium,
+                        lens.design_wavelength_um,
+                    ));
+                }
+                TableAction::Refused(why) => self.edit_error = Some(why),
+                TableAction::None => {}
+            }
+        });
+    }
+
+    fn picker_window(&mut self, ui: &Ui) {
+        let Some(mut picker) = self.picker.take() else { return };
+        let lens = self.doc.state().lens.clone();
+        let Some(surface) = lens.surfaces.get(picker.surface) else {
+            return;
+        };
+        let mut open = true;
+        let mut action = PickerAction::None;
+        egui::Window::new("Material")
+            .open(&mut open)
+            .default_width(420.0)
+            .show(ui.ctx(), |ui| action = picker.ui(ui, &self.catalog, &surface.medium));
+        match action {
+            PickerAction::Pick(medium) => {
+                let mut next = lens.clone();
+                next.surfaces[picker.surface].medium = medium;
+                self.apply_lens_edit(next, None);
+            }
+            PickerAction::Close => open = false,
+            PickerAction::None => {}
+        }
+        if open {
+            self.picker = Some(picker);
+        }
+    }
+
+    fn viewport_panel(&mut self, ui: &mut Ui) {
+        let state = self.doc.state();
+        let (view, film) = (state.view.clone(), state.lens.film);
+        let frame = self.render_worker.frame().filter(|f| f.revision <= self.doc.revision());
+        if let Some(f) = frame
+            .as_ref()
+            .filter(|f| f.spp >= 1 && f.revision > self.shown_revision)
+        {
+            self.stats.shown(f.revision, Instant::now());
+            self.shown_revision = f.revision;
+        }
+        let action = self.viewport.ui(ui, &view, film, frame.as_deref());
+        if let Some(next) = action.view {
+            let held = ui.input(|i| i.pointer.any_down());
+            self.doc.edit_view_in(next, held.then_some(VIEW_DRAG_GESTURE));
+        }
+        if let Some(film) = action.film {
+            let mut lens = self.doc.state().lens.clone();
+            lens.film = film;
+            self.apply_lens_edit(lens, None);
+        }
+        if action.export {
+            let path = PathBuf::from(&self.viewport.export_path);
+            self.export_to(&path);
+        }
+        if action.export_dialog {
+            self.export_with_dialog();
+        }
+        if action.pick_backdrop
+            && let Some(path) = files::image_dialog()
+        {
+            let mut next = self.doc.state().view.clone();
+            next.scene = document::SceneChoice::Backdrop {
+                path: path.into(),
+                distance_m: 5.0,
+            };
+            self.doc.edit_view(next);
+        }
+        if self.show_stats {
+            ui.separator();
+            ui.monospace(self.stats.line());
+        }
+    }
 }
 
 impl eframe::App for LensbenchApp {
-    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
+        let start = Instant::now();
         self.receive();
         self.shortcuts(ui);
         self.dropped_files(ui);
@@ -322,26 +552,10 @@ impl eframe::App for LensbenchApp {
             self.title = title;
         }
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
-        let lens = self.doc.state().lens.clone();
         egui::Panel::left("lens")
             .resizable(true)
             .default_size(520.0)
-            .show(ui, |ui| {
-                if let Some(clicked) = cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected)
-                {
-                    self.selected = Some(clicked);
-                }
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    match table::table_ui(ui, &lens, self.selected, self.edit_error.as_deref()) {
-                        TableAction::Edit(next) => match self.doc.edit_lens(next) {
-                            Ok(()) => self.edit_error = None,
-                            Err(e) => self.edit_error = Some(e.to_string()),
-                        },
-                        TableAction::Select(i) => self.selected = Some(i),
-                        TableAction::None => {}
-                    }
-                });
-            });
+            .show(ui, |ui| self.lens_panel(ui));
         egui::Panel::right("analysis")
             .resizable(true)
             .default_size(460.0)
@@ -354,37 +568,50 @@ impl eframe::App for LensbenchApp {
                 }
                 plots::analysis_ui(ui, &mut self.tab, self.analysis.as_ref());
             });
-        egui::CentralPanel::default().show(ui, |ui| {
-            let view = self.doc.state().view;
-            let frame = self.render_worker.frame().filter(|f| f.revision <= self.doc.revision());
-            let (changed, export) = self.viewport.ui(ui, &view, frame.as_deref());
-            if let Some(next) = changed {
-                self.doc.edit_view(next);
-            }
-            if export {
-                self.export();
-            }
-        });
+        egui::CentralPanel::default().show(ui, |ui| self.viewport_panel(ui));
+        self.picker_window(ui);
         self.send_requests();
+        self.stats.frame(start.elapsed(), frame.info().cpu_usage);
+        if self.show_stats {
+            self.stats.print_every(Duration::from_secs(5));
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, files::STORAGE_KEY, &self.persisted);
     }
 }
 
 /// Opens the desktop app on the default lens.
 pub fn run() -> eframe::Result {
-    run_with(default_lens(), document::ViewSettings::default())
+    run_with(default_lens(), document::ViewSettings::default(), AppOptions::default())
 }
 
 /// Opens the desktop app on `lens` with `view` settings.
-pub fn run_with(lens: Lens, view: document::ViewSettings) -> eframe::Result {
-    let options = eframe::NativeOptions {
+pub fn run_with(lens: Lens, view: document::ViewSettings, options: AppOptions) -> eframe::Result {
+    let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1440.0, 860.0])
-            .with_title("lensbench"),
+            .with_title("lensbench")
+            .with_app_id("lensbench"),
+        persist_window: true,
         ..eframe::NativeOptions::default()
     };
     eframe::run_native(
         "lensbench",
-        options,
-        Box::new(move |cc| Ok(Box::new(LensbenchApp::with(&cc.egui_ctx, lens, view)))),
+        native,
+        Box::new(move |cc| {
+            let persisted = cc
+                .storage
+                .and_then(|s| eframe::get_value::<Persisted>(s, files::STORAGE_KEY))
+                .unwrap_or_default();
+            Ok(Box::new(LensbenchApp::with_options(
+                &cc.egui_ctx,
+                lens,
+                view,
+                persisted,
+                &options,
+            )))
+        }),
     )
 }

@@ -6,11 +6,14 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+use crate::io::image_io::load_texture;
 use crate::optics::Lens;
 use crate::render::camera::{CameraSettings, LensCamera};
 use crate::render::film::{Exposure, LinearImage, srgb_encode, tone_map};
+use crate::render::pick::DepthPicker;
 use crate::render::renderer::{RenderSettings, Renderer};
-use crate::render::scenes::{default_scene, flat_field};
+use crate::render::scenes::{backdrop, default_scene, flat_field};
+use crate::render::texture::ImageTexture;
 
 use super::document::{SceneChoice, ViewSettings};
 
@@ -26,6 +29,8 @@ pub struct RenderRequest {
     pub lens: Lens,
     /// The view settings.
     pub view: ViewSettings,
+    /// When the UI sent it (for the edit-to-preview latency).
+    pub sent_at: Instant,
 }
 
 /// A display-ready frame.
@@ -47,6 +52,10 @@ pub struct Frame {
     pub linear: LinearImage,
     /// An error setting the camera up, if any.
     pub error: Option<String>,
+    /// The camera and scene of this render, for click-to-focus.
+    pub picker: Option<Arc<DepthPicker>>,
+    /// When the worker took the request this frame answers.
+    pub requested_at: Instant,
 }
 
 /// The worker handle.
@@ -81,20 +90,26 @@ impl RenderWorker {
     }
 }
 
+/// The decoded backdrop photo, kept while the path stays the same (edits
+/// of the lens should not decode it again).
+type TextureCache = Option<(Arc<std::path::Path>, Arc<ImageTexture>)>;
+
 fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Arc<Frame>>>, wake: &dyn Fn()) {
     let Ok(mut request) = inbox.recv() else { return };
+    let mut textures: TextureCache = None;
     loop {
         while let Ok(newer) = inbox.try_recv() {
             request = newer;
         }
-        match setup(&request) {
+        match setup(&request, &mut textures) {
             Ok(mut renderer) => {
+                let picker = Arc::new(renderer.depth_picker());
                 // Refine until done or a newer request arrives.
                 loop {
                     let start = Instant::now();
                     renderer.render_pass(1);
                     let seconds = start.elapsed().as_secs_f64().max(1e-9);
-                    publish(frame, &request, &renderer, seconds);
+                    publish(frame, &request, &renderer, seconds, &picker);
                     wake();
                     match inbox.try_recv() {
                         Ok(newer) => {
@@ -128,6 +143,8 @@ fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Arc<Frame>>>, wake:
                             pixels: Vec::new(),
                         },
                         error: Some(error),
+                        picker: None,
+                        requested_at: request.sent_at,
                     }));
                 }
                 wake();
@@ -140,7 +157,7 @@ fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Arc<Frame>>>, wake:
     }
 }
 
-fn setup(request: &RenderRequest) -> Result<Renderer, String> {
+fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Renderer, String> {
     let view = &request.view;
     let settings = CameraSettings {
         focus_distance_m: Some(view.focus_m),
@@ -148,16 +165,33 @@ fn setup(request: &RenderRequest) -> Result<Renderer, String> {
         ..CameraSettings::default()
     };
     let camera = LensCamera::new(&request.lens, &settings).map_err(|e| e.to_string())?;
-    let scene = match view.scene {
+    let scene = match &view.scene {
         SceneChoice::Default => default_scene(&camera),
         SceneChoice::FlatField => flat_field(),
+        SceneChoice::Backdrop { path, distance_m } => {
+            let image = match textures {
+                Some((cached, image)) if cached == path => Arc::clone(image),
+                _ => {
+                    let image = Arc::new(load_texture(path).map_err(|e| e.to_string())?);
+                    *textures = Some((Arc::clone(path), Arc::clone(&image)));
+                    image
+                }
+            };
+            backdrop(&camera, image, *distance_m)
+        }
     };
     let mut render = RenderSettings::for_film(view.render_width.max(16), &camera);
     render.dispersion = view.dispersion;
     Ok(Renderer::new(camera, scene, render))
 }
 
-fn publish(frame: &Mutex<Option<Arc<Frame>>>, request: &RenderRequest, renderer: &Renderer, seconds: f64) {
+fn publish(
+    frame: &Mutex<Option<Arc<Frame>>>,
+    request: &RenderRequest,
+    renderer: &Renderer,
+    seconds: f64,
+    picker: &Arc<DepthPicker>,
+) {
     let image = renderer.image();
     let exposure = match request.view.exposure_ev {
         Some(ev) => Exposure::Manual { ev },
@@ -183,6 +217,8 @@ fn publish(frame: &Mutex<Option<Arc<Frame>>>, request: &RenderRequest, renderer:
             rgba,
             linear: image.scaled(scale),
             error: None,
+            picker: Some(Arc::clone(picker)),
+            requested_at: request.sent_at,
         }));
     }
 }

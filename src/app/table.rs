@@ -1,7 +1,8 @@
-//! The prescription table: one row a surface, editable cells. An edit that
-//! makes the lens invalid shows the reason and leaves the document alone.
+//! The prescription table: one row a surface, editable cells, and the row
+//! operations (insert, delete, move). An edit that makes the lens invalid
+//! shows the reason and leaves the document alone.
 
-use egui::{DragValue, Grid, RichText, Ui};
+use egui::{DragValue, Grid, Response, RichText, Ui};
 
 use crate::optics::{Lens, Surface};
 
@@ -10,18 +11,34 @@ use crate::optics::{Lens, Surface};
 pub enum TableAction {
     /// Nothing.
     None,
-    /// Apply this lens.
-    Edit(Lens),
+    /// Apply this lens; edits of one `gesture` (a cell being dragged) make
+    /// one undo step.
+    Edit {
+        /// The edited lens.
+        lens: Lens,
+        /// The drag it belongs to, if any.
+        gesture: Option<u64>,
+    },
     /// Select a surface.
     Select(usize),
+    /// Open the material picker for a surface.
+    PickMaterial(usize),
+    /// A row operation that could not be done, and why.
+    Refused(String),
+}
+
+/// The gesture of a dragged cell, None when it is typed into.
+fn gesture(r: &Response) -> Option<u64> {
+    (r.dragged() || r.drag_stopped()).then(|| r.id.value())
 }
 
 /// Draws the table for `lens`; `error` is shown under it.
 pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option<&str>) -> TableAction {
     let mut action = TableAction::None;
     let mut edited = lens.clone();
-    let mut changed = false;
-    Grid::new("prescription").striped(true).num_columns(8).show(ui, |ui| {
+    let mut changed: Option<Option<u64>> = None;
+    let mut stop_changed = false;
+    Grid::new("prescription").striped(true).num_columns(7).show(ui, |ui| {
         for h in [
             "#",
             "radius mm",
@@ -30,12 +47,16 @@ pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option
             "semi-ap. mm",
             "conic",
             "stop",
-            "",
         ] {
             ui.label(RichText::new(h).strong());
         }
         ui.end_row();
         let count = edited.surfaces.len();
+        let mut note = |r: Response| {
+            if r.changed() {
+                changed = Some(gesture(&r));
+            }
+        };
         for i in 0..count {
             let label = if selected == Some(i) {
                 RichText::new(format!("{}", i + 1)).color(egui::Color32::YELLOW)
@@ -47,32 +68,37 @@ pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option
             }
             let s: &mut Surface = &mut edited.surfaces[i];
             let mut radius = if s.radius_mm.is_finite() { s.radius_mm } else { 0.0 };
-            if ui
+            let r = ui
                 .add(DragValue::new(&mut radius).speed(0.05).max_decimals(4))
-                .on_hover_text(format!("surface {} radius (0 = flat)", i + 1))
-                .changed()
-            {
+                .on_hover_text(format!("surface {} radius (0 = flat)", i + 1));
+            if r.changed() {
                 s.radius_mm = if radius == 0.0 { f64::INFINITY } else { radius };
-                changed = true;
             }
-            changed |= ui
-                .add(DragValue::new(&mut s.thickness_mm).speed(0.02).max_decimals(4))
-                .on_hover_text(format!("surface {} thickness", i + 1))
-                .changed();
-            ui.label(s.medium.label());
-            changed |= ui
-                .add(
+            note(r);
+            note(
+                ui.add(DragValue::new(&mut s.thickness_mm).speed(0.02).max_decimals(4))
+                    .on_hover_text(format!("surface {} thickness", i + 1)),
+            );
+            if ui
+                .button(s.medium.label())
+                .on_hover_text(format!("surface {}: pick the material after it", i + 1))
+                .clicked()
+            {
+                action = TableAction::PickMaterial(i);
+            }
+            note(
+                ui.add(
                     DragValue::new(&mut s.semi_aperture_mm)
                         .speed(0.02)
                         .range(0.001..=1e4)
                         .max_decimals(3),
                 )
-                .on_hover_text(format!("surface {} clear semi-aperture", i + 1))
-                .changed();
-            changed |= ui
-                .add(DragValue::new(&mut s.conic).speed(0.01).max_decimals(4))
-                .on_hover_text(format!("surface {} conic", i + 1))
-                .changed();
+                .on_hover_text(format!("surface {} clear semi-aperture", i + 1)),
+            );
+            note(
+                ui.add(DragValue::new(&mut s.conic).speed(0.01).max_decimals(4))
+                    .on_hover_text(format!("surface {} conic", i + 1)),
+            );
             let make_stop = ui
                 .radio(s.is_stop, "")
                 .on_hover_text(format!("surface {} is the stop", i + 1))
@@ -82,16 +108,162 @@ pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option
                 for (k, other) in edited.surfaces.iter_mut().enumerate() {
                     other.is_stop = k == i;
                 }
-                changed = true;
+                stop_changed = true;
             }
             ui.end_row();
         }
     });
+    if let Some(op) = row_operations_ui(ui, selected, edited.surfaces.len()) {
+        match apply(&edited, op) {
+            Ok(lens) => return TableAction::Edit { lens, gesture: None },
+            Err(why) => return TableAction::Refused(why),
+        }
+    }
     if let Some(e) = error {
         ui.colored_label(egui::Color32::from_rgb(230, 90, 70), e);
     }
-    if changed {
-        action = TableAction::Edit(edited);
+    if stop_changed {
+        changed = Some(None);
+    }
+    if let Some(gesture) = changed {
+        action = TableAction::Edit { lens: edited, gesture };
     }
     action
+}
+
+/// An operation on the rows of the table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowOp {
+    /// A flat air-side surface in the middle of the gap after surface i.
+    InsertAfter(usize),
+    /// Remove surface i, joining its gap to the one before.
+    Delete(usize),
+    /// Swap surface i with the one before it.
+    MoveUp(usize),
+    /// Swap surface i with the one after it.
+    MoveDown(usize),
+}
+
+fn row_operations_ui(ui: &mut Ui, selected: Option<usize>, count: usize) -> Option<RowOp> {
+    let mut op = None;
+    ui.horizontal(|ui| {
+        let Some(i) = selected.filter(|&i| i < count) else {
+            ui.weak("select a surface (its number) to insert, delete or move it");
+            return;
+        };
+        ui.label(format!("surface {}:", i + 1));
+        if ui.button("insert after").clicked() {
+            op = Some(RowOp::InsertAfter(i));
+        }
+        if ui.button("delete").clicked() {
+            op = Some(RowOp::Delete(i));
+        }
+        if ui.add_enabled(i > 0, egui::Button::new("move up")).clicked() {
+            op = Some(RowOp::MoveUp(i));
+        }
+        if ui.add_enabled(i + 1 < count, egui::Button::new("move down")).clicked() {
+            op = Some(RowOp::MoveDown(i));
+        }
+    });
+    op
+}
+
+/// Applies a row operation; the result still has to pass validation.
+pub fn apply(lens: &Lens, op: RowOp) -> Result<Lens, String> {
+    let mut out = lens.clone();
+    let s = &mut out.surfaces;
+    match op {
+        RowOp::InsertAfter(i) => {
+            // A flat surface in the same medium on both sides keeps the
+            // optics unchanged. It goes midway between where the rims of
+            // its neighbours reach, so it crosses neither.
+            let t = s[i].thickness_mm;
+            let a = match s.get(i + 1) {
+                Some(next) => s[i].semi_aperture_mm.min(next.semi_aperture_mm),
+                None => s[i].semi_aperture_mm,
+            };
+            let rim = |k: usize| s.get(k).and_then(|x| x.sag(a * a)).unwrap_or(0.0);
+            let lo = rim(i).max(0.0);
+            let hi = if i + 1 < s.len() { t + rim(i + 1).min(0.0) } else { t };
+            if hi <= lo {
+                return Err(format!(
+                    "no room for a flat surface after surface {}: the rims of its neighbours overlap in depth",
+                    i + 1
+                ));
+            }
+            let d = 0.5 * (lo + hi);
+            let new = Surface {
+                radius_mm: f64::INFINITY,
+                conic: 0.0,
+                asphere: Default::default(),
+                thickness_mm: t - d,
+                medium: s[i].medium.clone(),
+                semi_aperture_mm: a,
+                is_stop: false,
+            };
+            s[i].thickness_mm = d;
+            s.insert(i + 1, new);
+        }
+        RowOp::Delete(i) => {
+            if s[i].is_stop {
+                return Err(format!(
+                    "surface {} is the stop: make another surface the stop first",
+                    i + 1
+                ));
+            }
+            if s.len() <= 2 {
+                return Err("a lens needs at least two surfaces".into());
+            }
+            let removed = s.remove(i);
+            if i > 0 {
+                s[i - 1].thickness_mm += removed.thickness_mm;
+            }
+        }
+        RowOp::MoveUp(i) if i > 0 => s.swap(i - 1, i),
+        RowOp::MoveDown(i) if i + 1 < s.len() => s.swap(i, i + 1),
+        RowOp::MoveUp(_) | RowOp::MoveDown(_) => {}
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::library::default_lens;
+    use crate::optics::FirstOrder;
+    use crate::optics::validate::validate;
+
+    #[test]
+    fn inserting_a_surface_keeps_the_optics_and_deleting_it_restores_the_lens() {
+        let lens = default_lens();
+        let fo = |l: &Lens| FirstOrder::compute(l, 0.55).unwrap();
+        let mut inserted = 0;
+        for i in 0..lens.surfaces.len() - 1 {
+            let more = match apply(&lens, RowOp::InsertAfter(i)) {
+                Ok(more) => more,
+                Err(why) => {
+                    assert!(why.contains("no room"), "{why}");
+                    continue;
+                }
+            };
+            inserted += 1;
+            assert_eq!(more.surfaces.len(), lens.surfaces.len() + 1);
+            assert!((fo(&more).efl_mm - fo(&lens).efl_mm).abs() < 1e-9, "insert after {i}");
+            assert!(validate(&more).is_ok(), "insert after {i}");
+            let back = apply(&more, RowOp::Delete(i + 1)).unwrap();
+            assert_eq!(back.surfaces.len(), lens.surfaces.len());
+            assert!((fo(&back).efl_mm - fo(&lens).efl_mm).abs() < 1e-9);
+        }
+        assert!(inserted >= lens.surfaces.len() / 2, "{inserted} gaps took a surface");
+    }
+
+    #[test]
+    fn the_stop_is_not_deleted_and_moves_swap_rows() {
+        let lens = default_lens();
+        let stop = lens.stop_index().unwrap();
+        assert!(apply(&lens, RowOp::Delete(stop)).unwrap_err().contains("is the stop"));
+        let moved = apply(&lens, RowOp::MoveDown(0)).unwrap();
+        assert_eq!(moved.surfaces[1], lens.surfaces[0]);
+        assert_eq!(apply(&moved, RowOp::MoveUp(1)).unwrap(), lens);
+    }
 }

@@ -1,9 +1,37 @@
-//! The render viewport: the progressive render and its controls.
+//! The render viewport: the progressive render and its controls (focus,
+//! with click-to-focus on the image; f-stop; exposure; dispersion; scene;
+//! film format and resolution; export).
 
 use egui::{ColorImage, TextureHandle, TextureOptions, Ui};
+use glam::DVec2;
 
 use super::document::{SceneChoice, ViewSettings};
 use super::render_worker::Frame;
+use crate::optics::FilmSize;
+
+/// Film formats offered in the film menu: (label, width mm, height mm).
+pub const FILM_FORMATS: [(&str, f64, f64); 5] = [
+    ("full frame 36×24", 36.0, 24.0),
+    ("APS-C 23.6×15.6", 23.6, 15.6),
+    ("Micro 4/3 17.3×13", 17.3, 13.0),
+    ("6×6 56×56", 56.0, 56.0),
+    ("1\" 13.2×8.8", 13.2, 8.8),
+];
+
+/// What the viewport asks of the app this frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViewportAction {
+    /// New view settings.
+    pub view: Option<ViewSettings>,
+    /// A new film format (a lens edit).
+    pub film: Option<FilmSize>,
+    /// Export the frame to the path field.
+    pub export: bool,
+    /// Export through a save dialog.
+    pub export_dialog: bool,
+    /// Pick a backdrop photo through an open dialog.
+    pub pick_backdrop: bool,
+}
 
 /// Viewport state kept between frames.
 #[derive(Default)]
@@ -26,62 +54,17 @@ impl Viewport {
         }
     }
 
-    /// Draws the controls and the image; returns changed settings and
-    /// whether Export was pressed.
-    pub fn ui(&mut self, ui: &mut Ui, view: &ViewSettings, frame: Option<&Frame>) -> (Option<ViewSettings>, bool) {
-        let mut next = *view;
-        let mut export = false;
+    /// Draws the controls and the image.
+    pub fn ui(&mut self, ui: &mut Ui, view: &ViewSettings, film: FilmSize, frame: Option<&Frame>) -> ViewportAction {
+        let mut action = ViewportAction::default();
+        let mut next = view.clone();
+        ui.horizontal_wrapped(|ui| camera_controls(ui, &mut next));
         ui.horizontal_wrapped(|ui| {
-            let focus = ui.label("focus (m)");
-            ui.add(
-                egui::DragValue::new(&mut next.focus_m)
-                    .range(0.05..=10_000.0)
-                    .speed(0.01)
-                    .max_decimals(3),
-            )
-            .labelled_by(focus.id);
-            let mut stopped = next.f_stop.is_some();
-            ui.checkbox(&mut stopped, "stop down");
-            if stopped {
-                let mut n = next.f_stop.unwrap_or(4.0);
-                let label = ui.label("f/");
-                ui.add(
-                    egui::DragValue::new(&mut n)
-                        .range(0.5..=64.0)
-                        .speed(0.05)
-                        .max_decimals(2),
-                )
+            action.pick_backdrop = scene_controls(ui, &mut next);
+            action.film = film_controls(ui, film);
+            let label = ui.label("width px");
+            ui.add(egui::DragValue::new(&mut next.render_width).range(32..=4096).speed(4.0))
                 .labelled_by(label.id);
-                next.f_stop = Some(n);
-            } else {
-                next.f_stop = None;
-            }
-            ui.checkbox(&mut next.dispersion, "dispersion");
-            let mut auto = next.exposure_ev.is_none();
-            ui.checkbox(&mut auto, "auto exposure");
-            if auto {
-                next.exposure_ev = None;
-            } else {
-                let mut ev = next.exposure_ev.unwrap_or(0.0);
-                let label = ui.label("EV");
-                ui.add(
-                    egui::DragValue::new(&mut ev)
-                        .range(-12.0..=12.0)
-                        .speed(0.05)
-                        .max_decimals(2),
-                )
-                .labelled_by(label.id);
-                next.exposure_ev = Some(ev);
-            }
-            egui::ComboBox::from_label("scene")
-                .selected_text(match next.scene {
-                    SceneChoice::Default => "default",
-                    SceneChoice::FlatField => "flat field",
-                })
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut next.scene, SceneChoice::Default, "default");
-                    ui.selectable_value(&mut next.scene, SceneChoice::FlatField, "flat field");
-                });
         });
         match frame {
             Some(f) if f.error.is_some() => {
@@ -91,18 +74,8 @@ impl Viewport {
                 );
             }
             Some(f) if f.width > 0 => {
-                if self.shown != Some((f.revision, f.spp)) {
-                    let image = ColorImage::from_rgba_unmultiplied([f.width, f.height], &f.rgba);
-                    match &mut self.texture {
-                        Some(t) => t.set(image, TextureOptions::LINEAR),
-                        None => self.texture = Some(ui.ctx().load_texture("render", image, TextureOptions::LINEAR)),
-                    }
-                    self.shown = Some((f.revision, f.spp));
-                }
-                if let Some(t) = &self.texture {
-                    let w = ui.available_width();
-                    let size = egui::vec2(w, w * f.height as f32 / f.width as f32);
-                    ui.image((t.id(), size));
+                if let Some(focus_m) = self.image_ui(ui, f) {
+                    next.focus_m = focus_m;
                 }
                 ui.label(format!("{} spp   {:.2} M samples/s", f.spp, f.samples_per_second / 1e6));
             }
@@ -113,11 +86,142 @@ impl Viewport {
         ui.horizontal(|ui| {
             let label = ui.label("export to");
             ui.text_edit_singleline(&mut self.export_path).labelled_by(label.id);
-            export = ui.button("Export frame").clicked();
+            action.export = ui.button("Export frame").clicked();
+            action.export_dialog = ui.button("Export…").clicked();
         });
         if let Some(m) = &self.export_message {
             ui.label(m);
         }
-        ((next != *view).then_some(next), export)
+        action.view = (next != *view).then_some(next);
+        action
     }
+
+    /// The image; a click focuses on the scene point under the cursor
+    /// (returned as the new focus distance), hovering shows that distance.
+    fn image_ui(&mut self, ui: &mut Ui, f: &Frame) -> Option<f64> {
+        if self.shown != Some((f.revision, f.spp)) {
+            let image = ColorImage::from_rgba_unmultiplied([f.width, f.height], &f.rgba);
+            match &mut self.texture {
+                Some(t) => t.set(image, TextureOptions::LINEAR),
+                None => self.texture = Some(ui.ctx().load_texture("render", image, TextureOptions::LINEAR)),
+            }
+            self.shown = Some((f.revision, f.spp));
+        }
+        let t = self.texture.as_ref()?;
+        let w = ui.available_width();
+        let size = egui::vec2(w, w * f.height as f32 / f.width as f32);
+        let response = ui.add(
+            egui::Image::new((t.id(), size))
+                .alt_text("rendered frame")
+                .sense(egui::Sense::click()),
+        );
+        let picker = f.picker.as_ref()?;
+        let uv = |p: egui::Pos2| {
+            let r = response.rect;
+            DVec2::new(
+                f64::from((p.x - r.left()) / r.width()),
+                f64::from((p.y - r.top()) / r.height()),
+            )
+        };
+        let hovered = response.hover_pos().map(|p| picker.focus_distance_at(uv(p)));
+        if let Some(d) = hovered {
+            let text = d.map_or_else(
+                || "nothing to focus on here".to_owned(),
+                |d| format!("click to focus at {d:.3} m"),
+            );
+            response.clone().on_hover_text_at_pointer(text);
+        }
+        let clicked = response.clicked().then(|| response.interact_pointer_pos()).flatten()?;
+        picker.focus_distance_at(uv(clicked))
+    }
+}
+
+fn camera_controls(ui: &mut Ui, next: &mut ViewSettings) {
+    let focus = ui.label("focus (m)");
+    ui.add(
+        egui::DragValue::new(&mut next.focus_m)
+            .range(0.05..=10_000.0)
+            .speed(0.01)
+            .max_decimals(3),
+    )
+    .labelled_by(focus.id)
+    .on_hover_text("object plane to film; or click the image to focus there");
+    let mut stopped = next.f_stop.is_some();
+    ui.checkbox(&mut stopped, "stop down");
+    if stopped {
+        let mut n = next.f_stop.unwrap_or(4.0);
+        let label = ui.label("f/");
+        ui.add(egui::Slider::new(&mut n, 0.5..=32.0).logarithmic(true).max_decimals(1))
+            .labelled_by(label.id);
+        next.f_stop = Some(n);
+    } else {
+        next.f_stop = None;
+    }
+    ui.checkbox(&mut next.dispersion, "dispersion");
+    let mut auto = next.exposure_ev.is_none();
+    ui.checkbox(&mut auto, "auto exposure");
+    if auto {
+        next.exposure_ev = None;
+    } else {
+        let mut ev = next.exposure_ev.unwrap_or(0.0);
+        let label = ui.label("EV");
+        ui.add(
+            egui::DragValue::new(&mut ev)
+                .range(-12.0..=12.0)
+                .speed(0.05)
+                .max_decimals(2),
+        )
+        .labelled_by(label.id);
+        next.exposure_ev = Some(ev);
+    }
+}
+
+/// The scene menu; true when the user asked for a backdrop photo.
+fn scene_controls(ui: &mut Ui, next: &mut ViewSettings) -> bool {
+    let mut pick = false;
+    let current = match &next.scene {
+        SceneChoice::Default => "default".to_owned(),
+        SceneChoice::FlatField => "flat field".to_owned(),
+        SceneChoice::Backdrop { path, .. } => path
+            .file_name()
+            .map_or_else(|| "photo".to_owned(), |n| n.to_string_lossy().into_owned()),
+    };
+    egui::ComboBox::from_label("scene")
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut next.scene, SceneChoice::Default, "default");
+            ui.selectable_value(&mut next.scene, SceneChoice::FlatField, "flat field");
+            pick = ui.button("backdrop photo…").clicked();
+        });
+    if let SceneChoice::Backdrop { distance_m, .. } = &mut next.scene {
+        let label = ui.label("at (m)");
+        ui.add(egui::DragValue::new(distance_m).range(0.1..=1000.0).speed(0.02))
+            .labelled_by(label.id);
+    }
+    pick
+}
+
+/// The film menu; a new format when one was chosen.
+fn film_controls(ui: &mut Ui, film: FilmSize) -> Option<FilmSize> {
+    let mut chosen = None;
+    let current = FILM_FORMATS
+        .iter()
+        .find(|(_, w, h)| (w - film.width_mm).abs() < 1e-9 && (h - film.height_mm).abs() < 1e-9)
+        .map_or_else(
+            || format!("{:.1}×{:.1} mm", film.width_mm, film.height_mm),
+            |(label, ..)| (*label).to_owned(),
+        );
+    egui::ComboBox::from_label("film")
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            for (label, w, h) in FILM_FORMATS {
+                if ui.selectable_label(false, label).clicked() {
+                    chosen = Some(FilmSize {
+                        width_mm: w,
+                        height_mm: h,
+                    });
+                }
+            }
+        });
+    chosen
 }

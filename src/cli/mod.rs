@@ -67,14 +67,26 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(d) = args.focus_m {
                 view.focus_m = d;
             }
-            lensbench::app::run_with(lens, view).map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
+            let options = lensbench::app::AppOptions {
+                stats: args.stats,
+                glass_catalogs: cli.glass_catalogs,
+            };
+            lensbench::app::run_with(lens, view, options)
+                .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
         }
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Lenses) => {
             list_lenses();
             Ok(())
         }
-        None => lensbench::app::run().map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}")),
+        None => {
+            let options = lensbench::app::AppOptions {
+                stats: false,
+                glass_catalogs: cli.glass_catalogs,
+            };
+            lensbench::app::run_with(lensbench::io::library::default_lens(), Default::default(), options)
+                .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
+        }
     }
 }
 
@@ -89,6 +101,10 @@ pub struct AppArgs {
     /// Focus distance, object plane to film, m (default 2).
     #[arg(long)]
     pub focus_m: Option<f64>,
+    /// Show UI frame times and the edit-to-preview latency in the window,
+    /// and print them to stderr every 5 s.
+    #[arg(long)]
+    pub stats: bool,
 }
 
 /// Loads a lens named on the command line: a file path, else a shipped id;

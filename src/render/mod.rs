@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod film;
 pub mod integrator;
+pub mod pick;
 pub mod renderer;
 pub mod sampling;
 pub mod scene;

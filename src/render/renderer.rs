@@ -15,6 +15,7 @@ use rayon::prelude::*;
 use super::camera::{CameraRay, CameraSample, LensCamera};
 use super::film::{Film, LinearImage};
 use super::integrator::{Integrator, PathSettings};
+use super::pick::{DepthPicker, film_point_for_uv};
 use super::sampling::{Pcg32, SobolSampler, dims, hash};
 use super::scene::Scene;
 use super::spectrum::{WAVELENGTHS, Wavelengths, cie_xyz};
@@ -90,16 +91,21 @@ impl Renderer {
         self.film.image()
     }
 
-    /// The film point (mm) for pixel (x, y) and a jitter in [0, 1)^2. The
-    /// lens turns the image upside down and mirrors it, so the picture's top
-    /// row lies at film -y and its right column at film -x: read that way
-    /// the picture comes out upright and unmirrored.
+    /// The film point (mm) for pixel (x, y) and a jitter in [0, 1)^2 (see
+    /// [`film_point_for_uv`] for the orientation).
     #[must_use]
     pub fn film_point(&self, x: usize, y: usize, jitter: DVec2) -> DVec2 {
-        let film = self.camera.film();
-        let u = (x as f64 + jitter.x) / self.settings.width as f64 - 0.5;
-        let v = (y as f64 + jitter.y) / self.settings.height as f64 - 0.5;
-        DVec2::new(-u * film.width_mm, v * film.height_mm)
+        let uv = DVec2::new(
+            (x as f64 + jitter.x) / self.settings.width as f64,
+            (y as f64 + jitter.y) / self.settings.height as f64,
+        );
+        film_point_for_uv(self.camera.film(), uv)
+    }
+
+    /// A depth picker over this render's camera and scene.
+    #[must_use]
+    pub fn depth_picker(&self) -> DepthPicker {
+        DepthPicker::new(self.camera.clone(), self.integrator.scene.clone())
     }
 
     /// Adds `spp` samples per pixel.

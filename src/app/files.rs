@@ -1,0 +1,151 @@
+//! The app's files: open, save, save as, recent files, the user's glass
+//! catalogs and frame export, through native dialogs (rfd). Everything the
+//! app remembers between runs lives in [`Persisted`].
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::io::GlassCatalog;
+use crate::io::image_io::write_atomically;
+use crate::io::ron_lens::write_ron_lens;
+use crate::optics::Lens;
+
+/// Recent files kept.
+pub const MAX_RECENT: usize = 8;
+
+/// What the app keeps between runs (eframe's storage; the window and
+/// panel layout are kept by eframe and egui themselves).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Persisted {
+    /// Recently opened or saved lens files, newest first.
+    pub recent: Vec<PathBuf>,
+    /// The user's AGF glass catalogs.
+    pub glass_catalogs: Vec<PathBuf>,
+}
+
+/// The storage key.
+pub const STORAGE_KEY: &str = "lensbench";
+
+impl Persisted {
+    /// Puts `path` first in the recent files.
+    pub fn remember(&mut self, path: &Path) {
+        self.recent.retain(|p| p != path);
+        self.recent.insert(0, path.to_owned());
+        self.recent.truncate(MAX_RECENT);
+    }
+
+    /// Drops `path` from the recent files (it failed to open).
+    pub fn forget(&mut self, path: &Path) {
+        self.recent.retain(|p| p != path);
+    }
+}
+
+/// The glass catalogs with the user's AGF files; the built-in ones when
+/// there are none.
+pub fn catalog_with(paths: &[PathBuf]) -> Result<Arc<GlassCatalog>, String> {
+    if paths.is_empty() {
+        return Ok(Arc::new(GlassCatalog::builtin().clone()));
+    }
+    GlassCatalog::with_agf_files(paths)
+        .map(Arc::new)
+        .map_err(|e| e.to_string())
+}
+
+/// True when Save can write `path` in place: our own format. Imported
+/// formats (.dat, .zmx) cannot hold everything a document has, so Save
+/// asks for a `.ron` name instead.
+#[must_use]
+pub fn saves_in_place(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("ron"))
+}
+
+/// Writes `lens` as RON to `path` atomically (a failed write leaves the
+/// old file as it was).
+pub fn save_lens(lens: &Lens, path: &Path) -> Result<(), String> {
+    write_atomically(path, write_ron_lens(lens).as_bytes()).map_err(|e| e.to_string())
+}
+
+/// The open dialog for lens files.
+#[must_use]
+pub fn open_dialog() -> Option<PathBuf> {
+    rfd::FileDialog::new()
+        .add_filter("lens", &["ron", "dat", "zmx"])
+        .pick_file()
+}
+
+/// The save dialog for a `.ron` lens.
+#[must_use]
+pub fn save_dialog(lens_name: &str) -> Option<PathBuf> {
+    rfd::FileDialog::new()
+        .add_filter("lensbench lens", &["ron"])
+        .set_file_name(format!("{}.ron", lens_name.replace(['/', '\\'], "-")))
+        .save_file()
+}
+
+/// The open dialog for AGF catalogs.
+#[must_use]
+pub fn catalog_dialog() -> Option<PathBuf> {
+    rfd::FileDialog::new()
+        .add_filter("Zemax glass catalog", &["agf", "AGF"])
+        .pick_file()
+}
+
+/// The open dialog for a backdrop photo.
+#[must_use]
+pub fn image_dialog() -> Option<PathBuf> {
+    rfd::FileDialog::new()
+        .add_filter("image", &["png", "jpg", "jpeg", "exr"])
+        .pick_file()
+}
+
+/// The save dialog for a frame.
+#[must_use]
+pub fn export_dialog() -> Option<PathBuf> {
+    rfd::FileDialog::new()
+        .add_filter("PNG", &["png"])
+        .add_filter("OpenEXR (linear)", &["exr"])
+        .set_file_name("lensbench-frame.png")
+        .save_file()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recent_files_are_newest_first_unique_and_bounded() {
+        let mut p = Persisted::default();
+        for k in 0..12 {
+            p.remember(Path::new(&format!("/l/{k}.ron")));
+        }
+        p.remember(Path::new("/l/5.ron"));
+        assert_eq!(p.recent.len(), MAX_RECENT);
+        assert_eq!(p.recent[0], Path::new("/l/5.ron"));
+        assert_eq!(p.recent.iter().filter(|r| r.ends_with("5.ron")).count(), 1);
+        p.forget(Path::new("/l/5.ron"));
+        assert_eq!(p.recent[0], Path::new("/l/11.ron"));
+    }
+
+    #[test]
+    fn persisted_state_round_trips_through_ron_and_tolerates_old_keys() {
+        let p = Persisted {
+            recent: vec!["/a/b.ron".into()],
+            glass_catalogs: vec!["/c/ACME.agf".into()],
+        };
+        let text = ron::to_string(&p).unwrap();
+        assert_eq!(ron::from_str::<Persisted>(&text).unwrap(), p);
+        assert_eq!(ron::from_str::<Persisted>("()").unwrap(), Persisted::default());
+    }
+
+    #[test]
+    fn only_ron_files_save_in_place() {
+        assert!(saves_in_place(Path::new("x/lens.RON")));
+        assert!(!saves_in_place(Path::new("x/lens.zmx")));
+        assert!(!saves_in_place(Path::new("x/lens.dat")));
+    }
+}
