@@ -2,6 +2,8 @@
 //! illumination and the traced rays of the cross-section, computed off the
 //! UI thread for the newest document revision only.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 use glam::DVec2;
@@ -58,20 +60,44 @@ pub struct Analysis {
     /// Spot diagrams at the film for the three fields (design wavelength):
     /// points relative to the centroid in um, and the RMS radius in um.
     pub spots: Vec<(Vec<[f64; 2]>, f64)>,
-    /// Relative illumination and vignetting.
+    /// Relative illumination and vignetting (empty until `complete`).
     pub illumination: Vec<IlluminationPoint>,
+    /// False for the quick first answer (everything but the illumination
+    /// curve, which costs as much as the rest together).
+    pub complete: bool,
     /// Rays for the cross-section.
     pub rays: Vec<DrawnRay>,
     /// The film plane, z mm.
     pub film_z_mm: f64,
 }
 
-/// Computes the analysis of a request.
+/// Computes the whole analysis of a request.
 pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
-    let lens = match request.view.f_stop {
-        Some(n) => stop_down(&request.lens, n)?,
-        None => working_lens(&request.lens)?,
-    };
+    let quick = compute_quick(request)?;
+    complete(request, quick)
+}
+
+/// Adds the illumination curve to a quick analysis.
+pub fn complete(request: &ComputeRequest, mut quick: Analysis) -> Result<Analysis, LensError> {
+    let lens = working(request)?;
+    let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
+    let corner = lens.film.half_diagonal_mm();
+    quick.illumination = illumination_curve(&an, quick.focus.film_distance_mm, corner, 16, 16);
+    quick.complete = true;
+    Ok(quick)
+}
+
+fn working(request: &ComputeRequest) -> Result<Lens, LensError> {
+    match request.view.f_stop {
+        Some(n) => stop_down(&request.lens, n),
+        None => working_lens(&request.lens),
+    }
+}
+
+/// The quick part of the analysis: first-order data, focus, fans, spots,
+/// distortion and the drawn rays (a few ms), sent before the rest.
+pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
+    let lens = working(request)?;
     let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
     let focus = focus_with(&an, Some(request.view.focus_m))?;
     let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
@@ -132,8 +158,6 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
             (points, spot.rms_radius_mm * 1e3)
         })
         .collect();
-    let corner = lens.film.half_diagonal_mm();
-    let illumination = illumination_curve(&an, focus.film_distance_mm, corner, 16, 16);
     let rays = drawn_rays(&an, &fields, film_z_mm);
     Ok(Analysis {
         revision: request.revision,
@@ -143,7 +167,8 @@ pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
         fans,
         distortion,
         spots,
-        illumination,
+        illumination: Vec::new(),
+        complete: false,
         rays,
         film_z_mm,
     })
@@ -206,21 +231,56 @@ impl AnalysisWorker {
     /// Starts the thread; `wake` is called after each result.
     #[must_use]
     pub fn start(wake: impl Fn() + Send + 'static) -> Self {
+        Self::start_with_gate(None, wake)
+    }
+
+    /// Like [`Self::start`]; `gate` is set to each revision once its
+    /// quick answer is out (or failed), for the render worker to wait on.
+    #[must_use]
+    pub fn start_with_gate(gate: Option<Arc<AtomicU64>>, wake: impl Fn() + Send + 'static) -> Self {
         let (requests, inbox) = channel::<ComputeRequest>();
         let (outbox, results) = channel();
         std::thread::Builder::new()
             .name("analysis".into())
             .spawn(move || {
-                while let Ok(mut request) = inbox.recv() {
+                let mut next = inbox.recv().ok();
+                while let Some(mut request) = next.take() {
                     // Latest request wins: skip everything older.
                     while let Ok(newer) = inbox.try_recv() {
                         request = newer;
                     }
-                    let result = compute(&request).map_err(|e| e.to_string());
-                    if outbox.send((request.revision, result)).is_err() {
+                    let quick = compute_quick(&request);
+                    if let Some(g) = &gate {
+                        g.fetch_max(request.revision, Ordering::SeqCst);
+                    }
+                    let send = |result: Result<Analysis, LensError>| {
+                        let ok = outbox
+                            .send((request.revision, result.map_err(|e| e.to_string())))
+                            .is_ok();
+                        wake();
+                        ok
+                    };
+                    let Ok(quick) = quick else {
+                        if !send(quick) {
+                            break;
+                        }
+                        next = inbox.recv().ok();
+                        continue;
+                    };
+                    if !send(Ok(quick.clone())) {
                         break;
                     }
-                    wake();
+                    // The rest only if no newer edit is waiting.
+                    match inbox.try_recv() {
+                        Ok(newer) => next = Some(newer),
+                        Err(std::sync::mpsc::TryRecvError::Disconnected) => break,
+                        Err(std::sync::mpsc::TryRecvError::Empty) => {
+                            if !send(complete(&request, quick)) {
+                                break;
+                            }
+                            next = inbox.recv().ok();
+                        }
+                    }
                 }
             })
             .ok();

@@ -95,6 +95,10 @@ pub struct LensbenchApp {
     show_stats: bool,
     /// The newest frame revision already counted as shown.
     shown_revision: u64,
+    /// First-order data of the current revision, computed on the UI
+    /// thread (microseconds), so the numbers change in the frame of the
+    /// edit; the worker brings the ray-traced analyses.
+    first_order: Option<(u64, Result<crate::optics::FirstOrder, String>)>,
 }
 
 impl LensbenchApp {
@@ -136,10 +140,11 @@ impl LensbenchApp {
                 (Arc::new(GlassCatalog::builtin().clone()), Some(e))
             }
         };
+        let gate = Arc::new(std::sync::atomic::AtomicU64::new(0));
         let mut app = Self {
             doc,
-            analysis_worker: AnalysisWorker::start(move || a.request_repaint()),
-            render_worker: RenderWorker::start(move || r.request_repaint()),
+            analysis_worker: AnalysisWorker::start_with_gate(Some(Arc::clone(&gate)), move || a.request_repaint()),
+            render_worker: RenderWorker::start_after(Some(gate), move || r.request_repaint()),
             analysis: None,
             analysis_error: None,
             edit_error: None,
@@ -159,6 +164,7 @@ impl LensbenchApp {
             stats: Stats::default(),
             show_stats: options.stats,
             shown_revision: 0,
+            first_order: None,
         };
         app.send_requests();
         app
@@ -206,6 +212,34 @@ impl LensbenchApp {
         self.render_worker.frame()
     }
 
+    /// First-order data of the current document state (working aperture),
+    /// recomputed when the revision changes.
+    pub fn first_order(&mut self) -> Result<&crate::optics::FirstOrder, &str> {
+        let revision = self.doc.revision();
+        if self.first_order.as_ref().is_none_or(|(r, _)| *r != revision) {
+            let state = self.doc.state();
+            let lens = match state.view.f_stop {
+                Some(n) => crate::optics::aperture::stop_down(&state.lens, n),
+                None => crate::optics::aperture::working_lens(&state.lens),
+            };
+            let first = lens
+                .and_then(|l| crate::optics::FirstOrder::compute(&l, l.design_wavelength_um))
+                .map_err(|e| e.to_string());
+            self.first_order = Some((revision, first));
+        }
+        match &self.first_order {
+            Some((_, Ok(f))) => Ok(f),
+            Some((_, Err(e))) => Err(e),
+            None => Err("no lens"),
+        }
+    }
+
+    /// Applies a lens edit as the table would (scripts, tests and the
+    /// benchmark); an invalid lens is refused with the reason.
+    pub fn edit_lens(&mut self, lens: Lens) -> Result<(), crate::optics::LensError> {
+        self.doc.edit_lens(lens)
+    }
+
     /// Loads a lens as the document.
     pub fn load_lens(&mut self, lens: Lens) {
         self.load_document(lens, None);
@@ -248,6 +282,7 @@ impl LensbenchApp {
         if let Some((revision, result)) = self.analysis_worker.latest() {
             // Keep only results at least as new as what is shown.
             if self.analysis.as_ref().is_none_or(|a| a.revision <= revision) {
+                self.stats.analysed(revision, Instant::now());
                 match result {
                     Ok(a) => {
                         self.analysis = Some(a);
@@ -563,8 +598,8 @@ impl eframe::App for LensbenchApp {
                 if let Some(e) = &self.analysis_error {
                     ui.colored_label(egui::Color32::from_rgb(230, 90, 70), e);
                 }
-                if let Some(a) = &self.analysis {
-                    ui.label(format!("EFL {:.3} mm   f/{:.2}", a.first.efl_mm, a.first.f_number));
+                if let Ok(first) = self.first_order() {
+                    ui.label(format!("EFL {:.3} mm   f/{:.2}", first.efl_mm, first.f_number));
                 }
                 plots::analysis_ui(ui, &mut self.tab, self.analysis.as_ref());
             });

@@ -63,6 +63,9 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
                 });
         }
         Tab::Illumination => {
+            if !a.complete {
+                ui.weak("computing the illumination curve…");
+            }
             let ri: Vec<[f64; 2]> = a.illumination.iter().map(|p| [p.image_height_mm, p.relative]).collect();
             let vig: Vec<[f64; 2]> = a
                 .illumination

@@ -2,6 +2,7 @@
 //! one sample per pixel per pass, restarted on every new revision. Frames
 //! go to the UI as display-ready images; the UI thread never renders.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -16,6 +17,9 @@ use crate::render::scenes::{backdrop, default_scene, flat_field};
 use crate::render::texture::ImageTexture;
 
 use super::document::{SceneChoice, ViewSettings};
+
+/// The longest a render waits for the analysis's quick answer.
+pub const GATE_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
 
 /// Passes after which the render stops refining.
 const MAX_SPP: u32 = 1024;
@@ -62,24 +66,42 @@ pub struct Frame {
 pub struct RenderWorker {
     requests: Sender<RenderRequest>,
     frame: Arc<Mutex<Option<Arc<Frame>>>>,
+    /// The newest revision asked for: a pass of an older one stops early.
+    newest: Arc<AtomicU64>,
 }
 
 impl RenderWorker {
     /// Starts the thread; `wake` is called after each pass.
     #[must_use]
     pub fn start(wake: impl Fn() + Send + 'static) -> Self {
-        let (requests, inbox) = channel::<RenderRequest>();
-        let frame = Arc::new(Mutex::new(None));
-        let shared = Arc::clone(&frame);
-        std::thread::Builder::new()
-            .name("render".into())
-            .spawn(move || run(&inbox, &shared, &wake))
-            .ok();
-        Self { requests, frame }
+        Self::start_after(None, wake)
     }
 
-    /// Restarts the render for a new state.
+    /// Like [`Self::start`], but each new revision's render waits (up to
+    /// [`GATE_WAIT`]) until `gate` reaches that revision: the analysis
+    /// worker's quick answer goes first, so on a machine with few cores
+    /// the ray fans are not slowed by the render's first pass.
+    #[must_use]
+    pub fn start_after(gate: Option<Arc<AtomicU64>>, wake: impl Fn() + Send + 'static) -> Self {
+        let (requests, inbox) = channel::<RenderRequest>();
+        let frame = Arc::new(Mutex::new(None));
+        let newest = Arc::new(AtomicU64::new(0));
+        let (shared, latest) = (Arc::clone(&frame), Arc::clone(&newest));
+        std::thread::Builder::new()
+            .name("render".into())
+            .spawn(move || run(&inbox, &shared, &latest, gate.as_deref(), &wake))
+            .ok();
+        Self {
+            requests,
+            frame,
+            newest,
+        }
+    }
+
+    /// Restarts the render for a new state (a pass in flight for an older
+    /// one is abandoned).
     pub fn request(&self, request: RenderRequest) {
+        self.newest.fetch_max(request.revision, Ordering::SeqCst);
         self.requests.send(request).ok();
     }
 
@@ -94,12 +116,24 @@ impl RenderWorker {
 /// of the lens should not decode it again).
 type TextureCache = Option<(Arc<std::path::Path>, Arc<ImageTexture>)>;
 
-fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Arc<Frame>>>, wake: &dyn Fn()) {
+fn run(
+    inbox: &Receiver<RenderRequest>,
+    frame: &Mutex<Option<Arc<Frame>>>,
+    newest: &AtomicU64,
+    gate: Option<&AtomicU64>,
+    wake: &dyn Fn(),
+) {
     let Ok(mut request) = inbox.recv() else { return };
     let mut textures: TextureCache = None;
     loop {
         while let Ok(newer) = inbox.try_recv() {
             request = newer;
+        }
+        if let Some(gate) = gate {
+            let until = Instant::now() + GATE_WAIT;
+            while gate.load(Ordering::SeqCst) < request.revision && Instant::now() < until {
+                std::thread::sleep(std::time::Duration::from_micros(250));
+            }
         }
         match setup(&request, &mut textures) {
             Ok(mut renderer) => {
@@ -107,10 +141,12 @@ fn run(inbox: &Receiver<RenderRequest>, frame: &Mutex<Option<Arc<Frame>>>, wake:
                 // Refine until done or a newer request arrives.
                 loop {
                     let start = Instant::now();
-                    renderer.render_pass(1);
-                    let seconds = start.elapsed().as_secs_f64().max(1e-9);
-                    publish(frame, &request, &renderer, seconds, &picker);
-                    wake();
+                    let stale = || newest.load(Ordering::SeqCst) > request.revision;
+                    if renderer.render_pass_unless(1, &stale) {
+                        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+                        publish(frame, &request, &renderer, seconds, &picker);
+                        wake();
+                    }
                     match inbox.try_recv() {
                         Ok(newer) => {
                             request = newer;
@@ -220,5 +256,60 @@ fn publish(
             picker: Some(Arc::clone(picker)),
             requested_at: request.sent_at,
         }));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::library::default_lens;
+    use std::time::Duration;
+
+    fn request(revision: u64, width: usize) -> RenderRequest {
+        RenderRequest {
+            revision,
+            lens: default_lens(),
+            view: ViewSettings {
+                render_width: width,
+                ..ViewSettings::default()
+            },
+            sent_at: Instant::now(),
+        }
+    }
+
+    /// Polls until `done` holds for the newest frame.
+    fn until(worker: &RenderWorker, done: impl Fn(&Frame) -> bool) -> Arc<Frame> {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            if let Some(f) = worker.frame().filter(|f| done(f)) {
+                return f;
+            }
+            assert!(Instant::now() < deadline, "timed out");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+
+    #[test]
+    fn a_new_revision_restarts_the_render_and_old_frames_never_return() {
+        let worker = RenderWorker::start(|| {});
+        worker.request(request(1, 48));
+        until(&worker, |f| f.revision == 1 && f.spp >= 3);
+        worker.request(request(2, 40));
+        let fresh = until(&worker, |f| f.revision == 2);
+        assert!(fresh.spp <= 2, "the render restarted: {} spp", fresh.spp);
+        assert_eq!(fresh.width, 40);
+        for _ in 0..20 {
+            std::thread::sleep(Duration::from_millis(5));
+            assert_eq!(worker.frame().unwrap().revision, 2, "a stale frame came back");
+        }
+    }
+
+    #[test]
+    fn a_cancelled_pass_adds_nothing() {
+        let mut renderer = setup(&request(1, 32), &mut None).unwrap();
+        assert!(!renderer.render_pass_unless(1, &|| true));
+        assert_eq!(renderer.samples_per_pixel(), 0);
+        assert!(renderer.render_pass_unless(1, &|| false));
+        assert_eq!(renderer.samples_per_pixel(), 1);
     }
 }

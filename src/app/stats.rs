@@ -14,6 +14,8 @@ pub struct Stats {
     cpu_ms: VecDeque<f64>,
     pending: Option<(u64, Instant)>,
     previews_ms: VecDeque<f64>,
+    pending_analysis: Option<(u64, Instant)>,
+    analyses_ms: VecDeque<f64>,
     last_print: Option<Instant>,
 }
 
@@ -32,6 +34,8 @@ pub struct Summary {
     pub frame_cpu_max_ms: f64,
     /// Median time from an edit to its first preview on screen, ms.
     pub preview_median_ms: Option<f64>,
+    /// Median time from an edit to its ray fans and analyses, ms.
+    pub analysis_median_ms: Option<f64>,
     /// Frames in the window.
     pub frames: usize,
 }
@@ -68,6 +72,17 @@ impl Stats {
     /// An edit made revision `revision` at `at`.
     pub fn edited(&mut self, revision: u64, at: Instant) {
         self.pending = Some((revision, at));
+        self.pending_analysis = Some((revision, at));
+    }
+
+    /// The analysis of `revision` arrived `now`.
+    pub fn analysed(&mut self, revision: u64, now: Instant) {
+        if let Some((r, at)) = self.pending_analysis
+            && revision >= r
+        {
+            push(&mut self.analyses_ms, (now - at).as_secs_f64() * 1e3);
+            self.pending_analysis = None;
+        }
     }
 
     /// A frame of `revision` is on screen `now`.
@@ -83,14 +98,18 @@ impl Stats {
     /// The summary.
     #[must_use]
     pub fn summary(&self) -> Summary {
-        let mut previews: Vec<f64> = self.previews_ms.iter().copied().collect();
-        previews.sort_by(f64::total_cmp);
+        let median = |q: &VecDeque<f64>| {
+            let mut v: Vec<f64> = q.iter().copied().collect();
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied()
+        };
         Summary {
             ui_mean_ms: mean(&self.ui_ms),
             ui_max_ms: max(&self.ui_ms),
             frame_cpu_mean_ms: mean(&self.cpu_ms),
             frame_cpu_max_ms: max(&self.cpu_ms),
-            preview_median_ms: previews.get(previews.len() / 2).copied(),
+            preview_median_ms: median(&self.previews_ms),
+            analysis_median_ms: median(&self.analyses_ms),
             frames: self.ui_ms.len(),
         }
     }
@@ -99,12 +118,17 @@ impl Stats {
     #[must_use]
     pub fn line(&self) -> String {
         let s = self.summary();
-        let preview = s
-            .preview_median_ms
-            .map_or_else(|| "–".to_owned(), |ms| format!("{ms:.0} ms"));
+        let ms = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |ms| format!("{ms:.0} ms"));
         format!(
-            "UI frame {:.1} ms mean, {:.1} ms max; whole frame CPU {:.1} ms mean, {:.1} ms max (last {}); edit → preview {preview}",
-            s.ui_mean_ms, s.ui_max_ms, s.frame_cpu_mean_ms, s.frame_cpu_max_ms, s.frames
+            "UI frame {:.1} ms mean, {:.1} ms max; whole frame CPU {:.1} ms mean, {:.1} ms max (last {}); \
+             edit → fans {}, → 1-spp preview {}",
+            s.ui_mean_ms,
+            s.ui_max_ms,
+            s.frame_cpu_mean_ms,
+            s.frame_cpu_max_ms,
+            s.frames,
+            ms(s.analysis_median_ms),
+            ms(s.preview_median_ms)
         )
     }
 
@@ -138,6 +162,8 @@ mod tests {
         assert!((sum.ui_mean_ms - 4.0).abs() < 1e-9 && (sum.ui_max_ms - 6.0).abs() < 1e-9);
         assert!((sum.frame_cpu_mean_ms - 10.0).abs() < 1e-4);
         assert!((sum.preview_median_ms.unwrap() - 80.0).abs() < 1e-9);
-        assert!(s.line().contains("edit → preview 80 ms"));
+        s.analysed(5, t0 + Duration::from_millis(15));
+        assert!((s.summary().analysis_median_ms.unwrap() - 15.0).abs() < 1e-9);
+        assert!(s.line().contains("→ fans 15 ms, → 1-spp preview 80 ms"), "{}", s.line());
     }
 }

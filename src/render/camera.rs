@@ -123,8 +123,9 @@ impl LensCamera {
         // pupil imaging), by more than the bounds' margin across the whole
         // visible range.
         let edges: Vec<TraceSystem> = BAND_EDGES_UM.iter().map(|&l| TraceSystem::new(&lens, l)).collect();
+        // The bands are independent: one per rayon thread.
         let pupils = edges
-            .windows(2)
+            .par_windows(2)
             .map(|pair| {
                 ExitPupil::for_film_multi(
                     &[&pair[0], &pair[1]],

@@ -110,12 +110,27 @@ impl Renderer {
 
     /// Adds `spp` samples per pixel.
     pub fn render_pass(&mut self, spp: u32) {
+        self.render_pass_unless(spp, &|| false);
+    }
+
+    /// Adds `spp` samples per pixel unless `cancel` turns true while the
+    /// rows are rendered (it is polled before each row, from the worker
+    /// threads); a cancelled pass adds nothing and returns false. This is
+    /// how an interactive render drops a pass that an edit made stale
+    /// instead of finishing it.
+    pub fn render_pass_unless(&mut self, spp: u32, cancel: &(dyn Fn() -> bool + Sync)) -> bool {
         let first = self.film.samples_per_pixel();
-        let rows: Vec<Vec<DVec3>> = (0..self.settings.height)
+        let rows: Option<Vec<Vec<DVec3>>> = (0..self.settings.height)
             .into_par_iter()
-            .map(|y| self.render_row(y, first, spp))
+            .map(|y| (!cancel()).then(|| self.render_row(y, first, spp)))
             .collect();
-        self.film.add_pass(&rows, spp);
+        match rows {
+            Some(rows) => {
+                self.film.add_pass(&rows, spp);
+                true
+            }
+            None => false,
+        }
     }
 
     /// One row's XYZ sums for samples first..first + spp.
