@@ -54,28 +54,45 @@ fn ui_frame(c: &mut Criterion) {
     );
 }
 
+/// Times `iters` radius edits (alternating, so each is a new revision)
+/// from the edit to `arrived`.
+fn time_edits(
+    harness: &mut Harness<'_, LensbenchApp>,
+    iters: u64,
+    arrived: impl Fn(&mut Harness<'_, LensbenchApp>),
+) -> Duration {
+    let base = default_lens();
+    let mut total = Duration::ZERO;
+    for k in 0..iters {
+        let mut lens = base.clone();
+        lens.surfaces[0].radius_mm += if k % 2 == 0 { 0.5 } else { -0.5 };
+        let start = Instant::now();
+        harness.state_mut().edit_lens(lens).expect("a valid edit");
+        harness.step();
+        arrived(harness);
+        total += start.elapsed();
+    }
+    total
+}
+
+/// Steps until the analysis of the newest revision is in: the app reads
+/// it from a channel each frame, so step every 0.5 ms (the figure is the
+/// worker's time plus at most one frame).
+fn until_analysis(harness: &mut Harness<'_, LensbenchApp>) {
+    let revision = harness.state().document().revision();
+    while harness.state().analysis().is_none_or(|a| a.revision != revision) {
+        std::thread::sleep(Duration::from_micros(500));
+        harness.step();
+    }
+}
+
 fn edit_to_preview(c: &mut Criterion) {
     let mut harness = app();
     until_preview(&mut harness);
-    let base = default_lens();
-    let mut flip = false;
     let mut group = c.benchmark_group("edit to 1-spp preview (default lens, 360 px wide)");
     group.sample_size(20);
     group.bench_function("radius edit", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let mut lens = base.clone();
-                flip = !flip;
-                lens.surfaces[0].radius_mm += if flip { 0.5 } else { -0.5 };
-                let start = Instant::now();
-                harness.state_mut().edit_lens(lens).expect("a valid edit");
-                harness.step();
-                until_preview(&mut harness);
-                total += start.elapsed();
-            }
-            total
-        });
+        b.iter_custom(|iters| time_edits(&mut harness, iters, until_preview));
     });
     group.finish();
 }
@@ -83,32 +100,10 @@ fn edit_to_preview(c: &mut Criterion) {
 fn edit_to_analysis(c: &mut Criterion) {
     let mut harness = app();
     until_preview(&mut harness);
-    let base = default_lens();
-    let mut flip = false;
     let mut group = c.benchmark_group("edit to ray fans and analyses (default lens)");
     group.sample_size(20);
     group.bench_function("radius edit", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            for _ in 0..iters {
-                let mut lens = base.clone();
-                flip = !flip;
-                lens.surfaces[0].radius_mm += if flip { 0.5 } else { -0.5 };
-                let start = Instant::now();
-                harness.state_mut().edit_lens(lens).expect("a valid edit");
-                harness.step();
-                let revision = harness.state().document().revision();
-                // The analysis reaches the app through a channel it reads
-                // each frame: step every 0.5 ms, so the figure is the
-                // worker's time plus at most one frame.
-                while harness.state().analysis().is_none_or(|a| a.revision != revision) {
-                    std::thread::sleep(Duration::from_micros(500));
-                    harness.step();
-                }
-                total += start.elapsed();
-            }
-            total
-        });
+        b.iter_custom(|iters| time_edits(&mut harness, iters, until_analysis));
     });
     group.finish();
 }
