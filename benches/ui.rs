@@ -54,8 +54,8 @@ fn ui_frame(c: &mut Criterion) {
     );
 }
 
-/// Times `iters` radius edits (alternating, so each is a new revision)
-/// from the edit to `arrived`.
+/// Times `iters` radius edits (each toggles surface 1's radius, so each
+/// is a new revision) from the edit to `arrived`.
 fn time_edits(
     harness: &mut Harness<'_, LensbenchApp>,
     iters: u64,
@@ -63,9 +63,12 @@ fn time_edits(
 ) -> Duration {
     let base = default_lens();
     let mut total = Duration::ZERO;
-    for k in 0..iters {
+    for _ in 0..iters {
         let mut lens = base.clone();
-        lens.surfaces[0].radius_mm += if k % 2 == 0 { 0.5 } else { -0.5 };
+        let now = harness.state().document().state().lens.surfaces[0].radius_mm;
+        if now == base.surfaces[0].radius_mm {
+            lens.surfaces[0].radius_mm += 0.5;
+        }
         let start = Instant::now();
         harness.state_mut().edit_lens(lens).expect("a valid edit");
         harness.step();
