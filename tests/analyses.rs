@@ -83,6 +83,7 @@ fn fisheye_follows_f_theta_not_f_tan_theta() {
 fn fan(an: &Analyzer, field_deg: f64, axis: FanAxis) -> Vec<(f64, f64)> {
     let spec = FanSpec {
         field_rad: field_deg.to_radians(),
+        object_distance_mm: None,
         axis,
         rays: 21,
         image_z_mm: an.paraxial_focus_z_mm(),
@@ -193,4 +194,56 @@ fn colour_matches_first_order_at_f_and_c() {
     let an = Analyzer::new(&dat, D).unwrap();
     let none = chromatic_aberration(&dat, &an, 10f64.to_radians()).unwrap();
     assert_eq!((none.longitudinal_mm, none.lateral_mm), (0.0, 0.0));
+}
+
+/// A fan of the default lens's field `field_deg` for an object plane
+/// `object_mm` in front of it, on the plane `image_z_mm`.
+fn fan_at(an: &Analyzer, field_deg: f64, object_mm: Option<f64>, image_z_mm: f64) -> Vec<f64> {
+    let spec = FanSpec {
+        field_rad: field_deg.to_radians(),
+        object_distance_mm: object_mm,
+        axis: FanAxis::Tangential,
+        rays: 21,
+        image_z_mm,
+        reference_mm: None,
+        clip: false,
+    };
+    ray_fan(an, spec)
+        .unwrap()
+        .points
+        .iter()
+        .map(|p| p.error_mm.expect("unclipped ray"))
+        .collect()
+}
+
+#[test]
+fn finite_object_fans_approach_the_infinite_ones_and_focus_where_the_lens_focuses() {
+    use lensbench::optics::analysis::chief_of;
+    use lensbench::optics::focus::focus_with;
+    let an = Analyzer::new(&default_lens(), D).unwrap();
+    let z_inf = an.paraxial_focus_z_mm();
+    // A distant object plane (10 km) gives the infinite fan: its image
+    // lies f^2 / d = 0.25 um behind, which moves the fan by less than 0.1 um.
+    let far = fan_at(&an, 10.0, Some(1e7), z_inf);
+    let inf = fan_at(&an, 10.0, None, z_inf);
+    for (a, b) in far.iter().zip(&inf) {
+        assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+    }
+    // At 0.5 m the image moves back: on the plane the lens focuses that
+    // object on, the axial fan is far tighter than on the infinity focus.
+    let focus = focus_with(&an, Some(0.5)).unwrap();
+    let d = focus.object_distance_mm.unwrap();
+    let z_near = an.system.last_vertex_z_mm() + focus.film_distance_mm;
+    let spread = |f: &[f64]| f.iter().map(|e| e * e).sum::<f64>().sqrt();
+    let on_focus = spread(&fan_at(&an, 0.0, Some(d), z_near));
+    let on_infinity = spread(&fan_at(&an, 0.0, Some(d), z_inf));
+    assert!(on_focus * 5.0 < on_infinity, "{on_focus} vs {on_infinity}");
+    // A small field's chief ray lands at the paraxial image of its object
+    // point: height = magnification x object height.
+    let z_paraxial = an.system.last_vertex_z_mm() + focus.paraxial_film_distance_mm;
+    let field = 1f64.to_radians();
+    let (_, h) = chief_of(&an, field, Some(d), z_paraxial).unwrap();
+    let y_object = -(d + an.first.entrance_pupil_position_mm) * field.tan();
+    let expected = focus.magnification * y_object;
+    assert!((h - expected).abs() < 2e-3 * expected.abs(), "{h} vs {expected}");
 }

@@ -8,9 +8,8 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 
 use glam::DVec2;
 
-use crate::optics::aim::ObjectPoint;
 use crate::optics::analysis::fan::{FanAxis, FanSpec, RayFan, ray_fan};
-use crate::optics::analysis::{Analyzer, chief_ray, distortion_curve, max_field_rad, spot_diagram};
+use crate::optics::analysis::{Analyzer, chief_of, distortion_curve, max_field_rad, object_point, spot_diagram_of};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
@@ -53,11 +52,13 @@ pub struct Analysis {
     pub focus: Focus,
     /// The three field angles, degrees.
     pub fields_deg: [f64; 3],
-    /// Tangential and sagittal fans per field, for F, d, C.
+    /// Tangential and sagittal fans per field, for F, d, C, of the focused
+    /// object plane on the focused film.
     pub fans: Vec<(usize, f64, RayFan, RayFan)>,
     /// (field deg, distortion %).
     pub distortion: Vec<[f64; 2]>,
-    /// Spot diagrams at the film for the three fields (design wavelength):
+    /// Spot diagrams on the focused film for the three fields of the
+    /// focused object plane (design wavelength):
     /// points relative to the centroid in um, and the RMS radius in um.
     pub spots: Vec<(Vec<[f64; 2]>, f64)>,
     /// Relative illumination and vignetting (empty until `complete`).
@@ -101,15 +102,15 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
     let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
     let focus = focus_with(&an, Some(request.view.focus_m))?;
     let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
-    // Fans and spots are for an object at infinity, on the lens's own best
-    // focus for it (the usual design conjugate); the drawing and the render
-    // use the focused film.
-    let image_z_mm = an.system.last_vertex_z_mm() + focus_with(&an, None)?.film_distance_mm;
+    // Fans, spots and the drawn rays are for the object plane the lens is
+    // focused on, on the focused film: what the render shows.
+    let object = focus.object_distance_mm;
+    let image_z_mm = film_z_mm;
     let half = max_field_rad(&an, lens.film.half_diagonal_mm());
     let fields = [0.0, 0.7 * half, half];
     let primary: Vec<f64> = fields
         .iter()
-        .map(|&f| chief_ray(&an, f, image_z_mm).map_or(0.0, |c| c.image_height_mm))
+        .map(|&f| chief_of(&an, f, object, image_z_mm).map_or(0.0, |(_, h)| h))
         .collect();
     let mut fans = Vec::new();
     for wavelength in [F_LINE_UM, lens.design_wavelength_um, C_LINE_UM] {
@@ -119,6 +120,7 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
         for (k, &field) in fields.iter().enumerate() {
             let spec = |axis| FanSpec {
                 field_rad: field,
+                object_distance_mm: object,
                 axis,
                 rays: 31,
                 image_z_mm,
@@ -140,9 +142,9 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
     let spots = fields
         .iter()
         .map(|&f| {
-            let spot = spot_diagram(
+            let spot = spot_diagram_of(
                 &an,
-                f,
+                object_point(&an, f, object),
                 image_z_mm,
                 8,
                 TraceOptions {
@@ -158,7 +160,7 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
             (points, spot.rms_radius_mm * 1e3)
         })
         .collect();
-    let rays = drawn_rays(&an, &fields, film_z_mm);
+    let rays = drawn_rays(&an, &fields, object, film_z_mm);
     Ok(Analysis {
         revision: request.revision,
         first: an.first.clone(),
@@ -176,12 +178,12 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
 
 /// Meridional fans of real rays from the three fields for the drawing:
 /// they stop where they are blocked.
-fn drawn_rays(an: &Analyzer, fields: &[f64; 3], film_z_mm: f64) -> Vec<DrawnRay> {
+fn drawn_rays(an: &Analyzer, fields: &[f64; 3], object_mm: Option<f64>, film_z_mm: f64) -> Vec<DrawnRay> {
     let aimer = an.aimer();
     let stop = an.model.stop_semi_aperture_mm;
     let mut out = Vec::new();
     for (k, &field) in fields.iter().enumerate() {
-        let object = ObjectPoint::AtInfinity { field_rad: field };
+        let object = object_point(an, field, object_mm);
         let mut guess = None;
         for i in 0..7 {
             let p = -1.0 + 2.0 * f64::from(i) / 6.0;

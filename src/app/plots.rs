@@ -49,7 +49,11 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
         return;
     };
     if matches!(tab, Tab::Fans | Tab::Spots) {
-        ui.weak("object at infinity, best focus; F (blue), d (green), C (red)");
+        let object = a.focus.object_distance_mm.map_or_else(
+            || "object at infinity".to_owned(),
+            |d| format!("object {:.3} m in front of the lens", d * 1e-3),
+        );
+        ui.weak(format!("{object}, on the focused film; F (blue), d (green), C (red)"));
     }
     match tab {
         Tab::Fans => fans_ui(ui, a),

@@ -65,7 +65,20 @@ impl<'a> Aimer<'a> {
                     direction: d,
                 }
             }
-            ObjectPoint::At { position_mm } => Ray::new(position_mm, at_vertex - position_mm),
+            ObjectPoint::At { position_mm } => {
+                // Start on the same line just in front of the lens: an
+                // origin kilometres away would cost the intersections
+                // their precision.
+                let ray = Ray::new(position_mm, at_vertex - position_mm);
+                if position_mm.z < self.start_z_mm && ray.direction.z > 0.0 {
+                    Ray {
+                        origin: at_vertex + ray.direction * (self.start_z_mm / ray.direction.z),
+                        direction: ray.direction,
+                    }
+                } else {
+                    ray
+                }
+            }
         }
     }
 
@@ -110,21 +123,25 @@ impl<'a> Aimer<'a> {
         newton_2d(|e| self.stop_point(object, e).map(|p| p - target), start)
     }
 
-    /// Like [`Self::aim`], for a ray at infinity, walking the field angle up
-    /// from the axis when the direct solve fails (wide-angle lenses, where
-    /// the paraxial guess is far off).
+    /// Like [`Self::aim`], walking the field up from the axis when the
+    /// direct solve fails (wide-angle lenses, where the paraxial guess is
+    /// far off): the field angle at infinity, the point's height off the
+    /// axis for a finite object.
     #[must_use]
     pub fn aim_with_continuation(&self, object: ObjectPoint, target: DVec2) -> Option<DVec2> {
         if let Some(hit) = self.aim(object, target, None) {
             return Some(hit);
         }
-        let ObjectPoint::AtInfinity { field_rad } = object else {
-            return None;
-        };
         let mut guess = None;
         for k in 1..=CONTINUATION_STEPS {
-            let step = ObjectPoint::AtInfinity {
-                field_rad: field_rad * k as f64 / CONTINUATION_STEPS as f64,
+            let t = k as f64 / CONTINUATION_STEPS as f64;
+            let step = match object {
+                ObjectPoint::AtInfinity { field_rad } => ObjectPoint::AtInfinity {
+                    field_rad: field_rad * t,
+                },
+                ObjectPoint::At { position_mm } => ObjectPoint::At {
+                    position_mm: DVec3::new(position_mm.x * t, position_mm.y * t, position_mm.z),
+                },
             };
             guess = Some(self.aim(step, target, guess)?);
         }

@@ -45,8 +45,10 @@ pub struct RayFan {
 /// Settings of a fan.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FanSpec {
-    /// Field angle, radians (object at infinity).
+    /// Field angle, radians (see [`super::object_point`]).
     pub field_rad: f64,
+    /// Object plane in front of the first vertex, mm; None: at infinity.
+    pub object_distance_mm: Option<f64>,
     /// Which pupil axis.
     pub axis: FanAxis,
     /// Number of rays (at least 3; odd puts one on the chief ray).
@@ -60,14 +62,50 @@ pub struct FanSpec {
     pub clip: bool,
 }
 
+/// The chief ray of field `field_rad` for an object plane
+/// `object_distance_mm` in front of the lens (None: infinity): aimed at the
+/// stop centre, traced unclipped to the plane z = `image_z_mm`. Returns its
+/// entry point (the aimer's parameter) and its image height, mm.
+pub fn chief_of(
+    analyzer: &Analyzer,
+    field_rad: f64,
+    object_distance_mm: Option<f64>,
+    image_z_mm: f64,
+) -> Result<(DVec2, f64), LensError> {
+    let object = super::object_point(analyzer, field_rad, object_distance_mm);
+    if let ObjectPoint::AtInfinity { field_rad } = object {
+        let chief = chief_ray(analyzer, field_rad, image_z_mm)?;
+        return Ok((chief.entry_mm, chief.image_height_mm));
+    }
+    let fail = |reason: &str| LensError::NoChiefRay {
+        field_deg: field_rad.to_degrees(),
+        reason: reason.to_owned(),
+    };
+    let aimer = analyzer.aimer();
+    let entry = aimer
+        .aim_with_continuation(object, DVec2::ZERO)
+        .ok_or_else(|| fail("ray aiming did not converge"))?;
+    match analyzer
+        .system
+        .trace(aimer.ray_through(object, entry), TraceOptions::GEOMETRIC)
+    {
+        Outcome::Passed { ray, .. } => {
+            let hit = ray
+                .at_z(image_z_mm)
+                .ok_or_else(|| fail("the ray leaves parallel to the image plane"))?;
+            Ok((entry, hit.y))
+        }
+        Outcome::Blocked { surface, reason } => Err(fail(&format!("blocked at surface {surface} ({reason:?})"))),
+    }
+}
+
 /// Traces a ray fan. Rays are aimed at points of the real stop.
 pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> {
-    let chief = chief_ray(analyzer, spec.field_rad, spec.image_z_mm)?;
-    let reference = spec.reference_mm.unwrap_or(DVec2::new(0.0, chief.image_height_mm));
     let aimer = analyzer.aimer();
-    let object = ObjectPoint::AtInfinity {
-        field_rad: spec.field_rad,
-    };
+    let object = super::object_point(analyzer, spec.field_rad, spec.object_distance_mm);
+    let (chief_entry_mm, chief_height_mm) =
+        chief_of(analyzer, spec.field_rad, spec.object_distance_mm, spec.image_z_mm)?;
+    let reference = spec.reference_mm.unwrap_or(DVec2::new(0.0, chief_height_mm));
     let stop_radius = analyzer.model.stop_semi_aperture_mm;
     let options = if spec.clip {
         TraceOptions {
@@ -78,7 +116,7 @@ pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> 
         TraceOptions::GEOMETRIC
     };
     let n = spec.rays.max(3);
-    let mut guess = Some(chief.entry_mm);
+    let mut guess = Some(chief_entry_mm);
     let points = (0..n)
         .map(|i| {
             let pupil = -1.0 + 2.0 * i as f64 / (n - 1) as f64;

@@ -89,8 +89,26 @@ pub fn spot_diagram(
     rings: usize,
     options: TraceOptions,
 ) -> SpotDiagram {
+    spot_diagram_of(
+        analyzer,
+        ObjectPoint::AtInfinity { field_rad },
+        image_z_mm,
+        rings,
+        options,
+    )
+}
+
+/// Spot diagram of any object point (see [`super::object_point`]), rays
+/// aimed at the real stop (uniformly filled), on the plane z = `image_z_mm`.
+#[must_use]
+pub fn spot_diagram_of(
+    analyzer: &Analyzer,
+    object: ObjectPoint,
+    image_z_mm: f64,
+    rings: usize,
+    options: TraceOptions,
+) -> SpotDiagram {
     let aimer = analyzer.aimer();
-    let object = ObjectPoint::AtInfinity { field_rad };
     let stop_radius = analyzer.model.stop_semi_aperture_mm;
     let chief = aimer.aim_with_continuation(object, DVec2::ZERO);
     let spokes = 4 * rings.max(1);
