@@ -80,17 +80,21 @@ fn fisheye_follows_f_theta_not_f_tan_theta() {
     assert!(f_theta.abs() < 5.0, "close to equidistant: {f_theta}");
 }
 
-fn fan(an: &Analyzer, field_deg: f64, axis: FanAxis) -> Vec<(f64, f64)> {
-    let spec = FanSpec {
+/// An unclipped 21-ray fan.
+fn spec(field_deg: f64, object_distance_mm: Option<f64>, axis: FanAxis, image_z_mm: f64) -> FanSpec {
+    FanSpec {
         field_rad: field_deg.to_radians(),
-        object_distance_mm: None,
+        object_distance_mm,
         axis,
         rays: 21,
-        image_z_mm: an.paraxial_focus_z_mm(),
+        image_z_mm,
         reference_mm: None,
         clip: false,
-    };
-    ray_fan(an, spec)
+    }
+}
+
+fn fan(an: &Analyzer, field_deg: f64, axis: FanAxis) -> Vec<(f64, f64)> {
+    ray_fan(an, spec(field_deg, None, axis, an.paraxial_focus_z_mm()))
         .unwrap()
         .points
         .iter()
@@ -199,16 +203,7 @@ fn colour_matches_first_order_at_f_and_c() {
 /// A fan of the default lens's field `field_deg` for an object plane
 /// `object_mm` in front of it, on the plane `image_z_mm`.
 fn fan_at(an: &Analyzer, field_deg: f64, object_mm: Option<f64>, image_z_mm: f64) -> Vec<f64> {
-    let spec = FanSpec {
-        field_rad: field_deg.to_radians(),
-        object_distance_mm: object_mm,
-        axis: FanAxis::Tangential,
-        rays: 21,
-        image_z_mm,
-        reference_mm: None,
-        clip: false,
-    };
-    ray_fan(an, spec)
+    ray_fan(an, spec(field_deg, object_mm, FanAxis::Tangential, image_z_mm))
         .unwrap()
         .points
         .iter()
