@@ -26,11 +26,37 @@ fn cross_section_and_table_snapshot() {
     let lens = default_lens();
     let analysis = default_analysis();
     let mut harness = Harness::builder().with_size([620.0, 640.0]).wgpu().build_ui(move |ui| {
-        cross_section::cross_section_ui(ui, &lens, Some(&analysis), Some(5));
+        cross_section::cross_section_ui(ui, &lens, Some(&analysis), Some(5), cross_section::RayColour::ByField);
         table::table_ui(ui, &lens, Some(5), None);
     });
     harness.run();
     harness.snapshot("lens_panel");
+}
+
+#[test]
+fn cross_section_by_wavelength_snapshot() {
+    let lens = default_lens();
+    let analysis = default_analysis();
+    // The same object rays at F and C land apart from the d ones.
+    let end = |l: f64| {
+        analysis
+            .rays
+            .iter()
+            .filter(|r| r.field == 2 && r.reached_film && (r.wavelength_um - l).abs() < 1e-9)
+            .map(|r| r.points.last().unwrap().y)
+            .next()
+            .unwrap()
+    };
+    let (f, d) = (
+        end(lensbench::optics::medium::F_LINE_UM),
+        end(lens.design_wavelength_um),
+    );
+    assert!((f - d).abs() > 1e-4, "lateral colour at the film: {f} vs {d}");
+    let mut harness = Harness::builder().with_size([620.0, 360.0]).wgpu().build_ui(move |ui| {
+        cross_section::cross_section_ui(ui, &lens, Some(&analysis), None, cross_section::RayColour::ByWavelength);
+    });
+    harness.run();
+    harness.snapshot("lens_by_wavelength");
 }
 
 #[test]
@@ -396,4 +422,27 @@ fn save_writes_the_opened_ron_file_and_remembers_it() {
     harness.run_steps(2);
     assert!(harness.query_by_label("mine.ron").is_some());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_invalid_edit_is_refused_at_its_row_and_the_lens_kept() {
+    let mut harness = app();
+    // Surface 1's clear semi-aperture: the third spin button of row 1.
+    harness
+        .get_all_by_role(egui::accesskit::Role::SpinButton)
+        .nth(2)
+        .unwrap()
+        .click();
+    harness.step();
+    harness
+        .get_all_by_role(egui::accesskit::Role::TextInput)
+        .next()
+        .unwrap()
+        .type_text("100");
+    harness.key_press(egui::Key::Enter);
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens, default_lens());
+    assert!(harness.query_by_label("! refused").is_some());
+    assert!(harness.query_by_label_contains("edit of surface 1 refused").is_some());
+    assert!(!harness.state().document().dirty());
 }

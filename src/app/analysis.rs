@@ -14,7 +14,7 @@ use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
-use crate::optics::trace::{Outcome, TraceOptions};
+use crate::optics::trace::{Outcome, Ray, TraceOptions, TraceSystem};
 use crate::optics::{FirstOrder, Lens, LensError};
 
 use super::document::ViewSettings;
@@ -39,6 +39,9 @@ pub struct DrawnRay {
     pub field: usize,
     /// True when it reached the film.
     pub reached_film: bool,
+    /// Its wavelength: the design wavelength, or F or C (the same object
+    /// ray traced at the ends of the visible, for colour by wavelength).
+    pub wavelength_um: f64,
 }
 
 /// Everything the panels draw, for one revision.
@@ -160,7 +163,7 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
             (points, spot.rms_radius_mm * 1e3)
         })
         .collect();
-    let rays = drawn_rays(&an, &fields, object, film_z_mm);
+    let rays = drawn_rays(&lens, &an, &fields, object, film_z_mm);
     Ok(Analysis {
         revision: request.revision,
         first: an.first.clone(),
@@ -178,8 +181,12 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
 
 /// Meridional fans of real rays from the three fields for the drawing:
 /// they stop where they are blocked.
-fn drawn_rays(an: &Analyzer, fields: &[f64; 3], object_mm: Option<f64>, film_z_mm: f64) -> Vec<DrawnRay> {
+fn drawn_rays(lens: &Lens, an: &Analyzer, fields: &[f64; 3], object_mm: Option<f64>, film_z_mm: f64) -> Vec<DrawnRay> {
     let aimer = an.aimer();
+    let colours = [F_LINE_UM, C_LINE_UM].map(|l| (l, TraceSystem::new(lens, l)));
+    let systems: Vec<(f64, &TraceSystem)> = std::iter::once((lens.design_wavelength_um, &an.system))
+        .chain(colours.iter().map(|(l, s)| (*l, s)))
+        .collect();
     let stop = an.model.stop_semi_aperture_mm;
     let mut out = Vec::new();
     for (k, &field) in fields.iter().enumerate() {
@@ -191,35 +198,48 @@ fn drawn_rays(an: &Analyzer, fields: &[f64; 3], object_mm: Option<f64>, film_z_m
                 continue;
             };
             guess = Some(entry);
-            let (path, outcome) = an
-                .system
-                .trace_path(aimer.ray_through(object, entry), TraceOptions::PHYSICAL);
-            let mut points: Vec<DVec2> = path.iter().map(|p| DVec2::new(p.z, p.y)).collect();
-            let reached_film = matches!(outcome, Outcome::Passed { .. });
-            if let Outcome::Passed { ray, .. } = outcome
-                && let Some(end) = ray.at_z(film_z_mm)
-            {
-                points.push(DVec2::new(end.z, end.y));
+            for &(wavelength_um, system) in &systems {
+                out.push(drawn_ray(
+                    system,
+                    aimer.ray_through(object, entry),
+                    film_z_mm,
+                    k,
+                    wavelength_um,
+                ));
             }
-            // Start the drawing a little in front of the first surface.
-            if let (Some(first), Some(second)) = (points.first().copied(), points.get(1).copied()) {
-                let dir = (second - first).normalize_or_zero();
-                let start_z = -0.15 * film_z_mm.abs().max(10.0);
-                let t = if dir.x.abs() > 1e-9 {
-                    (start_z - second.x) / dir.x
-                } else {
-                    0.0
-                };
-                points[0] = second + dir * t;
-            }
-            out.push(DrawnRay {
-                points,
-                field: k,
-                reached_film,
-            });
         }
     }
     out
+}
+
+/// One ray traced for the drawing, from in front of the lens to the film
+/// or to where it is blocked.
+fn drawn_ray(system: &TraceSystem, ray: Ray, film_z_mm: f64, field: usize, wavelength_um: f64) -> DrawnRay {
+    let (path, outcome) = system.trace_path(ray, TraceOptions::PHYSICAL);
+    let mut points: Vec<DVec2> = path.iter().map(|p| DVec2::new(p.z, p.y)).collect();
+    let reached_film = matches!(outcome, Outcome::Passed { .. });
+    if let Outcome::Passed { ray, .. } = outcome
+        && let Some(end) = ray.at_z(film_z_mm)
+    {
+        points.push(DVec2::new(end.z, end.y));
+    }
+    // Start the drawing a little in front of the first surface.
+    if let (Some(first), Some(second)) = (points.first().copied(), points.get(1).copied()) {
+        let dir = (second - first).normalize_or_zero();
+        let start_z = -0.15 * film_z_mm.abs().max(10.0);
+        let t = if dir.x.abs() > 1e-9 {
+            (start_z - second.x) / dir.x
+        } else {
+            0.0
+        };
+        points[0] = second + dir * t;
+    }
+    DrawnRay {
+        points,
+        field,
+        reached_film,
+        wavelength_um,
+    }
 }
 
 /// The worker thread: takes requests, drops all but the newest, computes,

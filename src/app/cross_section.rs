@@ -18,6 +18,24 @@ pub const FIELD_COLOURS: [Color32; 3] = [
     Color32::from_rgb(220, 60, 50),
 ];
 
+/// How the drawn rays are coloured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RayColour {
+    /// Design-wavelength rays, one colour per field (axis, 0.7, full).
+    #[default]
+    ByField,
+    /// The same object rays at F, d and C (blue, green, red): the colour
+    /// spread through the lens.
+    ByWavelength,
+}
+
+/// Colours of F, d and C.
+pub const WAVELENGTH_COLOURS: [Color32; 3] = [
+    Color32::from_rgb(70, 110, 240),
+    Color32::from_rgb(60, 170, 70),
+    Color32::from_rgb(220, 60, 50),
+];
+
 /// What the drawing asks of the document.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CrossSectionAction {
@@ -86,6 +104,7 @@ pub fn cross_section_ui(
     lens: &Lens,
     analysis: Option<&Analysis>,
     selected: Option<usize>,
+    colour: RayColour,
 ) -> CrossSectionAction {
     let size = Vec2::new(
         ui.available_width(),
@@ -165,9 +184,16 @@ pub fn cross_section_ui(
         Stroke::new(0.5, Color32::DARK_GRAY),
     );
     if let Some(a) = analysis {
+        let design = lens.design_wavelength_um;
         for ray in &a.rays {
+            let colour = match colour {
+                RayColour::ByField if (ray.wavelength_um - design).abs() > 1e-9 => continue,
+                RayColour::ByField => FIELD_COLOURS[ray.field.min(2)],
+                RayColour::ByWavelength if (ray.wavelength_um - design).abs() < 1e-9 => WAVELENGTH_COLOURS[1],
+                RayColour::ByWavelength if ray.wavelength_um < design => WAVELENGTH_COLOURS[0],
+                RayColour::ByWavelength => WAVELENGTH_COLOURS[2],
+            };
             let points: Vec<Pos2> = ray.points.iter().map(|p| view.pos(*p)).collect();
-            let colour = FIELD_COLOURS[ray.field.min(2)];
             let colour = if ray.reached_film {
                 colour
             } else {

@@ -67,7 +67,9 @@ pub struct LensbenchApp {
     render_worker: RenderWorker,
     analysis: Option<Analysis>,
     analysis_error: Option<String>,
-    edit_error: Option<String>,
+    /// Why the last edit was refused, and the surface (0-based) it was
+    /// an edit of, for the table to show the message at that row.
+    edit_error: Option<(Option<usize>, String)>,
     sent_revision: u64,
     selected: Option<usize>,
     tab: Tab,
@@ -91,6 +93,8 @@ pub struct LensbenchApp {
     catalog: Arc<GlassCatalog>,
     /// The material picker, while open.
     picker: Option<MaterialPicker>,
+    /// How the drawing colours its rays.
+    ray_colour: cross_section::RayColour,
     stats: Stats,
     show_stats: bool,
     /// The newest frame revision already counted as shown.
@@ -161,6 +165,7 @@ impl LensbenchApp {
             persisted,
             catalog,
             picker: None,
+            ray_colour: cross_section::RayColour::ByField,
             stats: Stats::default(),
             show_stats: options.stats,
             shown_revision: 0,
@@ -468,21 +473,36 @@ impl LensbenchApp {
     }
 
     fn apply_lens_edit(&mut self, lens: Lens, gesture: Option<u64>) {
+        let row = edited_row(&self.doc.state().lens, &lens);
         match self.doc.edit_lens_in(lens, gesture) {
             Ok(()) => self.edit_error = None,
-            Err(e) => self.edit_error = Some(e.to_string()),
+            Err(e) => self.edit_error = Some((row, e.to_string())),
         }
     }
 
     fn lens_panel(&mut self, ui: &mut Ui) {
         let lens = self.doc.state().lens.clone();
-        match cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected) {
+        ui.horizontal(|ui| {
+            ui.label("rays by");
+            ui.radio_value(&mut self.ray_colour, cross_section::RayColour::ByField, "field");
+            ui.radio_value(
+                &mut self.ray_colour,
+                cross_section::RayColour::ByWavelength,
+                "wavelength (F, d, C)",
+            );
+        });
+        match cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected, self.ray_colour) {
             CrossSectionAction::Select(i) => self.selected = Some(i),
             CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(lens, Some(gesture)),
             CrossSectionAction::None => {}
         }
         egui::ScrollArea::vertical().show(ui, |ui| {
-            match table::table_ui(ui, &lens, self.selected, self.edit_error.as_deref()) {
+            match table::table_ui(
+                ui,
+                &lens,
+                self.selected,
+                self.edit_error.as_ref().map(|(row, e)| (*row, e.as_str())),
+            ) {
                 TableAction::Edit { lens, gesture } => self.apply_lens_edit(lens, gesture),
                 TableAction::Select(i) => self.selected = Some(i),
                 TableAction::PickMaterial(i) => {
@@ -493,7 +513,7 @@ impl LensbenchApp {
                         lens.design_wavelength_um,
                     ));
                 }
-                TableAction::Refused(why) => self.edit_error = Some(why),
+                TableAction::Refused(why) => self.edit_error = Some((self.selected, why)),
                 TableAction::None => {}
             }
         });
@@ -568,6 +588,15 @@ impl LensbenchApp {
             ui.monospace(self.stats.line());
         }
     }
+}
+
+/// The first surface where `edited` differs from `current` (None when
+/// only lens-wide settings differ).
+fn edited_row(current: &Lens, edited: &Lens) -> Option<usize> {
+    let n = current.surfaces.len().min(edited.surfaces.len());
+    (0..n)
+        .find(|&i| current.surfaces[i] != edited.surfaces[i])
+        .or((current.surfaces.len() != edited.surfaces.len()).then_some(n.saturating_sub(1)))
 }
 
 impl eframe::App for LensbenchApp {

@@ -32,13 +32,23 @@ fn gesture(r: &Response) -> Option<u64> {
     (r.dragged() || r.drag_stopped()).then(|| r.id.value())
 }
 
-/// Draws the table for `lens`; `error` is shown under it.
-pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option<&str>) -> TableAction {
+/// The colour of refusals.
+const ERROR: egui::Color32 = egui::Color32::from_rgb(230, 90, 70);
+
+/// Draws the table for `lens`. `error` is a refused edit's message and the
+/// row it was an edit of: marked at the end of that row, spelled out
+/// under the table.
+pub fn table_ui(
+    ui: &mut Ui,
+    lens: &Lens,
+    selected: Option<usize>,
+    error: Option<(Option<usize>, &str)>,
+) -> TableAction {
     let mut action = TableAction::None;
     let mut edited = lens.clone();
     let mut changed: Option<Option<u64>> = None;
     let mut stop_changed = false;
-    Grid::new("prescription").striped(true).num_columns(7).show(ui, |ui| {
+    Grid::new("prescription").striped(true).num_columns(8).show(ui, |ui| {
         for h in [
             "#",
             "radius mm",
@@ -110,6 +120,11 @@ pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option
                 }
                 stop_changed = true;
             }
+            if let Some((Some(row), message)) = error
+                && row == i
+            {
+                ui.colored_label(ERROR, "! refused").on_hover_text(message);
+            }
             ui.end_row();
         }
     });
@@ -119,8 +134,9 @@ pub fn table_ui(ui: &mut Ui, lens: &Lens, selected: Option<usize>, error: Option
             Err(why) => return TableAction::Refused(why),
         }
     }
-    if let Some(e) = error {
-        ui.colored_label(egui::Color32::from_rgb(230, 90, 70), e);
+    if let Some((row, e)) = error {
+        let at = row.map_or_else(String::new, |r| format!("edit of surface {} refused: ", r + 1));
+        ui.colored_label(ERROR, format!("{at}{e}"));
     }
     if stop_changed {
         changed = Some(None);
