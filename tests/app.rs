@@ -232,6 +232,24 @@ fn opening_a_file_over_unsaved_changes_asks_first() {
     assert!(harness.query_by_label_contains("no-such-lens.ron").is_some());
 }
 
+/// Types `text` into the `nth` numeric cell of the table (row by row:
+/// radius, thickness, semi-aperture, conic) and presses Enter.
+fn type_into_cell(harness: &mut Harness<'_, LensbenchApp>, nth: usize, text: &str) {
+    harness
+        .get_all_by_role(egui::accesskit::Role::SpinButton)
+        .nth(nth)
+        .unwrap()
+        .click();
+    harness.step();
+    harness
+        .get_all_by_role(egui::accesskit::Role::TextInput)
+        .next()
+        .unwrap()
+        .type_text(text);
+    harness.key_press(egui::Key::Enter);
+    harness.run_steps(2);
+}
+
 /// Selects surface `n` (1-based) by its row number.
 fn select_surface(harness: &mut Harness<'_, LensbenchApp>, n: usize) {
     let label = n.to_string();
@@ -391,19 +409,7 @@ fn save_writes_the_opened_ron_file_and_remembers_it() {
     let mut lens = harness.state().document().state().lens.clone();
     lens.name = "Mine".into();
     // An edit through the table, then Ctrl+S.
-    harness
-        .get_all_by_role(egui::accesskit::Role::SpinButton)
-        .nth(1)
-        .unwrap()
-        .click();
-    harness.step();
-    harness
-        .get_all_by_role(egui::accesskit::Role::TextInput)
-        .next()
-        .unwrap()
-        .type_text("4");
-    harness.key_press(egui::Key::Enter);
-    harness.run_steps(2);
+    type_into_cell(&mut harness, 1, "4");
     assert!(harness.state().document().dirty());
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
     harness.run_steps(2);
@@ -428,19 +434,7 @@ fn save_writes_the_opened_ron_file_and_remembers_it() {
 fn an_invalid_edit_is_refused_at_its_row_and_the_lens_kept() {
     let mut harness = app();
     // Surface 1's clear semi-aperture: the third spin button of row 1.
-    harness
-        .get_all_by_role(egui::accesskit::Role::SpinButton)
-        .nth(2)
-        .unwrap()
-        .click();
-    harness.step();
-    harness
-        .get_all_by_role(egui::accesskit::Role::TextInput)
-        .next()
-        .unwrap()
-        .type_text("100");
-    harness.key_press(egui::Key::Enter);
-    harness.run_steps(2);
+    type_into_cell(&mut harness, 2, "100");
     assert_eq!(harness.state().document().state().lens, default_lens());
     assert!(harness.query_by_label("! refused").is_some());
     assert!(harness.query_by_label_contains("edit of surface 1 refused").is_some());
