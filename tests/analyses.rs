@@ -242,3 +242,15 @@ fn finite_object_fans_approach_the_infinite_ones_and_focus_where_the_lens_focuse
     let expected = focus.magnification * y_object;
     assert!((h - expected).abs() < 2e-3 * expected.abs(), "{h} vs {expected}");
 }
+
+#[test]
+fn the_fisheye_full_field_fans_exist_for_a_near_object_too() {
+    let lens = find_shipped("fisheye-10mm").unwrap().load().unwrap();
+    let an = Analyzer::new(&lens, D).unwrap();
+    let z = an.paraxial_focus_z_mm();
+    for object in [None, Some(1943.0), Some(300.0)] {
+        let f = ray_fan(&an, spec(80.0, object, FanAxis::Tangential, z)).unwrap();
+        let traced = f.points.iter().filter(|p| p.error_mm.is_some()).count();
+        assert!(traced > 15, "{object:?}: {traced} rays");
+    }
+}

@@ -191,7 +191,8 @@ fn drawn_rays(lens: &Lens, an: &Analyzer, fields: &[f64; 3], object_mm: Option<f
     let mut out = Vec::new();
     for (k, &field) in fields.iter().enumerate() {
         let object = object_point(an, field, object_mm);
-        let mut guess = None;
+        // Start from the chief ray: wide fields need the continuation.
+        let mut guess = aimer.aim_with_continuation(object, DVec2::ZERO);
         for i in 0..7 {
             let p = -1.0 + 2.0 * f64::from(i) / 6.0;
             let Some(entry) = aimer.aim(object, DVec2::new(0.0, p * stop * 0.999), guess) else {

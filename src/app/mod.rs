@@ -279,7 +279,10 @@ impl LensbenchApp {
             view: state.view,
             sent_at,
         });
-        self.stats.edited(revision, sent_at);
+        // The first request is the start-up, not an edit.
+        if self.sent_revision != 0 {
+            self.stats.edited(revision, sent_at);
+        }
         self.sent_revision = revision;
     }
 

@@ -139,9 +139,20 @@ impl<'a> Aimer<'a> {
                 ObjectPoint::AtInfinity { field_rad } => ObjectPoint::AtInfinity {
                     field_rad: field_rad * t,
                 },
-                ObjectPoint::At { position_mm } => ObjectPoint::At {
-                    position_mm: DVec3::new(position_mm.x * t, position_mm.y * t, position_mm.z),
-                },
+                ObjectPoint::At { position_mm } => {
+                    // Equal steps in the angle seen from the first vertex,
+                    // not in height: wide fields are far off the axis.
+                    let r = position_mm.x.hypot(position_mm.y);
+                    let depth = -position_mm.z;
+                    let scale = if r > 0.0 && depth > 0.0 {
+                        depth * (r.atan2(depth) * t).tan() / r
+                    } else {
+                        t
+                    };
+                    ObjectPoint::At {
+                        position_mm: DVec3::new(position_mm.x * scale, position_mm.y * scale, position_mm.z),
+                    }
+                }
             };
             guess = Some(self.aim(step, target, guess)?);
         }

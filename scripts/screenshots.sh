@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Regenerates the README's screenshots of the whole viewer window under a
+# virtual X server (apt-get install xvfb imagemagick). Run from the
+# repository root after any change to src/app; look at every PNG before
+# committing it.
+set -euo pipefail
+cargo build --release
+bin=target/release/lensbench
+if [ -z "${DISPLAY:-}" ]; then
+    Xvfb :99 -screen 0 1600x1000x24 >/dev/null 2>&1 &
+    xvfb=$!
+    trap 'kill $xvfb' EXIT
+    export DISPLAY=:99
+    sleep 2
+fi
+# A fresh configuration directory, so remembered layouts do not leak in.
+export XDG_CONFIG_HOME XDG_DATA_HOME
+XDG_CONFIG_HOME=$(mktemp -d)
+XDG_DATA_HOME=$XDG_CONFIG_HOME
+
+shot() {
+    local name=$1 seconds=$2
+    shift 2
+    "$bin" app "$@" >/dev/null 2>&1 &
+    local app=$!
+    sleep "$seconds"
+    import -window root -crop 1440x860+0+0 "screenshots/$name.png"
+    kill "$app"
+    wait "$app" 2>/dev/null || true
+    echo "screenshots/$name.png"
+}
+
+mkdir -p screenshots
+shot app-default 30 --stats
+shot app-fisheye 30 fisheye-10mm
+shot app-bokeh 40 dgauss-50mm --f-stop 2.8 --focus-m 0.7
