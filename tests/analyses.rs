@@ -248,8 +248,10 @@ fn the_fisheye_full_field_fans_exist_for_a_near_object_too() {
     let lens = find_shipped("fisheye-10mm").unwrap().load().unwrap();
     let an = Analyzer::new(&lens, D).unwrap();
     let z = an.paraxial_focus_z_mm();
+    let full = lensbench::optics::analysis::max_field_rad(&an, lens.film.half_diagonal_mm()).to_degrees();
+    assert!(full > 80.0, "{full}");
     for object in [None, Some(1943.0), Some(300.0)] {
-        let f = ray_fan(&an, spec(80.0, object, FanAxis::Tangential, z)).unwrap();
+        let f = ray_fan(&an, spec(full, object, FanAxis::Tangential, z)).unwrap_or_else(|e| panic!("{object:?}: {e}"));
         let traced = f.points.iter().filter(|p| p.error_mm.is_some()).count();
         assert!(traced > 15, "{object:?}: {traced} rays");
     }

@@ -132,6 +132,24 @@ impl<'a> Aimer<'a> {
         if let Some(hit) = self.aim(object, target, None) {
             return Some(hit);
         }
+        // A finite point in the meridional plane: the same field at
+        // infinity (its angle seen from the paraxial entrance pupil) is a
+        // close guess, and its own continuation is the robust one.
+        let entrance_pupil_z = if self.to_stop.a.abs() > 1e-12 {
+            self.to_stop.b / self.to_stop.a
+        } else {
+            0.0
+        };
+        if let ObjectPoint::At { position_mm } = object
+            && position_mm.x == 0.0
+            && position_mm.z < entrance_pupil_z
+        {
+            let field_rad = (-position_mm.y).atan2(entrance_pupil_z - position_mm.z);
+            let at_infinity = self.aim_with_continuation(ObjectPoint::AtInfinity { field_rad }, target);
+            if let Some(hit) = at_infinity.and_then(|g| self.aim(object, target, Some(g))) {
+                return Some(hit);
+            }
+        }
         let mut guess = None;
         for k in 1..=CONTINUATION_STEPS {
             let t = k as f64 / CONTINUATION_STEPS as f64;
