@@ -256,3 +256,44 @@ fn the_fisheye_full_field_fans_exist_for_a_near_object_too() {
         assert!(traced > 15, "{object:?}: {traced} rays");
     }
 }
+
+#[test]
+fn the_widest_unvignetted_field_is_the_fisheyes_image_circle() {
+    use lensbench::optics::analysis::{chief_ray, max_field_rad, widest_unvignetted_field_rad};
+    let lens = find_shipped("fisheye-10mm").unwrap().load().unwrap();
+    let an = Analyzer::new(&lens, D).unwrap();
+    let corner = max_field_rad(&an, lens.film.half_diagonal_mm());
+    let edge = widest_unvignetted_field_rad(&an, corner, None);
+    assert!(
+        edge < corner - 1e-3,
+        "the fisheye's circle is inside the film: {edge} vs {corner}"
+    );
+    // Its chief ray lands inside the film diagonal, and a little wider
+    // field is blocked somewhere.
+    let z = an.paraxial_focus_z_mm();
+    assert!(chief_ray(&an, edge, z).unwrap().image_height_mm < lens.film.half_diagonal_mm());
+    let h = chief_ray(&an, edge, z).unwrap().image_height_mm;
+    // The film's irradiance (pupil integration, another path) is there
+    // inside that height and gone well beyond it.
+    let film = z - an.system.last_vertex_z_mm();
+    let curve = lensbench::optics::illumination::illumination_curve(&an, film, lens.film.half_diagonal_mm(), 40, 16);
+    let at = |mm: f64| {
+        curve
+            .iter()
+            .min_by(|a, b| {
+                (a.image_height_mm - mm)
+                    .abs()
+                    .total_cmp(&(b.image_height_mm - mm).abs())
+            })
+            .unwrap()
+            .relative
+    };
+    assert!(at(h - 1.5) > 0.05, "lit inside the circle: {}", at(h - 1.5));
+    assert!(at(h + 3.0) < 0.01, "dark outside it: {}", at(h + 3.0));
+    // A wider limit does not pass the edge.
+    assert!(widest_unvignetted_field_rad(&an, edge + 0.01, None) < edge + 0.01);
+    // The double Gauss covers its film: the limit comes back.
+    let dg = Analyzer::new(&default_lens(), D).unwrap();
+    let dg_corner = max_field_rad(&dg, 21.63);
+    assert_eq!(widest_unvignetted_field_rad(&dg, dg_corner, None), dg_corner);
+}

@@ -9,7 +9,9 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use glam::DVec2;
 
 use crate::optics::analysis::fan::{FanAxis, FanSpec, RayFan, ray_fan};
-use crate::optics::analysis::{Analyzer, chief_of, distortion_curve, max_field_rad, object_point, spot_diagram_of};
+use crate::optics::analysis::{
+    Analyzer, chief_of, distortion_curve, max_field_rad, object_point, spot_diagram_of, widest_unvignetted_field_rad,
+};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
@@ -109,7 +111,9 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
     // focused on, on the focused film: what the render shows.
     let object = focus.object_distance_mm;
     let image_z_mm = film_z_mm;
-    let half = max_field_rad(&an, lens.film.half_diagonal_mm());
+    // The full field reaches the film's corner, or the edge of the lens's
+    // coverage when that is nearer (a circular fisheye).
+    let half = widest_unvignetted_field_rad(&an, max_field_rad(&an, lens.film.half_diagonal_mm()), object);
     let fields = [0.0, 0.7 * half, half];
     let primary: Vec<f64> = fields
         .iter()

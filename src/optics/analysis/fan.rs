@@ -99,6 +99,42 @@ pub fn chief_of(
     }
 }
 
+/// The widest field up to `limit_rad` whose chief ray gets through every
+/// clear aperture (for an object plane `object_distance_mm` in front, None
+/// at infinity): the edge of the lens's coverage when the film's corner
+/// lies outside its image circle (a circular fisheye on a full-frame film).
+/// Bisection to 1e-5 rad.
+#[must_use]
+pub fn widest_unvignetted_field_rad(analyzer: &Analyzer, limit_rad: f64, object_distance_mm: Option<f64>) -> f64 {
+    let aimer = analyzer.aimer();
+    let passes = |field: f64| {
+        let object = super::object_point(analyzer, field, object_distance_mm);
+        aimer.aim_with_continuation(object, DVec2::ZERO).is_some_and(|entry| {
+            let options = TraceOptions {
+                clip: true,
+                fresnel: false,
+            };
+            matches!(
+                analyzer.system.trace(aimer.ray_through(object, entry), options),
+                Outcome::Passed { .. }
+            )
+        })
+    };
+    if passes(limit_rad) {
+        return limit_rad;
+    }
+    let (mut lo, mut hi) = (0.0, limit_rad);
+    while hi - lo > 1e-5 {
+        let mid = 0.5 * (lo + hi);
+        if passes(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
 /// Traces a ray fan. Rays are aimed at points of the real stop.
 pub fn ray_fan(analyzer: &Analyzer, spec: FanSpec) -> Result<RayFan, LensError> {
     let aimer = analyzer.aimer();

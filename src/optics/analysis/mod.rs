@@ -20,7 +20,7 @@ use super::trace::TraceSystem;
 
 pub use chief::{ChiefRay, DistortionMapping, chief_ray, distortion_curve, max_field_rad};
 pub use color::{ChromaticAberration, chromatic_aberration};
-pub use fan::{FanAxis, FanPoint, RayFan, chief_of, ray_fan};
+pub use fan::{FanAxis, FanPoint, RayFan, chief_of, ray_fan, widest_unvignetted_field_rad};
 pub use spot::{SpotDiagram, on_axis_rms_spot, spot_diagram, spot_diagram_of};
 
 /// The object point of field `field_rad` for an object plane
