@@ -440,3 +440,36 @@ fn an_invalid_edit_is_refused_at_its_row_and_the_lens_kept() {
     assert!(harness.query_by_label_contains("edit of surface 1 refused").is_some());
     assert!(!harness.state().document().dirty());
 }
+
+#[test]
+fn a_users_agf_catalog_joins_the_picker_and_file_resolution() {
+    let dir = std::env::temp_dir().join(format!("lensbench-app-agf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let agf = "NM ACME-CROWN 2 1.5168 64.17 0 0 0\n\
+        CD 1.03961212 0.00600069867 0.231792344 0.0200179144 1.01046945 103.560653 0 0 0 0\nLD 0.3 2.5\n";
+    std::fs::write(dir.join("acme.agf"), agf).unwrap();
+    let zmx = "UNIT MM\nENPD 10\nGCAT ACME\nYFLN 0 5\nSURF 0\n  DISZ INFINITY\nSURF 1\n  STOP\n  CURV 0.02\n  \
+        DISZ 5\n  GLAS ACME-CROWN\nSURF 2\n  CURV -0.02\n  DISZ 90\nSURF 3\n";
+    std::fs::write(dir.join("acme.zmx"), zmx).unwrap();
+    let mut harness = app();
+    // Without the catalog the file names the glass it cannot find.
+    harness.state_mut().open_path(&dir.join("acme.zmx"));
+    harness.run_steps(2);
+    assert!(harness.state().file_message().unwrap().contains("ACME-CROWN"));
+    harness.state_mut().add_glass_catalog(&dir.join("acme.agf"));
+    harness.run_steps(1);
+    assert_eq!(harness.state().persisted().glass_catalogs, vec![dir.join("acme.agf")]);
+    harness.state_mut().open_path(&dir.join("acme.zmx"));
+    harness.run_steps(2);
+    let lens = &harness.state().document().state().lens;
+    assert!(matches!(&lens.surfaces[0].medium, lensbench::optics::Medium::Glass(g) if g.maker == "ACME"));
+    // The picker finds it by name.
+    harness.get_by_label("ACME ACME-CROWN").click();
+    harness.run_steps(3);
+    harness.get_by_label("search").click();
+    harness.run_steps(1);
+    harness.get_by_label("search").type_text("acme");
+    harness.run_steps(3);
+    assert!(harness.query_by_label_contains("ACME-CROWN     ").is_some());
+    std::fs::remove_dir_all(&dir).ok();
+}
