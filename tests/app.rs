@@ -94,6 +94,34 @@ fn material_picker_snapshot() {
     harness.snapshot("material_picker");
 }
 
+#[test]
+fn viewport_snapshot() {
+    use lensbench::app::render_worker::Frame;
+    use lensbench::app::viewport::Viewport;
+    use lensbench::render::camera::{CameraSettings, LensCamera};
+    use lensbench::render::renderer::{RenderSettings, Renderer};
+    use lensbench::render::scenes::default_scene;
+    // A deterministic frame: 16 passes at 200 px wide.
+    let settings = CameraSettings {
+        focus_distance_m: Some(2.0),
+        ..CameraSettings::default()
+    };
+    let camera = LensCamera::new(&default_lens(), &settings).unwrap();
+    let scene = default_scene(&camera);
+    let render = RenderSettings::for_film(200, &camera);
+    let mut renderer = Renderer::new(camera, scene, render);
+    renderer.render_pass(16);
+    let frame = Frame::of(&renderer, 1, None, 0.1);
+    let view = ViewSettings::default();
+    let film = default_lens().film;
+    let mut viewport = Viewport::new("frame.png");
+    let mut harness = Harness::builder().with_size([520.0, 480.0]).wgpu().build_ui(move |ui| {
+        viewport.ui(ui, &view, film, Some(&frame));
+    });
+    harness.run();
+    harness.snapshot("viewport");
+}
+
 /// Steps the app until `done` holds (workers run on their own threads).
 fn wait(harness: &mut Harness<'_, LensbenchApp>, done: impl Fn(&LensbenchApp) -> bool) {
     let deadline = Instant::now() + Duration::from_secs(120);

@@ -16,6 +16,7 @@ use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
+use crate::optics::seidel::SeidelSums;
 use crate::optics::trace::{Outcome, Ray, TraceOptions, TraceSystem};
 use crate::optics::{FirstOrder, Lens, LensError};
 
@@ -55,6 +56,8 @@ pub struct Analysis {
     pub first: FirstOrder,
     /// Focus at the view's distance.
     pub focus: Focus,
+    /// Seidel sums at the full field (object at infinity, full pupil).
+    pub seidel: SeidelSums,
     /// The three field angles, degrees.
     pub fields_deg: [f64; 3],
     /// Tangential and sagittal fans per field, for F, d, C, of the focused
@@ -171,6 +174,7 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
     Ok(Analysis {
         revision: request.revision,
         first: an.first.clone(),
+        seidel: SeidelSums::compute(&lens, &an.model, &an.first, half),
         focus,
         fields_deg: fields.map(f64::to_degrees),
         fans,

@@ -228,34 +228,47 @@ fn publish(
     seconds: f64,
     picker: &Arc<DepthPicker>,
 ) {
-    let image = renderer.image();
-    let exposure = match request.view.exposure_ev {
-        Some(ev) => Exposure::Manual { ev },
-        None => Exposure::Auto,
-    };
-    let scale = exposure.scale(&image);
-    let rgba = image
-        .pixels
-        .iter()
-        .flat_map(|p| {
-            let c = |v: f64| (srgb_encode(tone_map(v * scale)) * 255.0).round() as u8;
-            [c(p.x), c(p.y), c(p.z), 255]
-        })
-        .collect();
-    let samples = (image.width * image.height) as f64;
+    let mut next = Frame::of(renderer, request.revision, request.view.exposure_ev, seconds);
+    next.picker = Some(Arc::clone(picker));
+    next.requested_at = request.sent_at;
     if let Ok(mut f) = frame.lock() {
-        *f = Some(Arc::new(Frame {
-            revision: request.revision,
+        *f = Some(Arc::new(next));
+    }
+}
+
+impl Frame {
+    /// The display-ready frame of `renderer`'s current image for
+    /// `revision`, exposed with `exposure_ev` (None: auto); `seconds` is
+    /// the last pass's time (for samples/s). No picker.
+    #[must_use]
+    pub fn of(renderer: &Renderer, revision: u64, exposure_ev: Option<f64>, seconds: f64) -> Self {
+        let image = renderer.image();
+        let exposure = match exposure_ev {
+            Some(ev) => Exposure::Manual { ev },
+            None => Exposure::Auto,
+        };
+        let scale = exposure.scale(&image);
+        let rgba = image
+            .pixels
+            .iter()
+            .flat_map(|p| {
+                let c = |v: f64| (srgb_encode(tone_map(v * scale)) * 255.0).round() as u8;
+                [c(p.x), c(p.y), c(p.z), 255]
+            })
+            .collect();
+        let samples = (image.width * image.height) as f64;
+        Self {
+            revision,
             spp: renderer.samples_per_pixel(),
-            samples_per_second: samples / seconds,
+            samples_per_second: samples / seconds.max(1e-9),
             width: image.width,
             height: image.height,
             rgba,
             linear: image.scaled(scale),
             error: None,
-            picker: Some(Arc::clone(picker)),
-            requested_at: request.sent_at,
-        }));
+            picker: None,
+            requested_at: Instant::now(),
+        }
     }
 }
 

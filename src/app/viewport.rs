@@ -146,6 +146,12 @@ fn camera_controls(ui: &mut Ui, next: &mut ViewSettings) {
     )
     .labelled_by(focus.id)
     .on_hover_text("object plane to film; or click the image to focus there");
+    ui.add(
+        egui::Slider::new(&mut next.focus_m, 0.1..=100.0)
+            .logarithmic(true)
+            .show_value(false),
+    )
+    .labelled_by(focus.id);
     let mut stopped = next.f_stop.is_some();
     ui.checkbox(&mut stopped, "stop down");
     if stopped {
