@@ -116,6 +116,31 @@ impl RenderWorker {
 /// of the lens should not decode it again).
 type TextureCache = Option<(Arc<std::path::Path>, Arc<ImageTexture>)>;
 
+/// The render's own thread pool, one thread a core, each at a lower
+/// scheduling priority (nice 10 on Linux): the render takes whatever CPU
+/// is free and the UI thread and the analysis get a core the moment they
+/// want one, so the UI keeps its frame rate on a machine with two cores.
+fn render_pool() -> Option<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .thread_name(|i| format!("render-{i}"))
+        .start_handler(|_| lower_this_threads_priority())
+        .build()
+        .ok()
+}
+
+#[cfg(target_os = "linux")]
+fn lower_this_threads_priority() {
+    // SAFETY: setpriority only reads its arguments; on Linux, who = 0 with
+    // PRIO_PROCESS names the calling thread. A failure leaves the priority
+    // as it was, which is harmless.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, 10);
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn lower_this_threads_priority() {}
+
 fn run(
     inbox: &Receiver<RenderRequest>,
     frame: &Mutex<Option<Arc<Frame>>>,
@@ -123,6 +148,12 @@ fn run(
     gate: Option<&AtomicU64>,
     wake: &dyn Fn(),
 ) {
+    let pool = render_pool();
+    // Runs `work` (and the rayon jobs it starts) on the render pool.
+    let on_pool = |work: &mut (dyn FnMut() + Send)| match &pool {
+        Some(p) => p.install(work),
+        None => work(),
+    };
     let Ok(mut request) = inbox.recv() else { return };
     let mut textures: TextureCache = None;
     loop {
@@ -135,14 +166,18 @@ fn run(
                 std::thread::sleep(std::time::Duration::from_micros(250));
             }
         }
-        match setup(&request, &mut textures) {
+        let mut built = None;
+        on_pool(&mut || built = Some(setup(&request, &mut textures)));
+        match built.unwrap_or_else(|| Err("the render could not start".to_owned())) {
             Ok(mut renderer) => {
                 let picker = Arc::new(renderer.depth_picker());
                 // Refine until done or a newer request arrives.
                 loop {
                     let start = Instant::now();
                     let stale = || newest.load(Ordering::SeqCst) > request.revision;
-                    if renderer.render_pass_unless(1, &stale) {
+                    let mut done = false;
+                    on_pool(&mut || done = renderer.render_pass_unless(1, &stale));
+                    if done {
                         let seconds = start.elapsed().as_secs_f64().max(1e-9);
                         publish(frame, &request, &renderer, seconds, &picker);
                         wake();
