@@ -332,18 +332,67 @@ impl ExitPupil {
     }
 
     /// Samples the pupil for the film point `film_mm` (x, y on the film):
-    /// the region for its radius, rotated to its azimuth.
+    /// the region for its radius, rotated to its azimuth. The same samples
+    /// as sampling [`Self::region_at`], without building the interpolated
+    /// region (this runs once per camera ray).
     #[must_use]
     pub fn sample(&self, film_mm: DVec2, u: DVec2) -> Option<PupilSample> {
         let r = film_mm.length();
-        let region = self.region_at(r)?;
-        let p = region.sample(u);
+        let (p, area_mm2) = self.sample_at_radius(r, u)?;
         let rot = if r > 0.0 { film_mm / r } else { DVec2::X };
         let q = DVec2::new(p.x * rot.x - p.y * rot.y, p.x * rot.y + p.y * rot.x);
         Some(PupilSample {
             point_mm: DVec3::new(q.x, q.y, self.plane_z_mm),
-            area_mm2: region.area_mm2,
+            area_mm2,
         })
+    }
+
+    /// A uniform sample of the region at film radius `r` (on +x) and that
+    /// region's area: between two entries the polygon is interpolated on
+    /// the fly (radii, centre, scale), its sector areas summed on the stack.
+    fn sample_at_radius(&self, r: f64, u: DVec2) -> Option<(DVec2, f64)> {
+        let r = r.max(0.0);
+        let i = self.film_radii_mm.partition_point(|&x| x <= r);
+        if i == 0 || i >= self.film_radii_mm.len() {
+            let region = self.region_at(r)?;
+            return Some((region.sample(u), region.area_mm2));
+        }
+        let (r0, r1) = (self.film_radii_mm[i - 1], self.film_radii_mm[i]);
+        let t = if r1 > r0 { (r - r0) / (r1 - r0) } else { 0.0 };
+        let (Some(a), Some(b)) = (&self.regions[i - 1], &self.regions[i]) else {
+            let region = self.region_at(r)?;
+            return Some((region.sample(u), region.area_mm2));
+        };
+        let radii: [f64; DIRECTIONS] = std::array::from_fn(|k| a.radii[k] + (b.radii[k] - a.radii[k]) * t);
+        let center = DVec2::new(a.center_mm + (b.center_mm - a.center_mm) * t, 0.0);
+        let scale = a.scale_mm + (b.scale_mm - a.scale_mm) * t;
+        let sectors: [f64; DIRECTIONS] = std::array::from_fn(|k| radii[k] * radii[(k + 1) % DIRECTIONS]);
+        let total: f64 = sectors.iter().sum();
+        let half_sin = 0.5 * (std::f64::consts::TAU / DIRECTIONS as f64).sin();
+        let area_mm2 = half_sin * total * scale.x * scale.y;
+        // The sector holding u.x of the area, and the position across it.
+        let target = u.x * total;
+        let mut below = 0.0;
+        let mut k = DIRECTIONS - 1;
+        for (j, w) in sectors.iter().enumerate() {
+            if below + w >= target {
+                k = j;
+                break;
+            }
+            below += w;
+        }
+        let width = sectors[k];
+        let across = if width > 0.0 {
+            ((target - below) / width).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let from = direction(k) * radii[k];
+        let to = direction(k + 1) * radii[(k + 1) % DIRECTIONS];
+        Some((
+            center + (from * (1.0 - across) + to * across) * u.y.sqrt() * scale,
+            area_mm2,
+        ))
     }
 }
 
@@ -714,5 +763,43 @@ impl Finder<'_> {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::library::default_lens;
+    use crate::optics::analysis::Analyzer;
+    use crate::optics::focus::focus_with;
+
+    #[test]
+    fn sampling_on_the_fly_matches_sampling_the_interpolated_region() {
+        let lens = default_lens();
+        let an = Analyzer::new(&lens, lens.design_wavelength_um).unwrap();
+        let focus = focus_with(&an, Some(2.0)).unwrap();
+        let pupil = ExitPupil::for_film_multi(
+            &[&an.system],
+            an.first.exit_pupil_position_mm,
+            focus.film_distance_mm,
+            lens.film.half_diagonal_mm(),
+            Apertures::All,
+        );
+        let mut n = 0;
+        for k in 0..400 {
+            let r = lens.film.half_diagonal_mm() * f64::from(k) / 400.0;
+            let u = DVec2::new((f64::from(k) * 0.618_034).fract(), (f64::from(k) * 0.414_214).fract());
+            let slow = pupil.region_at(r).map(|g| (g.sample(u), g.area_mm2));
+            let fast = pupil.sample_at_radius(r, u);
+            match (slow, fast) {
+                (Some((p, a)), Some((q, b))) => {
+                    assert!((p - q).length() < 1e-9 && (a - b).abs() < 1e-9 * a, "r {r}: {p} vs {q}");
+                    n += 1;
+                }
+                (None, None) => {}
+                other => panic!("r {r}: {other:?}"),
+            }
+        }
+        assert!(n > 300, "{n}");
     }
 }
