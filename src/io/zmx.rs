@@ -206,13 +206,14 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
                     Some("CM") => 10.0,
                     Some("IN") => 25.4,
                     Some("METER" | "M") => 1000.0,
-                    other => {
+                    Some(other) => {
                         return Err(FileError::parse(
                             path,
                             line,
-                            format!("UNIT {other:?} is not mm, cm, in or m"),
+                            format!("UNIT {other} is not mm, cm, in or m"),
                         ));
                     }
+                    None => return Err(FileError::parse(path, line, "UNIT without a unit (mm, cm, in or m)")),
                 }
             }
             "NAME" => name = t.collect::<Vec<_>>().join(" "),
@@ -692,6 +693,27 @@ mod tests {
         check_err(
             &ZMX.replace("YFLN 0 10", "FTYP 7\nYFLN 0 10"),
             "FTYP 7 is not a known field type",
+        );
+    }
+
+    #[test]
+    fn a_truncated_file_is_a_clean_error_or_a_valid_lens() {
+        let image_surface = ZMX.find("SURF 3").unwrap();
+        for n in 0..ZMX.len() {
+            match parse_zmx(&ZMX[..n], Path::new("cut.zmx")) {
+                Ok(z) => assert!(validate(&z.lens).is_ok(), "cut at {n}"),
+                Err(e) => {
+                    let text = e.to_string();
+                    assert!(text.contains("cut.zmx"), "cut at {n}: {text}");
+                    assert!(!text.contains("None"), "cut at {n}: {text}");
+                }
+            }
+        }
+        // Cut before the image surface: its last surface becomes the image,
+        // which leaves glass behind the lens, and the error says so.
+        check_err(
+            &ZMX[..image_surface],
+            "surface 1: the medium after the last surface must be air",
         );
     }
 
