@@ -191,7 +191,7 @@ fn loading_a_lens_from_the_library_and_exporting_a_frame() {
     let mut harness = app();
     harness.get_by_label("Lens").click();
     harness.run_steps(3);
-    harness.get_by_label("tessar-100mm").click();
+    harness.get_by_label_contains("tessar-100mm").click();
     harness.run_steps(2);
     assert_eq!(harness.state().document().state().lens.name, "Tessar 100mm");
     let revision = harness.state().document().revision();

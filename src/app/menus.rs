@@ -1,6 +1,9 @@
 //! The menu bar: File (open, recent, save, export, glass catalogs), Lens
 //! (the shipped library) and Edit (undo, redo), with their shortcuts.
 
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
 use egui::Ui;
 
 use super::{EXPORT, LensbenchApp, OPEN, REDO, SAVE, SAVE_AS, UNDO, files};
@@ -18,13 +21,32 @@ fn item(ui: &mut Ui, text: &str, shortcut: Option<&egui::KeyboardShortcut>) -> b
     clicked
 }
 
+/// The name of a shipped lens, parsed once (the menu is drawn each frame).
+fn shipped_name(id: &str) -> String {
+    static NAMES: OnceLock<HashMap<&'static str, String>> = OnceLock::new();
+    NAMES
+        .get_or_init(|| {
+            SHIPPED
+                .iter()
+                .map(|s| (s.id, s.load().map_or_else(|e| format!("(invalid: {e})"), |l| l.name)))
+                .collect()
+        })
+        .get(id)
+        .cloned()
+        .unwrap_or_default()
+}
+
 impl LensbenchApp {
     pub(super) fn menu_ui(&mut self, ui: &mut Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| self.file_menu(ui));
             ui.menu_button("Lens", |ui| {
                 for shipped in &SHIPPED {
-                    if item(ui, shipped.id, None) {
+                    let clicked = ui
+                        .add(egui::Button::new(shipped.id).shortcut_text(shipped_name(shipped.id)))
+                        .clicked();
+                    if clicked {
+                        ui.close();
                         match shipped.load() {
                             Ok(lens) => self.load_lens(lens),
                             Err(e) => self.file_message = Some(e.to_string()),
