@@ -18,12 +18,20 @@ export XDG_CONFIG_HOME XDG_DATA_HOME
 XDG_CONFIG_HOME=$(mktemp -d)
 XDG_DATA_HOME=$XDG_CONFIG_HOME
 
+# shot NAME SECONDS [CLICK_X,CLICK_Y|-] [APP ARGS...]: the window after
+# SECONDS, optionally after a click at (x, y) (xdotool).
 shot() {
-    local name=$1 seconds=$2
-    shift 2
+    local name=$1 seconds=$2 click=$3
+    shift 3
     "$bin" app "$@" >/dev/null 2>&1 &
     local app=$!
     sleep "$seconds"
+    if [ "$click" != "-" ]; then
+        xdotool mousemove "${click%,*}" "${click#*,}" click 1
+        sleep 2
+        xdotool mousemove 1430 850
+        sleep 1
+    fi
     import -window root -crop 1440x860+0+0 "screenshots/$name.png"
     kill "$app"
     wait "$app" 2>/dev/null || true
@@ -31,6 +39,8 @@ shot() {
 }
 
 mkdir -p screenshots
-shot app-default 30 --stats
-shot app-fisheye 30 fisheye-10mm
-shot app-bokeh 40 dgauss-50mm --f-stop 2.8 --focus-m 0.7
+shot app-default 30 - --stats
+shot app-fisheye 30 - fisheye-10mm
+shot app-bokeh 40 - dgauss-50mm --f-stop 2.8 --focus-m 0.7
+# The material picker of surface 1 (its material button in the table).
+shot app-picker 20 273,362 dgauss-50mm

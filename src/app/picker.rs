@@ -192,7 +192,12 @@ impl MaterialPicker {
         let makers = catalog.makers();
         let response = Plot::new("glass map")
             .height(220.0)
-            .invert_x(true)
+            // x is -Vd, labelled as Vd: Vd falls to the right, as on the
+            // makers' maps.
+            .x_axis_formatter(|mark, _| format!("{:.0}", -mark.value))
+            .x_grid_spacer(egui_plot::uniform_grid_spacer(|_| [5.0, 20.0, 100.0]))
+            .show_x(false)
+            .show_y(false)
             .x_axis_label("Vd")
             .y_axis_label("nd")
             .allow_drag(false)
@@ -202,7 +207,7 @@ impl MaterialPicker {
                         .glasses()
                         .iter()
                         .filter(|g| g.maker == *maker)
-                        .map(|g| [g.vd, g.nd])
+                        .map(|g| [-g.vd, g.nd])
                         .collect();
                     p.points(
                         Points::new(*maker, points)
@@ -212,13 +217,13 @@ impl MaterialPicker {
                 }
                 if let Medium::Glass(g) = current {
                     p.points(
-                        Points::new("current", vec![[g.vd, g.nd]])
+                        Points::new("current", vec![[-g.vd, g.nd]])
                             .radius(5.0)
                             .color(Color32::YELLOW),
                     );
                 }
                 p.points(
-                    Points::new("nd/Vd", vec![[self.vd, self.nd]])
+                    Points::new("nd/Vd", vec![[-self.vd, self.nd]])
                         .radius(4.0)
                         .shape(egui_plot::MarkerShape::Cross)
                         .color(Color32::WHITE),
@@ -226,7 +231,7 @@ impl MaterialPicker {
             });
         let hover = response.response.hover_pos().and_then(|_| {
             let p = response.transform.value_from_position(response.response.hover_pos()?);
-            catalog.nearest(p.y, p.x, 1).first().map(|(g, _)| (*g).clone())
+            catalog.nearest(p.y, -p.x, 1).first().map(|(g, _)| (*g).clone())
         });
         if let Some(g) = &hover {
             response
