@@ -9,7 +9,7 @@ bin=target/release/lensbench
 if [ -z "${DISPLAY:-}" ]; then
     Xvfb :99 -screen 0 1600x1000x24 >/dev/null 2>&1 &
     xvfb=$!
-    trap 'kill $xvfb' EXIT
+    trap 'kill $xvfb 2>/dev/null || true' EXIT
     export DISPLAY=:99
     sleep 2
 fi
