@@ -90,6 +90,44 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
     }
 }
 
+/// Grid steps of 1, 2 or 5 times a power of ten, about three to a plot,
+/// so small plots still carry numbers on their axes.
+fn readable_spacer() -> Box<dyn Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark>> {
+    egui_plot::uniform_grid_spacer(|input| {
+        let range = (input.bounds.1 - input.bounds.0).abs().max(1e-12);
+        let raw = range / 3.0;
+        let decade = 10f64.powf(raw.log10().floor());
+        let step = [1.0, 2.0, 5.0, 10.0]
+            .into_iter()
+            .map(|m| m * decade)
+            .find(|&s| s >= raw)
+            .unwrap_or(10.0 * decade);
+        [step / 5.0, step, step * 5.0]
+    })
+}
+
+/// An x axis whose short tick labels may sit closer than egui_plot's
+/// default (60 px), for the narrow plots of three columns.
+fn narrow_x_axis() -> egui_plot::AxisHints<'static> {
+    egui_plot::AxisHints::new_x()
+        .label_spacing(28.0..=40.0)
+        .formatter(tick_label)
+}
+
+/// A y axis whose labels may sit closer than the default, for short plots.
+fn short_y_axis() -> egui_plot::AxisHints<'static> {
+    egui_plot::AxisHints::new_y()
+        .label_spacing(14.0..=22.0)
+        .formatter(tick_label)
+}
+
+/// A tick label with as many decimals as its grid step needs.
+fn tick_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let decimals = (-mark.step_size.log10().floor()).max(0.0) as usize;
+    let value = if mark.value.abs() < 1e-12 { 0.0 } else { mark.value };
+    format!("{value:.decimals$}")
+}
+
 fn fans_ui(ui: &mut Ui, a: &Analysis) {
     ui.columns(3, |cols| {
         for (k, col) in cols.iter_mut().enumerate() {
@@ -97,8 +135,11 @@ fn fans_ui(ui: &mut Ui, a: &Analysis) {
             for (axis, name) in [(0, "ey vs Py (mm)"), (1, "ex vs Px (mm)")] {
                 Plot::new(("fan", k, axis))
                     .height(120.0)
+                    .custom_x_axes(vec![narrow_x_axis()])
+                    .x_grid_spacer(readable_spacer())
+                    .y_grid_spacer(readable_spacer())
+                    .custom_y_axes(vec![short_y_axis().label(name)])
                     .show_axes([axis == 0, true])
-                    .y_axis_label(name)
                     .show(col, |p| {
                         for (field, wavelength, t, s) in &a.fans {
                             if *field != k {
@@ -120,13 +161,20 @@ fn spots_ui(ui: &mut Ui, a: &Analysis) {
         for (k, col) in cols.iter_mut().enumerate() {
             let Some((points, rms)) = a.spots.get(k) else { continue };
             col.label(format!("{:.1}°  RMS {rms:.1} um", a.fields_deg[k]));
-            Plot::new(("spot", k)).height(150.0).data_aspect(1.0).show(col, |p| {
-                p.points(
-                    egui_plot::Points::new("rays", points.clone())
-                        .radius(1.0)
-                        .color(Color32::from_rgb(60, 170, 70)),
-                );
-            });
+            Plot::new(("spot", k))
+                .height(150.0)
+                .custom_x_axes(vec![narrow_x_axis()])
+                .data_aspect(1.0)
+                .x_grid_spacer(readable_spacer())
+                .y_grid_spacer(readable_spacer())
+                .custom_y_axes(vec![short_y_axis()])
+                .show(col, |p| {
+                    p.points(
+                        egui_plot::Points::new("rays", points.clone())
+                            .radius(1.0)
+                            .color(Color32::from_rgb(60, 170, 70)),
+                    );
+                });
         }
     });
 }
