@@ -501,3 +501,23 @@ fn a_users_agf_catalog_joins_the_picker_and_file_resolution() {
     assert!(harness.query_by_label_contains("ACME-CROWN     ").is_some());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn toggling_the_stop_moves_it_and_undo_moves_it_back() {
+    let mut harness = app();
+    wait(&mut harness, |a| a.analysis().is_some());
+    let old_stop = default_lens().stop_index().unwrap();
+    // The table's radio buttons come after the two "rays by" ones.
+    let radios: Vec<_> = harness.get_all_by_role(egui::accesskit::Role::RadioButton).collect();
+    assert_eq!(radios.len(), 2 + default_lens().surfaces.len());
+    radios[2 + old_stop + 1].click();
+    harness.run_steps(2);
+    let lens = harness.state().document().state().lens.clone();
+    assert_eq!(lens.stop_index(), Some(old_stop + 1));
+    assert_eq!(lens.surfaces.iter().filter(|s| s.is_stop).count(), 1);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.revision == revision));
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.stop_index(), Some(old_stop));
+}
