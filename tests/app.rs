@@ -521,3 +521,21 @@ fn toggling_the_stop_moves_it_and_undo_moves_it_back() {
     harness.run_steps(2);
     assert_eq!(harness.state().document().state().lens.stop_index(), Some(old_stop));
 }
+
+#[test]
+fn exporting_the_lens_to_zemax_keeps_the_document_and_reads_back() {
+    let dir = std::env::temp_dir().join(format!("lensbench-app-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut harness = app();
+    let path = dir.join("dgauss.zmx");
+    harness.state_mut().export_lens_to(&path);
+    harness.run_steps(1);
+    assert!(harness.state().file_message().unwrap().contains("exported"));
+    assert_eq!(harness.state().path(), None, "an export is not the document's file");
+    let back = lensbench::io::load_lens(&path).unwrap();
+    let fo = |l: &lensbench::optics::Lens| lensbench::optics::FirstOrder::compute(l, 0.55).unwrap().efl_mm;
+    assert!((fo(&back) - fo(&default_lens())).abs() < 1e-9);
+    harness.state_mut().export_lens_to(&dir.join("dgauss.txt"));
+    assert!(harness.state().file_message().unwrap().contains("export failed"));
+    std::fs::remove_dir_all(&dir).ok();
+}

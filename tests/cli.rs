@@ -285,3 +285,30 @@ fn glass_catalog_adds_a_users_agf_to_lens_and_zmx_resolution() {
     assert!(!missing.status.success() && stderr(&missing).contains("x.agf"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn convert_writes_zemax_and_pbrt_files_that_read_back() {
+    let dir = temp_dir("convert");
+    let zmx = dir.join("tessar.zmx");
+    let out = lensbench(&["convert", "tessar-100mm", zmx.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let analysed = lensbench(&["analyze", zmx.to_str().unwrap(), "--json"]);
+    assert!(analysed.status.success(), "{}", stderr(&analysed));
+    assert!(
+        stderr(&analysed).is_empty(),
+        "model glasses re-import silently: {}",
+        stderr(&analysed)
+    );
+    let report: serde_json::Value = serde_json::from_str(&stdout(&analysed)).unwrap();
+    assert!((report["efl_mm"].as_f64().unwrap() - 100.0).abs() < 0.01);
+    // pbrt cannot hold the singlet's flat back: refused, nothing written.
+    let dat = dir.join("singlet.dat");
+    let refused = lensbench(&["convert", "singlet-50mm", dat.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    assert!(stderr(&refused).contains("surface 3"), "{}", stderr(&refused));
+    assert!(!dat.exists());
+    let dg = dir.join("dgauss.dat");
+    let ok = lensbench(&["convert", "lenses/pbrt/dgauss.50mm.dat", dg.to_str().unwrap()]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -87,6 +87,17 @@ pub fn save_dialog(lens_name: &str) -> Option<PathBuf> {
         .save_file()
 }
 
+/// The save dialog for exporting a lens to another tool's format.
+#[must_use]
+pub fn export_lens_dialog(lens_name: &str) -> Option<PathBuf> {
+    rfd::FileDialog::new()
+        .add_filter("Zemax", &["zmx"])
+        .add_filter("pbrt", &["dat"])
+        .add_filter("lensbench lens", &["ron"])
+        .set_file_name(format!("{}.zmx", lens_name.replace(['/', '\\'], "-")))
+        .save_file()
+}
+
 /// The open dialog for AGF catalogs.
 #[must_use]
 pub fn catalog_dialog() -> Option<PathBuf> {

@@ -94,6 +94,11 @@ impl LensbenchApp {
         if item(ui, "Save As…", Some(&SAVE_AS)) {
             self.save_as();
         }
+        if item(ui, "Export Lens As… (.zmx, .dat)", None)
+            && let Some(path) = files::export_lens_dialog(&self.doc.state().lens.name)
+        {
+            self.export_lens_to(&path);
+        }
         ui.separator();
         if item(ui, "Export Frame…", Some(&EXPORT)) {
             self.export_with_dialog();

@@ -376,6 +376,16 @@ impl LensbenchApp {
         }
     }
 
+    /// Writes the lens to `path` in the format its extension names (an
+    /// export: the document keeps its own file and stays as dirty as it
+    /// was).
+    pub fn export_lens_to(&mut self, path: &Path) {
+        self.file_message = Some(match crate::io::save_lens(&self.doc.state().lens, path) {
+            Ok(()) => format!("exported {}", path.display()),
+            Err(e) => format!("export failed: {e}"),
+        });
+    }
+
     /// Adds an AGF catalog to the glass search and to the catalogs opened
     /// files resolve in.
     pub fn add_glass_catalog(&mut self, path: &Path) {

@@ -47,6 +47,9 @@ pub enum Command {
     Pupil(pupil::PupilArgs),
     /// List the shipped lenses.
     Lenses,
+    /// Convert a lens to another format, chosen by the output's extension:
+    /// .ron, .zmx (Zemax) or .dat (pbrt).
+    Convert(ConvertArgs),
 }
 
 /// Runs the parsed command line.
@@ -75,6 +78,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
         }
         Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Convert(args)) => convert(&args),
         Some(Command::Lenses) => {
             list_lenses();
             Ok(())
@@ -88,6 +92,23 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
         }
     }
+}
+
+/// Arguments of `convert`.
+#[derive(Debug, clap::Args)]
+pub struct ConvertArgs {
+    /// A lens file or shipped lens id.
+    pub lens: String,
+    /// The file to write: its extension picks the format.
+    pub out: std::path::PathBuf,
+}
+
+fn convert(args: &ConvertArgs) -> anyhow::Result<()> {
+    let (label, lens) = resolve_lens(Some(&args.lens))?;
+    lensbench::io::save_lens(&lens, &args.out)
+        .with_context(|| format!("converting {label} to {}", args.out.display()))?;
+    println!("wrote {} ({})", args.out.display(), lens.name);
+    Ok(())
 }
 
 /// Arguments of `app`.

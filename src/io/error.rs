@@ -5,6 +5,15 @@ use std::path::PathBuf;
 
 use crate::optics::LensError;
 
+/// `path:line`, or the path alone when the line is not known (0).
+fn at(path: &std::path::Path, line: usize) -> String {
+    if line == 0 {
+        path.display().to_string()
+    } else {
+        format!("{}:{line}", path.display())
+    }
+}
+
 /// A problem with a file.
 #[derive(Debug, thiserror::Error)]
 pub enum FileError {
@@ -17,7 +26,7 @@ pub enum FileError {
         source: std::io::Error,
     },
     /// The text is not in the expected format.
-    #[error("{path}:{line}: {message}")]
+    #[error("{}: {message}", at(path, *line))]
     Parse {
         /// The file (or a name for embedded text).
         path: PathBuf,

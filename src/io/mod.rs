@@ -73,3 +73,52 @@ pub fn parse_lens_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<
         _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
     }
 }
+
+/// The text of `lens` in the format `path`'s extension names: `.ron`
+/// (everything), `.zmx` (Zemax, for other tools; fields and film are not
+/// carried), `.dat` (pbrt: constant indices at the design wavelength, no
+/// conics or aspheres; refused with the reason when the lens has them).
+pub fn lens_text_for(lens: &Lens, path: &Path) -> Result<String, FileError> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("ron") => Ok(ron_lens::write_ron_lens(lens)),
+        Some("zmx") => Ok(zmx::write_zmx(lens)),
+        Some("dat") => dat::write_dat(lens, lens.design_wavelength_um).map_err(|m| FileError::parse(path, 0, m)),
+        _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
+    }
+}
+
+/// Writes `lens` to `path` in the format its extension names, atomically:
+/// a failed write leaves any old file as it was.
+pub fn save_lens(lens: &Lens, path: &Path) -> Result<(), FileError> {
+    let text = lens_text_for(lens, path)?;
+    image_io::write_atomically(path, text.as_bytes())
+}
+
+#[cfg(test)]
+mod save_tests {
+    use super::*;
+    use crate::optics::FirstOrder;
+
+    #[test]
+    fn every_format_saves_and_reads_back_to_the_same_first_order_data() {
+        let dir = std::env::temp_dir().join(format!("lensbench-save-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let lens = library::find_shipped("wide-22mm").unwrap().load().unwrap();
+        let efl = FirstOrder::compute(&lens, lens.design_wavelength_um).unwrap().efl_mm;
+        for ext in ["ron", "zmx", "dat"] {
+            let path = dir.join(format!("wide.{ext}"));
+            save_lens(&lens, &path).unwrap_or_else(|e| panic!("{ext}: {e}"));
+            let back = load_lens(&path).unwrap_or_else(|e| panic!("{ext}: {e}"));
+            let again = FirstOrder::compute(&back, lens.design_wavelength_um).unwrap().efl_mm;
+            assert!((again - efl).abs() < 1e-6 * efl, "{ext}: {again} vs {efl}");
+        }
+        let err = save_lens(&lens, &dir.join("wide.txt")).unwrap_err();
+        assert!(err.to_string().contains("wide.txt"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -21,6 +21,10 @@ use crate::optics::surface::ASPHERE_TERMS;
 use crate::optics::validate::validate;
 use crate::optics::{FirstOrder, Lens, Medium, Surface};
 
+/// The glass name Zemax writes for a model glass given by its nd/Vd
+/// columns (no catalog lookup, no warning).
+const MODEL_GLASS: &str = "___BLANK";
+
 /// Margin on automatic clear apertures over the paraxial beam.
 const AUTO_APERTURE_MARGIN: f64 = 1.08;
 
@@ -435,13 +439,19 @@ fn resolve_glass(
     catalog: &GlassCatalog,
     catalogs: &[String],
 ) -> Result<Resolved, String> {
+    if name == MODEL_GLASS {
+        return match model {
+            Some((nd, vd)) => Ok(Resolved(Medium::Model { nd, vd }, None)),
+            None => Err(format!("model glass {MODEL_GLASS} without its nd and Vd columns")),
+        };
+    }
     for maker in catalogs {
         if let Ok(glass) = catalog.find(Some(maker), name) {
             return Ok(Resolved(Medium::Glass(Box::new(glass.clone())), None));
         }
     }
     let searched = if catalogs.is_empty() {
-        "no catalog named (GCAT)".to_owned()
+        "the catalogs the file names (it names none: no GCAT)".to_owned()
     } else {
         catalogs.join(", ")
     };
@@ -599,8 +609,9 @@ pub fn write_zmx(lens: &Lens) -> String {
         match &s.medium {
             Medium::Air => {}
             Medium::Glass(g) => line(format!("  GLAS {} 0 0 {:.10} {:.6} 0 0 0 0 0 0", g.name, g.nd, g.vd)),
-            Medium::Model { nd, vd } => line(format!("  GLAS MODEL{} 0 0 {nd:.10} {vd:.6} 0 0 0 0 0 0", i + 1)),
-            Medium::Constant { index } => line(format!("  GLAS MODEL{} 0 0 {index:.10} 0 0 0 0 0 0 0", i + 1)),
+            // Zemax's own spelling of a model glass (nd, Vd columns).
+            Medium::Model { nd, vd } => line(format!("  GLAS {MODEL_GLASS} 1 0 {nd:.10} {vd:.6} 0 0 0 0 0 0")),
+            Medium::Constant { index } => line(format!("  GLAS {MODEL_GLASS} 1 0 {index:.10} 0 0 0 0 0 0 0")),
         }
         line(format!("  DIAM {:.17E}", s.semi_aperture_mm));
         if s.conic != 0.0 {
