@@ -539,3 +539,35 @@ fn exporting_the_lens_to_zemax_keeps_the_document_and_reads_back() {
     assert!(harness.state().file_message().unwrap().contains("export failed"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn every_shipped_lens_gets_fans_spots_and_rays_for_all_three_fields() {
+    for shipped in &lensbench::io::library::SHIPPED {
+        let lens = shipped.load().unwrap();
+        let a = compute(&ComputeRequest {
+            revision: 1,
+            lens,
+            view: ViewSettings::default(),
+        })
+        .unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
+        for k in 0..3 {
+            let fans = a.fans.iter().filter(|f| f.0 == k).count();
+            assert_eq!(fans, 3, "{}: field {k} has fans at F, d and C", shipped.id);
+            let traced = a
+                .fans
+                .iter()
+                .filter(|f| f.0 == k)
+                .map(|f| f.2.points.iter().filter(|p| p.error_mm.is_some()).count())
+                .min()
+                .unwrap();
+            assert!(traced >= 5, "{}: field {k}: {traced} rays pass", shipped.id);
+            assert!(!a.spots[k].0.is_empty(), "{}: field {k} spot", shipped.id);
+            assert!(
+                a.rays.iter().any(|r| r.field == k && r.reached_film),
+                "{}: field {k} drawn rays",
+                shipped.id
+            );
+        }
+        assert!(a.complete && !a.illumination.is_empty());
+    }
+}
