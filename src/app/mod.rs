@@ -16,7 +16,9 @@ pub mod stats;
 pub mod table;
 pub mod viewport;
 
+mod file_ops;
 mod menus;
+mod panels;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -25,19 +27,16 @@ use std::time::{Duration, Instant};
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
 
 use crate::io::GlassCatalog;
-use crate::io::image_io::write_frame;
 use crate::io::library::default_lens;
 use crate::optics::Lens;
 
 use analysis::{Analysis, AnalysisWorker, ComputeRequest};
-use cross_section::CrossSectionAction;
 use document::Document;
 use files::Persisted;
-use picker::{MaterialPicker, PickerAction};
+use picker::MaterialPicker;
 use plots::Tab;
 use render_worker::{RenderRequest, RenderWorker};
 use stats::Stats;
-use table::TableAction;
 use viewport::Viewport;
 
 const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
@@ -321,284 +320,6 @@ impl LensbenchApp {
         }
         if export {
             self.export_with_dialog();
-        }
-    }
-
-    /// Opens a lens file, asking first when there are unsaved changes.
-    pub fn open_path(&mut self, path: &Path) {
-        match crate::io::load_lens_in(path, &self.catalog) {
-            Ok((lens, warnings)) => {
-                self.file_message = (!warnings.is_empty()).then(|| warnings.join("\n"));
-                if self.doc.dirty() {
-                    self.pending_open = Some((lens, Some(path.to_owned())));
-                } else {
-                    self.load_document(lens, Some(path.to_owned()));
-                }
-            }
-            Err(e) => {
-                self.persisted.forget(path);
-                self.file_message = Some(e.to_string());
-            }
-        }
-    }
-
-    fn open_with_dialog(&mut self) {
-        if let Some(path) = files::open_dialog() {
-            self.open_path(&path);
-        }
-    }
-
-    /// Saves to the document's file when it is a `.ron`, else asks where.
-    pub fn save(&mut self) {
-        match self.path.clone() {
-            Some(p) if files::saves_in_place(&p) => self.save_to(&p),
-            _ => self.save_as(),
-        }
-    }
-
-    fn save_as(&mut self) {
-        if let Some(path) = files::save_dialog(&self.doc.state().lens.name) {
-            self.save_to(&path);
-        }
-    }
-
-    /// Writes the document to `path` (RON) and makes it the document's
-    /// file; on failure the document stays unsaved and says why.
-    pub fn save_to(&mut self, path: &Path) {
-        match files::save_lens(&self.doc.state().lens, path) {
-            Ok(()) => {
-                self.doc.mark_saved();
-                self.persisted.remember(path);
-                self.path = Some(path.to_owned());
-                self.file_message = Some(format!("saved {}", path.display()));
-            }
-            Err(e) => self.file_message = Some(e),
-        }
-    }
-
-    /// Writes the lens to `path` in the format its extension names (an
-    /// export: the document keeps its own file and stays as dirty as it
-    /// was).
-    pub fn export_lens_to(&mut self, path: &Path) {
-        self.file_message = Some(match crate::io::save_lens(&self.doc.state().lens, path) {
-            Ok(()) => format!("exported {}", path.display()),
-            Err(e) => format!("export failed: {e}"),
-        });
-    }
-
-    /// Adds an AGF catalog to the glass search and to the catalogs opened
-    /// files resolve in.
-    pub fn add_glass_catalog(&mut self, path: &Path) {
-        let mut paths = self.persisted.glass_catalogs.clone();
-        if !paths.iter().any(|p| p == path) {
-            paths.push(path.to_owned());
-        }
-        self.set_glass_catalogs(paths);
-    }
-
-    fn set_glass_catalogs(&mut self, paths: Vec<PathBuf>) {
-        match files::catalog_with(&paths) {
-            Ok(c) => {
-                self.file_message = Some(format!(
-                    "{} glasses in {} makers' catalogs",
-                    c.glasses().len(),
-                    c.makers().len()
-                ));
-                self.catalog = c;
-                self.persisted.glass_catalogs = paths;
-            }
-            Err(e) => self.file_message = Some(e),
-        }
-    }
-
-    /// Drag and drop of a lens file onto the window.
-    fn dropped_files(&mut self, ui: &Ui) {
-        let dropped: Vec<PathBuf> = ui.input(|i| {
-            i.raw
-                .dropped_files
-                .iter()
-                .map(|f| f.path().to_path_buf())
-                .filter(|p| !p.as_os_str().is_empty())
-                .collect()
-        });
-        if let Some(path) = dropped.first() {
-            self.open_path(path);
-        }
-    }
-
-    /// Asks before dropping unsaved changes (on open and on quit).
-    fn confirm_ui(&mut self, ui: &mut Ui) {
-        if ui.input(|i| i.viewport().close_requested()) && self.doc.dirty() && !self.allow_close {
-            ui.send_viewport_cmd(egui::ViewportCommand::CancelClose);
-            self.confirm_quit = true;
-        }
-        if self.pending_open.is_none() && !self.confirm_quit {
-            return;
-        }
-        let mut decision = None;
-        egui::Modal::new(egui::Id::unique("discard unsaved changes")).show(ui.ctx(), |ui| {
-            ui.label("The lens has unsaved changes. Discard them?");
-            ui.horizontal(|ui| {
-                if ui.button("Discard").clicked() {
-                    decision = Some(true);
-                }
-                if ui.button("Cancel").clicked() {
-                    decision = Some(false);
-                }
-            });
-        });
-        match decision {
-            Some(true) => {
-                if let Some((lens, path)) = self.pending_open.take() {
-                    self.load_document(lens, path);
-                }
-                if self.confirm_quit {
-                    self.allow_close = true;
-                    ui.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-                self.confirm_quit = false;
-            }
-            Some(false) => {
-                self.pending_open = None;
-                self.confirm_quit = false;
-            }
-            None => {}
-        }
-    }
-
-    /// Writes the newest frame to `path` (PNG or EXR by extension).
-    pub fn export_to(&mut self, path: &Path) {
-        let message = match self.render_worker.frame() {
-            Some(f) if f.width > 0 => match write_frame(path, &f.linear, 1.0) {
-                Ok(()) => format!("wrote {} ({} spp)", path.display(), f.spp),
-                Err(e) => format!("export failed: {e}"),
-            },
-            _ => "nothing rendered yet".to_owned(),
-        };
-        self.viewport.export_message = Some(message);
-    }
-
-    fn export_with_dialog(&mut self) {
-        if let Some(path) = files::export_dialog() {
-            self.viewport.export_path = path.display().to_string();
-            self.export_to(&path);
-        }
-    }
-
-    fn apply_lens_edit(&mut self, lens: Lens, gesture: Option<u64>) {
-        let row = edited_row(&self.doc.state().lens, &lens);
-        match self.doc.edit_lens_in(lens, gesture) {
-            Ok(()) => self.edit_error = None,
-            Err(e) => self.edit_error = Some((row, e.to_string())),
-        }
-    }
-
-    fn lens_panel(&mut self, ui: &mut Ui) {
-        let lens = self.doc.state().lens.clone();
-        ui.horizontal(|ui| {
-            ui.label("rays by");
-            ui.radio_value(&mut self.ray_colour, cross_section::RayColour::ByField, "field");
-            ui.radio_value(
-                &mut self.ray_colour,
-                cross_section::RayColour::ByWavelength,
-                "wavelength (F, d, C)",
-            );
-        });
-        match cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected, self.ray_colour) {
-            CrossSectionAction::Select(i) => self.selected = Some(i),
-            CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(lens, Some(gesture)),
-            CrossSectionAction::None => {}
-        }
-        egui::ScrollArea::vertical().show(ui, |ui| {
-            match table::table_ui(
-                ui,
-                &lens,
-                self.selected,
-                self.edit_error.as_ref().map(|(row, e)| (*row, e.as_str())),
-            ) {
-                TableAction::Edit { lens, gesture } => self.apply_lens_edit(lens, gesture),
-                TableAction::Select(i) => self.selected = Some(i),
-                TableAction::PickMaterial(i) => {
-                    self.selected = Some(i);
-                    self.picker = Some(MaterialPicker::new(
-                        i,
-                        &lens.surfaces[i].medium,
-                        lens.design_wavelength_um,
-                    ));
-                }
-                TableAction::Refused(why) => self.edit_error = Some((self.selected, why)),
-                TableAction::None => {}
-            }
-        });
-    }
-
-    fn picker_window(&mut self, ui: &Ui) {
-        let Some(mut picker) = self.picker.take() else { return };
-        let lens = self.doc.state().lens.clone();
-        let Some(surface) = lens.surfaces.get(picker.surface) else {
-            return;
-        };
-        let mut open = true;
-        let mut action = PickerAction::None;
-        egui::Window::new("Material")
-            .open(&mut open)
-            .default_width(420.0)
-            .show(ui.ctx(), |ui| action = picker.ui(ui, &self.catalog, &surface.medium));
-        match action {
-            PickerAction::Pick(medium) => {
-                let mut next = lens.clone();
-                next.surfaces[picker.surface].medium = medium;
-                self.apply_lens_edit(next, None);
-            }
-            PickerAction::Close => open = false,
-            PickerAction::None => {}
-        }
-        if open {
-            self.picker = Some(picker);
-        }
-    }
-
-    fn viewport_panel(&mut self, ui: &mut Ui) {
-        let state = self.doc.state();
-        let (view, film) = (state.view.clone(), state.lens.film);
-        let frame = self.render_worker.frame().filter(|f| f.revision <= self.doc.revision());
-        if let Some(f) = frame
-            .as_ref()
-            .filter(|f| f.spp >= 1 && f.revision > self.shown_revision)
-        {
-            self.stats.shown(f.revision, Instant::now());
-            self.shown_revision = f.revision;
-        }
-        let action = self.viewport.ui(ui, &view, film, frame.as_deref());
-        if let Some(next) = action.view {
-            let held = ui.input(|i| i.pointer.any_down());
-            self.doc.edit_view_in(next, held.then_some(VIEW_DRAG_GESTURE));
-        }
-        if let Some(film) = action.film {
-            let mut lens = self.doc.state().lens.clone();
-            lens.film = film;
-            self.apply_lens_edit(lens, None);
-        }
-        if action.export {
-            let path = PathBuf::from(&self.viewport.export_path);
-            self.export_to(&path);
-        }
-        if action.export_dialog {
-            self.export_with_dialog();
-        }
-        if action.pick_backdrop
-            && let Some(path) = files::image_dialog()
-        {
-            let mut next = self.doc.state().view.clone();
-            next.scene = document::SceneChoice::Backdrop {
-                path: path.into(),
-                distance_m: 5.0,
-            };
-            self.doc.edit_view(next);
-        }
-        if self.show_stats {
-            ui.separator();
-            ui.monospace(self.stats.line());
         }
     }
 }

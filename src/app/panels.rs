@@ -1,0 +1,132 @@
+//! The three panels as the app lays them out, and what it does with the
+//! actions they hand back.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use egui::Ui;
+
+use super::cross_section::{self, CrossSectionAction};
+use super::picker::{MaterialPicker, PickerAction};
+use super::table::{self, TableAction};
+use super::{LensbenchApp, VIEW_DRAG_GESTURE, document, edited_row, files};
+use crate::optics::Lens;
+
+impl LensbenchApp {
+    pub(super) fn apply_lens_edit(&mut self, lens: Lens, gesture: Option<u64>) {
+        let row = edited_row(&self.doc.state().lens, &lens);
+        match self.doc.edit_lens_in(lens, gesture) {
+            Ok(()) => self.edit_error = None,
+            Err(e) => self.edit_error = Some((row, e.to_string())),
+        }
+    }
+
+    pub(super) fn lens_panel(&mut self, ui: &mut Ui) {
+        let lens = self.doc.state().lens.clone();
+        ui.horizontal(|ui| {
+            ui.label("rays by");
+            ui.radio_value(&mut self.ray_colour, cross_section::RayColour::ByField, "field");
+            ui.radio_value(
+                &mut self.ray_colour,
+                cross_section::RayColour::ByWavelength,
+                "wavelength (F, d, C)",
+            );
+        });
+        match cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected, self.ray_colour) {
+            CrossSectionAction::Select(i) => self.selected = Some(i),
+            CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(lens, Some(gesture)),
+            CrossSectionAction::None => {}
+        }
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            match table::table_ui(
+                ui,
+                &lens,
+                self.selected,
+                self.edit_error.as_ref().map(|(row, e)| (*row, e.as_str())),
+            ) {
+                TableAction::Edit { lens, gesture } => self.apply_lens_edit(lens, gesture),
+                TableAction::Select(i) => self.selected = Some(i),
+                TableAction::PickMaterial(i) => {
+                    self.selected = Some(i);
+                    self.picker = Some(MaterialPicker::new(
+                        i,
+                        &lens.surfaces[i].medium,
+                        lens.design_wavelength_um,
+                    ));
+                }
+                TableAction::Refused(why) => self.edit_error = Some((self.selected, why)),
+                TableAction::None => {}
+            }
+        });
+    }
+
+    pub(super) fn picker_window(&mut self, ui: &Ui) {
+        let Some(mut picker) = self.picker.take() else { return };
+        let lens = self.doc.state().lens.clone();
+        let Some(surface) = lens.surfaces.get(picker.surface) else {
+            return;
+        };
+        let mut open = true;
+        let mut action = PickerAction::None;
+        egui::Window::new("Material")
+            .open(&mut open)
+            .default_width(420.0)
+            .show(ui.ctx(), |ui| action = picker.ui(ui, &self.catalog, &surface.medium));
+        match action {
+            PickerAction::Pick(medium) => {
+                let mut next = lens.clone();
+                next.surfaces[picker.surface].medium = medium;
+                self.apply_lens_edit(next, None);
+            }
+            PickerAction::Close => open = false,
+            PickerAction::None => {}
+        }
+        if open {
+            self.picker = Some(picker);
+        }
+    }
+
+    pub(super) fn viewport_panel(&mut self, ui: &mut Ui) {
+        let state = self.doc.state();
+        let (view, film) = (state.view.clone(), state.lens.film);
+        let frame = self.render_worker.frame().filter(|f| f.revision <= self.doc.revision());
+        if let Some(f) = frame
+            .as_ref()
+            .filter(|f| f.spp >= 1 && f.revision > self.shown_revision)
+        {
+            self.stats.shown(f.revision, Instant::now());
+            self.shown_revision = f.revision;
+        }
+        let action = self.viewport.ui(ui, &view, film, frame.as_deref());
+        if let Some(next) = action.view {
+            let held = ui.input(|i| i.pointer.any_down());
+            self.doc.edit_view_in(next, held.then_some(VIEW_DRAG_GESTURE));
+        }
+        if let Some(film) = action.film {
+            let mut lens = self.doc.state().lens.clone();
+            lens.film = film;
+            self.apply_lens_edit(lens, None);
+        }
+        if action.export {
+            let path = PathBuf::from(&self.viewport.export_path);
+            self.export_to(&path);
+        }
+        if action.export_dialog {
+            self.export_with_dialog();
+        }
+        if action.pick_backdrop
+            && let Some(path) = files::image_dialog()
+        {
+            let mut next = self.doc.state().view.clone();
+            next.scene = document::SceneChoice::Backdrop {
+                path: path.into(),
+                distance_m: 5.0,
+            };
+            self.doc.edit_view(next);
+        }
+        if self.show_stats {
+            ui.separator();
+            ui.monospace(self.stats.line());
+        }
+    }
+}
