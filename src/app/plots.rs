@@ -58,6 +58,7 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
     match tab {
         Tab::Fans => fans_ui(ui, a),
         Tab::Distortion => {
+            ui.weak("object at infinity: real chief-ray heights against f tan θ");
             Plot::new("distortion")
                 .height(220.0)
                 .x_axis_label("field (deg)")
@@ -67,6 +68,7 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
                 });
         }
         Tab::Illumination => {
+            ui.weak("on the focused film, for a scene of uniform radiance (cos⁴, pupil area, vignetting, Fresnel)");
             if !a.complete {
                 ui.weak("computing the illumination curve…");
             }
