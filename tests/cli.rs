@@ -312,3 +312,10 @@ fn convert_writes_zemax_and_pbrt_files_that_read_back() {
     assert!(ok.status.success(), "{}", stderr(&ok));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn app_refuses_a_missing_backdrop_before_opening_a_window() {
+    let out = lensbench(&["app", "--backdrop", "/nonexistent/photo.jpg"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("/nonexistent/photo.jpg"), "{}", stderr(&out));
+}

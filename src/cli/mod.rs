@@ -70,6 +70,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(d) = args.focus_m {
                 view.focus_m = d;
             }
+            if let Some(photo) = &args.backdrop {
+                anyhow::ensure!(photo.exists(), "--backdrop {}: no such file", photo.display());
+                view.scene = lensbench::app::document::SceneChoice::Backdrop {
+                    path: photo.as_path().into(),
+                    distance_m: args.backdrop_distance_m.unwrap_or(view.focus_m),
+                };
+            } else if args.flat_field {
+                view.scene = lensbench::app::document::SceneChoice::FlatField;
+            }
             let options = lensbench::app::AppOptions {
                 stats: args.stats,
                 glass_catalogs: cli.glass_catalogs,
@@ -122,6 +131,16 @@ pub struct AppArgs {
     /// Focus distance, object plane to film, m (default 2).
     #[arg(long)]
     pub focus_m: Option<f64>,
+    /// Start on a photo (PNG, JPEG or EXR) on a backdrop instead of the
+    /// default scene.
+    #[arg(long, value_name = "IMAGE")]
+    pub backdrop: Option<std::path::PathBuf>,
+    /// The backdrop's distance, m (default: the focus distance).
+    #[arg(long)]
+    pub backdrop_distance_m: Option<f64>,
+    /// Start on the flat field (relative illumination) instead.
+    #[arg(long, conflicts_with = "backdrop")]
+    pub flat_field: bool,
     /// Show UI frame times and the edit-to-preview latency in the window,
     /// and print them to stderr every 5 s.
     #[arg(long)]
