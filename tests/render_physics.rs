@@ -78,16 +78,18 @@ fn flat_field_falloff_matches_relative_illumination() {
     }
 }
 
+/// The camera of `lens` focused at `focus_m` (object plane to film).
+fn focused(lens: &Lens, focus_m: f64) -> LensCamera {
+    let settings = CameraSettings {
+        focus_distance_m: Some(focus_m),
+        ..CameraSettings::default()
+    };
+    LensCamera::new(lens, &settings).unwrap()
+}
+
 #[test]
 fn same_seed_same_bytes_on_one_and_two_threads() {
-    let camera = LensCamera::new(
-        &default_lens(),
-        &CameraSettings {
-            focus_distance_m: Some(2.0),
-            ..CameraSettings::default()
-        },
-    )
-    .unwrap();
+    let camera = focused(&default_lens(), 2.0);
     let frame = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
@@ -100,14 +102,7 @@ fn same_seed_same_bytes_on_one_and_two_threads() {
 
 #[test]
 fn error_falls_at_least_as_fast_as_one_over_root_spp() {
-    let camera = LensCamera::new(
-        &default_lens(),
-        &CameraSettings {
-            focus_distance_m: Some(2.0),
-            ..CameraSettings::default()
-        },
-    )
-    .unwrap();
+    let camera = focused(&default_lens(), 2.0);
     // The default scene without its very bright bokeh lamps, whose rare
     // hits would dominate a small test image's error.
     let mut scene = default_scene(&camera);
@@ -302,14 +297,7 @@ fn point_images_land_where_the_real_chief_rays_do() {
     // the wide-angle lens image where the real chief ray says, within half
     // a pixel (paraxial optics would be off by several pixels).
     let lens = find_shipped("wide-22mm").unwrap().load().unwrap();
-    let camera = LensCamera::new(
-        &lens,
-        &CameraSettings {
-            focus_distance_m: Some(1.0),
-            ..CameraSettings::default()
-        },
-    )
-    .unwrap();
+    let camera = focused(&lens, 1.0);
     let d = camera.focus().object_distance_mm.unwrap() * 1e-3;
     let footprint = 2.0 * d / camera.focus().magnification.abs() * 1e-3 * camera.film().width_mm / 200.0 / 2.0;
     for (fx, fy) in [(0.55, 0.35), (-0.3, 0.2)] {
@@ -327,14 +315,7 @@ fn point_images_land_where_the_real_chief_rays_do() {
 #[test]
 fn lateral_colour_follows_the_chief_rays_and_vanishes_without_dispersion() {
     let lens: Lens = find_shipped("wide-22mm").unwrap().load().unwrap();
-    let camera = LensCamera::new(
-        &lens,
-        &CameraSettings {
-            focus_distance_m: Some(1.0),
-            ..CameraSettings::default()
-        },
-    )
-    .unwrap();
+    let camera = focused(&lens, 1.0);
     let d = camera.focus().object_distance_mm.unwrap() * 1e-3;
     let p = DVec3::new(0.6 * d, 0.38 * d, d);
     let footprint = d / camera.focus().magnification.abs() * 1e-3 * camera.film().width_mm / 200.0;

@@ -82,33 +82,46 @@ pub struct Analysis {
 
 /// Computes the whole analysis of a request.
 pub fn compute(request: &ComputeRequest) -> Result<Analysis, LensError> {
-    let quick = compute_quick(request)?;
-    complete(request, quick)
+    let prepared = Prepared::new(request)?;
+    let quick = prepared.quick(request)?;
+    Ok(prepared.complete(quick))
 }
 
-/// Adds the illumination curve to a quick analysis.
-pub fn complete(request: &ComputeRequest, mut quick: Analysis) -> Result<Analysis, LensError> {
-    let lens = working(request)?;
-    let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
-    let corner = lens.film.half_diagonal_mm();
-    quick.illumination = illumination_curve(&an, quick.focus.film_distance_mm, corner, 16, 16);
-    quick.complete = true;
-    Ok(quick)
+/// The working lens of a request (stopped down as asked) and its analyzer,
+/// built once for both parts of the analysis.
+struct Prepared {
+    lens: Lens,
+    an: Analyzer,
 }
 
-fn working(request: &ComputeRequest) -> Result<Lens, LensError> {
-    match request.view.f_stop {
-        Some(n) => stop_down(&request.lens, n),
-        None => working_lens(&request.lens),
+impl Prepared {
+    fn new(request: &ComputeRequest) -> Result<Self, LensError> {
+        let lens = match request.view.f_stop {
+            Some(n) => stop_down(&request.lens, n)?,
+            None => working_lens(&request.lens)?,
+        };
+        let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
+        Ok(Self { lens, an })
+    }
+
+    /// Adds the illumination curve to a quick analysis.
+    fn complete(&self, mut quick: Analysis) -> Analysis {
+        let corner = self.lens.film.half_diagonal_mm();
+        quick.illumination = illumination_curve(&self.an, quick.focus.film_distance_mm, corner, 16, 16);
+        quick.complete = true;
+        quick
+    }
+
+    /// The quick part of the analysis: first-order data, focus, fans,
+    /// spots, distortion and the drawn rays (a few ms), sent before the
+    /// rest.
+    fn quick(&self, request: &ComputeRequest) -> Result<Analysis, LensError> {
+        quick_analysis(&self.lens, &self.an, request)
     }
 }
 
-/// The quick part of the analysis: first-order data, focus, fans, spots,
-/// distortion and the drawn rays (a few ms), sent before the rest.
-pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
-    let lens = working(request)?;
-    let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
-    let focus = focus_with(&an, Some(request.view.focus_m))?;
+fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Result<Analysis, LensError> {
+    let focus = focus_with(an, Some(request.view.focus_m))?;
     let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
     // Fans, spots and the drawn rays are for the object plane the lens is
     // focused on, on the focused film: what the render shows.
@@ -116,15 +129,15 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
     let image_z_mm = film_z_mm;
     // The full field reaches the film's corner, or the edge of the lens's
     // coverage when that is nearer (a circular fisheye).
-    let half = widest_unvignetted_field_rad(&an, max_field_rad(&an, lens.film.half_diagonal_mm()), object);
+    let half = widest_unvignetted_field_rad(an, max_field_rad(an, lens.film.half_diagonal_mm()), object);
     let fields = [0.0, 0.7 * half, half];
     let primary: Vec<f64> = fields
         .iter()
-        .map(|&f| chief_of(&an, f, object, image_z_mm).map_or(0.0, |(_, h)| h))
+        .map(|&f| chief_of(an, f, object, image_z_mm).map_or(0.0, |(_, h)| h))
         .collect();
     let mut fans = Vec::new();
     for wavelength in [F_LINE_UM, lens.design_wavelength_um, C_LINE_UM] {
-        let Ok(at) = Analyzer::new(&lens, wavelength) else {
+        let Ok(at) = Analyzer::new(lens, wavelength) else {
             continue;
         };
         for (k, &field) in fields.iter().enumerate() {
@@ -145,7 +158,7 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
             }
         }
     }
-    let distortion = distortion_curve(&an, half, 24)
+    let distortion = distortion_curve(an, half, 24)
         .iter()
         .map(|p| [p.field_deg, p.distortion_percent])
         .collect();
@@ -153,8 +166,8 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
         .iter()
         .map(|&f| {
             let spot = spot_diagram_of(
-                &an,
-                object_point(&an, f, object),
+                an,
+                object_point(an, f, object),
                 image_z_mm,
                 8,
                 TraceOptions {
@@ -170,11 +183,11 @@ pub fn compute_quick(request: &ComputeRequest) -> Result<Analysis, LensError> {
             (points, spot.rms_radius_mm * 1e3)
         })
         .collect();
-    let rays = drawn_rays(&lens, &an, &fields, object, film_z_mm);
+    let rays = drawn_rays(lens, an, &fields, object, film_z_mm);
     Ok(Analysis {
         revision: request.revision,
         first: an.first.clone(),
-        seidel: SeidelSums::compute(&lens, &an.model, &an.first, half),
+        seidel: SeidelSums::compute(lens, &an.model, &an.first, half),
         focus,
         fields_deg: fields.map(f64::to_degrees),
         fans,
@@ -280,7 +293,7 @@ impl AnalysisWorker {
                     while let Ok(newer) = inbox.try_recv() {
                         request = newer;
                     }
-                    let quick = compute_quick(&request);
+                    let quick = Prepared::new(&request).and_then(|p| Ok((p.quick(&request)?, p)));
                     if let Some(g) = &gate {
                         g.fetch_max(request.revision, Ordering::SeqCst);
                     }
@@ -291,12 +304,15 @@ impl AnalysisWorker {
                         wake();
                         ok
                     };
-                    let Ok(quick) = quick else {
-                        if !send(quick) {
-                            break;
+                    let (quick, prepared) = match quick {
+                        Ok(both) => both,
+                        Err(e) => {
+                            if !send(Err(e)) {
+                                break;
+                            }
+                            next = inbox.recv().ok();
+                            continue;
                         }
-                        next = inbox.recv().ok();
-                        continue;
                     };
                     if !send(Ok(quick.clone())) {
                         break;
@@ -306,7 +322,7 @@ impl AnalysisWorker {
                         Ok(newer) => next = Some(newer),
                         Err(std::sync::mpsc::TryRecvError::Disconnected) => break,
                         Err(std::sync::mpsc::TryRecvError::Empty) => {
-                            if !send(complete(&request, quick)) {
+                            if !send(Ok(prepared.complete(quick))) {
                                 break;
                             }
                             next = inbox.recv().ok();

@@ -122,19 +122,9 @@ impl Document {
     /// row (the frames of one drag) make a single undo step.
     pub fn edit_lens_in(&mut self, lens: Lens, gesture: Option<u64>) -> Result<(), LensError> {
         validate(&lens)?;
-        if lens == self.current.lens {
-            return Ok(());
-        }
-        if gesture.is_some() && gesture == self.gesture {
-            self.current.lens = lens;
-            self.redo.clear();
-            self.revision += 1;
-        } else {
-            let mut next = self.current.clone();
-            next.lens = lens;
-            self.push(next);
-            self.gesture = gesture;
-        }
+        let mut next = self.current.clone();
+        next.lens = lens;
+        self.edit_in(next, gesture);
         Ok(())
     }
 
@@ -145,16 +135,22 @@ impl Document {
 
     /// Like [`Self::edit_view`], one undo step per `gesture`.
     pub fn edit_view_in(&mut self, view: ViewSettings, gesture: Option<u64>) {
-        if view == self.current.view {
+        let mut next = self.current.clone();
+        next.view = view;
+        self.edit_in(next, gesture);
+    }
+
+    /// Makes `next` the current state: a new undo step, or, continuing
+    /// the newest step's `gesture`, a replacement of it. No change, no step.
+    fn edit_in(&mut self, next: State, gesture: Option<u64>) {
+        if next == self.current {
             return;
         }
         if gesture.is_some() && gesture == self.gesture {
-            self.current.view = view;
+            self.current = next;
             self.redo.clear();
             self.revision += 1;
         } else {
-            let mut next = self.current.clone();
-            next.view = view;
             self.push(next);
             self.gesture = gesture;
         }

@@ -128,6 +128,15 @@ fn render_pool() -> Option<rayon::ThreadPool> {
         .ok()
 }
 
+/// Runs `work` (and the rayon jobs it starts) on the render pool, or on
+/// the global one when the pool could not be built.
+fn on_pool<R: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> R + Send) -> R {
+    match pool {
+        Some(p) => p.install(work),
+        None => work(),
+    }
+}
+
 #[cfg(target_os = "linux")]
 fn lower_this_threads_priority() {
     // SAFETY: setpriority only reads its arguments; on Linux, who = 0 with
@@ -149,11 +158,6 @@ fn run(
     wake: &dyn Fn(),
 ) {
     let pool = render_pool();
-    // Runs `work` (and the rayon jobs it starts) on the render pool.
-    let on_pool = |work: &mut (dyn FnMut() + Send)| match &pool {
-        Some(p) => p.install(work),
-        None => work(),
-    };
     let Ok(mut request) = inbox.recv() else { return };
     let mut textures: TextureCache = None;
     loop {
@@ -166,18 +170,14 @@ fn run(
                 std::thread::sleep(std::time::Duration::from_micros(250));
             }
         }
-        let mut built = None;
-        on_pool(&mut || built = Some(setup(&request, &mut textures)));
-        match built.unwrap_or_else(|| Err("the render could not start".to_owned())) {
+        match on_pool(pool.as_ref(), || setup(&request, &mut textures)) {
             Ok(mut renderer) => {
                 let picker = Arc::new(renderer.depth_picker());
                 // Refine until done or a newer request arrives.
                 loop {
                     let start = Instant::now();
                     let stale = || newest.load(Ordering::SeqCst) > request.revision;
-                    let mut done = false;
-                    on_pool(&mut || done = renderer.render_pass_unless(1, &stale));
-                    if done {
+                    if on_pool(pool.as_ref(), || renderer.render_pass_unless(1, &stale)) {
                         let seconds = start.elapsed().as_secs_f64().max(1e-9);
                         publish(frame, &request, &renderer, seconds, &picker);
                         wake();

@@ -99,9 +99,7 @@ impl PupilRegion {
         } else {
             0.5
         };
-        let a = direction(k) * self.radii[k];
-        let b = direction(k + 1) * self.radii[(k + 1) % DIRECTIONS];
-        self.center() + (a * (1.0 - t) + b * t) * u.y.sqrt() * self.scale_mm
+        point_in_sector(self.center(), self.scale_mm, &self.radii, k, t, u.y)
     }
 
     /// True when `p` lies inside the polygon.
@@ -126,6 +124,22 @@ impl PupilRegion {
             radii,
         )
     }
+}
+
+/// The point `across` (0..1) of the way from vertex k to vertex k + 1 of
+/// the star polygon `radii` (stretched frame), scaled toward the centre by
+/// sqrt(`radial_u`) (uniform in area), in plane millimetres.
+fn point_in_sector(
+    center: DVec2,
+    scale: DVec2,
+    radii: &[f64; DIRECTIONS],
+    k: usize,
+    across: f64,
+    radial_u: f64,
+) -> DVec2 {
+    let from = direction(k) * radii[k];
+    let to = direction(k + 1) * radii[(k + 1) % DIRECTIONS];
+    center + (from * (1.0 - across) + to * across) * radial_u.sqrt() * scale
 }
 
 /// Unit vector of direction k (k = DIRECTIONS wraps to 0), from a table:
@@ -309,11 +323,20 @@ impl ExitPupil {
     /// between entries; None where no light passes.
     #[must_use]
     pub fn region_at(&self, film_radius_mm: f64) -> Option<PupilRegion> {
+        Some(match self.bracket(film_radius_mm)? {
+            Bracket::At(a) => a.clone(),
+            Bracket::Between(a, b, t) => a.lerp(b, t),
+        })
+    }
+
+    /// The entries around film radius `r`: one entry, or two and the
+    /// fraction of the way between them; None where no light passes.
+    fn bracket(&self, film_radius_mm: f64) -> Option<Bracket<'_>> {
         let r = film_radius_mm.max(0.0);
         let i = self.film_radii_mm.partition_point(|&x| x <= r);
         if i == 0 || i >= self.film_radii_mm.len() {
             return if i >= self.film_radii_mm.len() && r <= *self.film_radii_mm.last()? * (1.0 + 1e-12) {
-                self.regions.last()?.clone()
+                self.regions.last()?.as_ref().map(Bracket::At)
             } else {
                 None
             };
@@ -321,12 +344,12 @@ impl ExitPupil {
         let (r0, r1) = (self.film_radii_mm[i - 1], self.film_radii_mm[i]);
         let t = if r1 > r0 { (r - r0) / (r1 - r0) } else { 0.0 };
         match (&self.regions[i - 1], &self.regions[i]) {
-            (Some(a), Some(b)) => Some(a.lerp(b, t)),
+            (Some(a), Some(b)) => Some(Bracket::Between(a, b, t)),
             // Past a cut-off entry (the last radius with light, found to
             // 0.1 % of a step) no light passes; before a first-light entry
             // likewise.
-            (Some(a), None) => (t == 0.0).then(|| a.clone()),
-            (None, Some(b)) => (t == 1.0).then(|| b.clone()),
+            (Some(a), None) => (t == 0.0).then_some(Bracket::At(a)),
+            (None, Some(b)) => (t == 1.0).then_some(Bracket::At(b)),
             (None, None) => None,
         }
     }
@@ -351,17 +374,9 @@ impl ExitPupil {
     /// region's area: between two entries the polygon is interpolated on
     /// the fly (radii, centre, scale), its sector areas summed on the stack.
     fn sample_at_radius(&self, r: f64, u: DVec2) -> Option<(DVec2, f64)> {
-        let r = r.max(0.0);
-        let i = self.film_radii_mm.partition_point(|&x| x <= r);
-        if i == 0 || i >= self.film_radii_mm.len() {
-            let region = self.region_at(r)?;
-            return Some((region.sample(u), region.area_mm2));
-        }
-        let (r0, r1) = (self.film_radii_mm[i - 1], self.film_radii_mm[i]);
-        let t = if r1 > r0 { (r - r0) / (r1 - r0) } else { 0.0 };
-        let (Some(a), Some(b)) = (&self.regions[i - 1], &self.regions[i]) else {
-            let region = self.region_at(r)?;
-            return Some((region.sample(u), region.area_mm2));
+        let (a, b, t) = match self.bracket(r)? {
+            Bracket::At(a) => return Some((a.sample(u), a.area_mm2)),
+            Bracket::Between(a, b, t) => (a, b, t),
         };
         let radii: [f64; DIRECTIONS] = std::array::from_fn(|k| a.radii[k] + (b.radii[k] - a.radii[k]) * t);
         let center = DVec2::new(a.center_mm + (b.center_mm - a.center_mm) * t, 0.0);
@@ -381,19 +396,21 @@ impl ExitPupil {
             }
             below += w;
         }
-        let width = sectors[k];
-        let across = if width > 0.0 {
-            ((target - below) / width).clamp(0.0, 1.0)
+        let across = if sectors[k] > 0.0 {
+            ((target - below) / sectors[k]).clamp(0.0, 1.0)
         } else {
             0.5
         };
-        let from = direction(k) * radii[k];
-        let to = direction(k + 1) * radii[(k + 1) % DIRECTIONS];
-        Some((
-            center + (from * (1.0 - across) + to * across) * u.y.sqrt() * scale,
-            area_mm2,
-        ))
+        Some((point_in_sector(center, scale, &radii, k, across, u.y), area_mm2))
     }
+}
+
+/// Where a film radius falls among the table's entries.
+enum Bracket<'a> {
+    /// On one entry.
+    At(&'a PupilRegion),
+    /// Between two, a fraction of the way.
+    Between(&'a PupilRegion, &'a PupilRegion, f64),
 }
 
 /// The stretched frame of a region: plane point = c + scale * q.
