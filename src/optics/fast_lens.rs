@@ -15,7 +15,7 @@ use super::trace::{BlockReason, Direction, TraceOptions, TraceSystem};
 /// Samples per index table over the visible range (0.36-0.83 um), evenly
 /// in 1/λ^2, where glass indices are close to linear (Cauchy): linear
 /// interpolation between them is good to about 1e-7 in index.
-const TABLE_SAMPLES: usize = 256;
+pub const TABLE_SAMPLES: usize = 256;
 
 /// The table coordinate of a wavelength: 0 at 0.83 um, 1 at 0.36 um.
 fn table_coordinate(wavelength_um: f64) -> f64 {
@@ -29,6 +29,16 @@ fn table_slot(wavelength_um: f32) -> (usize, f32) {
     let x = (table_coordinate(f64::from(wavelength_um)).clamp(0.0, 1.0) * (TABLE_SAMPLES - 1) as f64) as f32;
     let k = (x as usize).min(TABLE_SAMPLES - 2);
     (k, x - k as f32)
+}
+
+/// The table's range in u = 1 / λ^2 (µm^-2): u at the long end (0.83 µm,
+/// coordinate 0) and the span to the short end (coordinate 1). The GPU
+/// trace interpolates the same tables from these.
+#[must_use]
+pub fn table_u_range() -> (f64, f64) {
+    let (lo, hi) = VISIBLE_RANGE_UM;
+    let u = |l: f64| 1.0 / (l * l);
+    (u(hi), u(lo) - u(hi))
 }
 
 /// The wavelength at table coordinate `t`.
@@ -132,6 +142,25 @@ impl FastLens {
     fn index_at(&self, m: usize, (k, t): (usize, f32)) -> f32 {
         let table = &self.tables[m];
         table[k] + (table[k + 1] - table[k]) * t
+    }
+
+    /// The surfaces as the kernel sees them (lens frame, f32).
+    #[must_use]
+    pub fn surfaces(&self) -> &[KernelSurface<f32>] {
+        &self.surfaces
+    }
+
+    /// The stop polygon, None for a round stop.
+    #[must_use]
+    pub fn stop(&self) -> Option<&KernelStop<f32>> {
+        self.stop.as_ref()
+    }
+
+    /// n(λ) of every medium (0: object space, i + 1: after surface i), each
+    /// [`TABLE_SAMPLES`] entries evenly in 1/λ^2 from 0.83 µm to 0.36 µm.
+    #[must_use]
+    pub fn index_tables(&self) -> &[[f32; TABLE_SAMPLES]] {
+        &self.tables
     }
 
     /// All media's indices at `wavelength_um`, as f64 (for the scalar

@@ -165,6 +165,24 @@ impl LensCamera {
         &self.pupils[band]
     }
 
+    /// The pupil table of every band ([`BAND_EDGES_UM`]), in order.
+    #[must_use]
+    pub fn pupils(&self) -> &[ExitPupil] {
+        &self.pupils
+    }
+
+    /// The fast f32 lens the batch path (and the GPU) traces.
+    #[must_use]
+    pub fn fast_lens(&self) -> &FastLens {
+        &self.fast
+    }
+
+    /// True when the weight includes Fresnel losses.
+    #[must_use]
+    pub fn fresnel(&self) -> bool {
+        self.fresnel
+    }
+
     /// The lens as set up (stopped down).
     #[must_use]
     pub fn lens(&self) -> &Lens {

@@ -98,6 +98,22 @@ impl Film {
         self.samples += spp;
     }
 
+    /// A film holding `sums` (row-major XYZ sums of `samples` samples per
+    /// pixel), as a render elsewhere (the GPU) accumulated them.
+    ///
+    /// # Panics
+    /// When `sums` does not hold `width` x `height` pixels.
+    #[must_use]
+    pub fn from_sums(width: usize, height: usize, sums: Vec<DVec3>, samples: u32) -> Self {
+        assert_eq!(sums.len(), width * height, "one sum per pixel");
+        Self {
+            width,
+            height,
+            sums,
+            samples,
+        }
+    }
+
     /// Forgets everything (a new lens, focus, scene...).
     pub fn reset(&mut self) {
         self.sums.iter_mut().for_each(|s| *s = DVec3::ZERO);
@@ -131,11 +147,20 @@ pub enum Exposure {
 }
 
 impl Exposure {
+    /// The factor of a manual exposure (it needs no image); None for auto.
+    #[must_use]
+    pub fn manual_scale(&self) -> Option<f64> {
+        match *self {
+            Self::Manual { ev } => Some(ev_scale(ev)),
+            Self::Auto => None,
+        }
+    }
+
     /// The factor from film irradiance to display-linear values for `image`.
     #[must_use]
     pub fn scale(&self, image: &LinearImage) -> f64 {
         match *self {
-            Self::Manual { ev } => 2f64.powf(ev) * 4.0 * 2.0 * 2.0 / std::f64::consts::PI,
+            Self::Manual { ev } => ev_scale(ev),
             Self::Auto => {
                 let (mut sum, mut count) = (0.0, 0usize);
                 for p in &image.pixels {
@@ -153,6 +178,12 @@ impl Exposure {
             }
         }
     }
+}
+
+/// EV 0 maps the irradiance of an f/2 lens looking at radiance 1
+/// (π / (4 N²) = π / 16) to 1; each EV doubles.
+fn ev_scale(ev: f64) -> f64 {
+    2f64.powf(ev) * 4.0 * 2.0 * 2.0 / std::f64::consts::PI
 }
 
 /// The display tone curve: a soft shoulder (extended Reinhard with white at

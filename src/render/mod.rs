@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod film;
+pub mod gpu;
 pub mod integrator;
 pub mod pick;
 pub mod renderer;

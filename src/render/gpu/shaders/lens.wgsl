@@ -1,0 +1,429 @@
+// The lens camera on the GPU (render::camera, optics::kernel,
+// optics::pupil): a film point and a pupil sample become a weighted ray
+// into the scene through the real lens. Lens frame: mm, first vertex at
+// z = 0, +z toward the film. Scene space: m, +z forward (z mirrored).
+
+struct LensHeader {
+    surface_count: u32,
+    stop_edge_count: u32,
+    fresnel: u32,
+    table_samples: u32,
+    film_z_mm: f32,
+    plane_z_mm: f32,
+    // 1 / Z^2, Z the film-to-sampling-plane distance (mm^-2).
+    inv_plane_distance2: f32,
+    stop_apothem_mm: f32,
+    // The index tables run evenly in u = 1 / lambda^2 from u_hi (the long
+    // end) over u_span.
+    table_u_hi: f32,
+    table_u_span: f32,
+    design_wavelength_um: f32,
+    has_stop_polygon: u32,
+    // The bands' inner edges (x, y), um; each band has its own regions.
+    band_inner_edges_um: vec4<f32>,
+    band_start: vec4<u32>,
+    band_len: vec4<u32>,
+    // The stop polygon's unit edge normals (cos, sin), two per vec4.
+    stop_edges: array<vec4<f32>, 32>,
+}
+
+// One surface (optics::kernel::KernelSurface). flags: 1 conic, 2 stop,
+// 4 asphere.
+struct Surface {
+    vertex_z: f32,
+    c: f32,
+    ck: f32,
+    semi2: f32,
+    k: f32,
+    flags: u32,
+    pad0: f32,
+    pad1: f32,
+    asphere: array<f32, 8>,
+}
+
+// One entry of a band's exit-pupil table (optics::pupil::PupilRegion).
+struct Region {
+    film_radius_mm: f32,
+    valid: u32,
+    center_mm: f32,
+    area_mm2: f32,
+    scale_mm: vec2<f32>,
+    pad: vec2<f32>,
+    radii: array<f32, 24>,
+}
+
+@group(0) @binding(0) var<uniform> lens: LensHeader;
+@group(0) @binding(1) var<storage, read> surfaces: array<Surface>;
+@group(0) @binding(2) var<storage, read> index_tables: array<f32>;
+@group(0) @binding(3) var<storage, read> regions: array<Region>;
+
+const DIRECTIONS: u32 = 24u;
+const TAU: f32 = 6.283185307179586;
+const PI: f32 = 3.141592653589793;
+
+const FLAG_CONIC: u32 = 1u;
+const FLAG_STOP: u32 = 2u;
+const FLAG_ASPHERE: u32 = 4u;
+
+// Why a ray was blocked (optics::trace::BlockReason, in order).
+const BLOCK_MISSED: u32 = 1u;
+const BLOCK_APERTURE: u32 = 2u;
+const BLOCK_STOP: u32 = 3u;
+const BLOCK_TIR: u32 = 4u;
+const BLOCK_NO_CONVERGENCE: u32 = 5u;
+
+const NEWTON_STEPS: u32 = 32u;
+// f32 reaches about 1e-7 of the sag: stop an order above that.
+const NEWTON_TOLERANCE_MM: f32 = 2e-6;
+
+fn is_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+// |x| with the sign of s (Rust's copysign, signed zero included).
+fn copy_sign(x: f32, s: f32) -> f32 {
+    return select(abs(x), -abs(x), (bitcast<u32>(s) & 0x80000000u) != 0u);
+}
+
+// A ray in the lens frame with what happened to it so far.
+struct LensRay {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    transmittance: f32,
+    // Surface number (1-based) that blocked it; 0 while it goes on.
+    blocked_at: u32,
+    reason: u32,
+}
+
+// Table entry and interpolation weight of a wavelength: (k, t).
+fn table_slot(wavelength_um: f32) -> vec2<f32> {
+    let u = 1.0 / (wavelength_um * wavelength_um);
+    let last = f32(lens.table_samples - 1u);
+    let x = clamp((u - lens.table_u_hi) / lens.table_u_span, 0.0, 1.0) * last;
+    let k = min(floor(x), last - 1.0);
+    return vec2<f32>(k, x - k);
+}
+
+// Index of medium m (0: object space, i + 1: after surface i).
+fn medium_index(m: u32, slot: vec2<f32>) -> f32 {
+    let base = m * lens.table_samples + u32(slot.x);
+    let a = index_tables[base];
+    return a + (index_tables[base + 1u] - a) * slot.y;
+}
+
+fn asphere_poly(s: Surface, r2: f32) -> f32 {
+    var acc = 0.0;
+    for (var j = 0; j < 8; j++) {
+        acc = (acc + s.asphere[7 - j]) * r2;
+    }
+    return acc;
+}
+
+// Sag at r^2 (x: the value, y: 1 when defined).
+fn sag(s: Surface, r2: f32) -> vec2<f32> {
+    let arg = 1.0 - (1.0 + s.k) * s.c * s.c * r2;
+    if (arg < 0.0) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    return vec2<f32>(s.c * r2 / (1.0 + sqrt(arg)) + asphere_poly(s, r2), 1.0);
+}
+
+// dz/dr / r at r^2 (x: the value, y: 1 when defined).
+fn slope_over_r(s: Surface, r2: f32) -> vec2<f32> {
+    let arg = 1.0 - (1.0 + s.k) * s.c * s.c * r2;
+    if (arg <= 0.0 && s.c != 0.0) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    var base = 0.0;
+    if (s.c != 0.0) {
+        base = s.c / sqrt(arg);
+    }
+    var poly = 0.0;
+    for (var j = 0; j < 8; j++) {
+        let i = 7 - j;
+        poly = poly * r2 + 2.0 * f32(i + 1) * s.asphere[i];
+    }
+    return vec2<f32>(base + poly, 1.0);
+}
+
+// Newton's method on the asphere from a point on the ray (local frame):
+// (hit point, 0) or (_, reason).
+fn newton(s: Surface, start: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
+    var p = start;
+    for (var n = 0u; n < NEWTON_STEPS; n++) {
+        let r2 = p.x * p.x + p.y * p.y;
+        let z = sag(s, r2);
+        let sl = slope_over_r(s, r2);
+        if (z.y == 0.0 || sl.y == 0.0) {
+            return vec4<f32>(p, f32(BLOCK_MISSED));
+        }
+        let g = p.z - z.x;
+        if (abs(g) < NEWTON_TOLERANCE_MM) {
+            return vec4<f32>(p, 0.0);
+        }
+        let dg = d.z - sl.x * (p.x * d.x + p.y * d.y);
+        if (dg == 0.0 || !is_finite(dg)) {
+            return vec4<f32>(p, f32(BLOCK_NO_CONVERGENCE));
+        }
+        p -= d * (g / dg);
+    }
+    return vec4<f32>(p, f32(BLOCK_NO_CONVERGENCE));
+}
+
+fn block(ray: ptr<function, LensRay>, number: u32, reason: u32) {
+    if ((*ray).blocked_at == 0u) {
+        (*ray).blocked_at = number;
+        (*ray).reason = reason;
+    }
+}
+
+// Inside the clear aperture, or the stop's polygon.
+fn inside_aperture(s: Surface, h: vec2<f32>) -> bool {
+    if ((s.flags & FLAG_STOP) != 0u && lens.has_stop_polygon != 0u) {
+        var inside = true;
+        for (var e = 0u; e < lens.stop_edge_count; e++) {
+            let pair = lens.stop_edges[e / 2u];
+            let n = select(pair.xy, pair.zw, (e & 1u) == 1u);
+            inside = inside && (h.x * n.x + h.y * n.y <= lens.stop_apothem_mm);
+        }
+        return inside;
+    }
+    return h.x * h.x + h.y * h.y <= s.semi2;
+}
+
+// Intersect, clip and refract at surface i, from index n1 into n2
+// (optics::kernel::surface_step for one ray).
+fn surface_step(i: u32, ray: ptr<function, LensRay>, n1: f32, n2: f32) {
+    let s = surfaces[i];
+    let number = i + 1u;
+    let d = (*ray).d;
+    // To the vertex plane, then the conic's vertex-sheet root.
+    let t0 = -((*ray).o.z - s.vertex_z) / d.z;
+    let q = (*ray).o.xy + t0 * d.xy;
+    let a = s.c * (d.x * d.x + d.y * d.y) + s.ck * d.z * d.z;
+    let b = s.c * (q.x * d.x + q.y * d.y) - d.z;
+    let cc = s.c * (q.x * q.x + q.y * q.y);
+    let disc = b * b - a * cc;
+    let t = -cc / (b + copy_sign(sqrt(max(disc, 0.0)), b));
+    var h = vec3<f32>(q.x + t * d.x, q.y + t * d.y, t * d.z);
+    if (!(disc >= 0.0 && 1.0 - s.ck * h.z > 0.0 && is_finite(h.x) && is_finite(h.y))) {
+        block(ray, number, BLOCK_MISSED);
+        return;
+    }
+    let asphere = (s.flags & FLAG_ASPHERE) != 0u;
+    if (asphere) {
+        let refined = newton(s, h, d);
+        if (refined.w != 0.0) {
+            block(ray, number, u32(refined.w));
+            return;
+        }
+        h = refined.xyz;
+    }
+    if (!inside_aperture(s, h.xy)) {
+        block(ray, number, select(BLOCK_APERTURE, BLOCK_STOP, (s.flags & FLAG_STOP) != 0u));
+        return;
+    }
+    var nrm: vec3<f32>;
+    if (asphere) {
+        let sl = slope_over_r(s, h.x * h.x + h.y * h.y);
+        nrm = normalize(vec3<f32>(h.x * sl.x * sl.y, h.y * sl.x * sl.y, -1.0));
+    } else {
+        nrm = vec3<f32>(s.c * h.x, s.c * h.y, s.ck * h.z - 1.0);
+        if ((s.flags & FLAG_CONIC) != 0u) {
+            nrm = nrm / sqrt(dot(nrm, nrm));
+        }
+    }
+    // Snell, with the normal faced against the ray.
+    let eta = n1 / n2;
+    let dn = dot(nrm, d);
+    let sign = -copy_sign(1.0, dn);
+    let cos_i = abs(dn);
+    let sin2_t = eta * eta * max(1.0 - cos_i * cos_i, 0.0);
+    if (sin2_t > 1.0) {
+        block(ray, number, BLOCK_TIR);
+        return;
+    }
+    let cos_t = sqrt(max(1.0 - sin2_t, 0.0));
+    let kk = (eta * cos_i - cos_t) * sign;
+    (*ray).d = eta * d + kk * nrm;
+    if (lens.fresnel != 0u) {
+        // 1 - (Rs + Rp) / 2, as the CPU kernel writes it.
+        let sa = n1 * cos_i;
+        let sb = n2 * cos_t;
+        let pc = n2 * cos_i;
+        let pd = n1 * cos_t;
+        let sp = sa + sb;
+        let sm = sa - sb;
+        let pp = pc + pd;
+        let pm = pc - pd;
+        let den = sp * pp;
+        let x = sm * pp;
+        let y = pm * sp;
+        (*ray).transmittance *= 1.0 - 0.5 * (x * x + y * y) / (den * den);
+    }
+    (*ray).o = vec3<f32>(h.x, h.y, h.z + s.vertex_z);
+}
+
+// Traces a film-side ray through every surface toward the object.
+fn trace_film_to_object(origin: vec3<f32>, direction: vec3<f32>, wavelength_um: f32) -> LensRay {
+    var ray = LensRay(origin, direction, 1.0, 0u, 0u);
+    let slot = table_slot(wavelength_um);
+    let count = lens.surface_count;
+    for (var step = 0u; step < count; step++) {
+        let i = count - 1u - step;
+        surface_step(i, &ray, medium_index(i + 1u, slot), medium_index(i, slot));
+        if (ray.blocked_at != 0u) {
+            break;
+        }
+    }
+    return ray;
+}
+
+// The band whose pupil table holds `wavelength_um`.
+fn band_of(wavelength_um: f32) -> u32 {
+    let e = lens.band_inner_edges_um;
+    return u32(e.x <= wavelength_um) + u32(e.y <= wavelength_um);
+}
+
+// Where film radius r falls in a band's table: x, y the entries, z the
+// fraction of the way; w = 1 when light reaches r (ExitPupil::bracket).
+fn bracket(band: u32, r: f32) -> vec4<f32> {
+    let start = lens.band_start[band];
+    let len = lens.band_len[band];
+    // i = the number of entries with radius <= r.
+    var lo = 0u;
+    var hi = len;
+    while (lo < hi) {
+        let mid = (lo + hi) / 2u;
+        if (regions[start + mid].film_radius_mm <= r) {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    let i = lo;
+    let none = vec4<f32>(0.0, 0.0, 0.0, 0.0);
+    if (i == 0u) {
+        return none;
+    }
+    if (i >= len) {
+        let last = start + len - 1u;
+        if (r <= regions[last].film_radius_mm * (1.0 + 1e-6) && regions[last].valid != 0u) {
+            return vec4<f32>(f32(last), f32(last), 0.0, 1.0);
+        }
+        return none;
+    }
+    let ia = start + i - 1u;
+    let ib = start + i;
+    let r0 = regions[ia].film_radius_mm;
+    let r1 = regions[ib].film_radius_mm;
+    var t = 0.0;
+    if (r1 > r0) {
+        t = (r - r0) / (r1 - r0);
+    }
+    let va = regions[ia].valid != 0u;
+    let vb = regions[ib].valid != 0u;
+    if (va && vb) {
+        return vec4<f32>(f32(ia), f32(ib), t, 1.0);
+    }
+    if (va && t == 0.0) {
+        return vec4<f32>(f32(ia), f32(ia), 0.0, 1.0);
+    }
+    if (vb && t == 1.0) {
+        return vec4<f32>(f32(ib), f32(ib), 0.0, 1.0);
+    }
+    return none;
+}
+
+fn direction_k(k: u32) -> vec2<f32> {
+    let phi = TAU * f32(k % DIRECTIONS) / f32(DIRECTIONS);
+    return vec2<f32>(cos(phi), sin(phi));
+}
+
+// A uniform sample of the pupil region for the film point, rotated to
+// its azimuth: (plane x, plane y, area mm^2), area 0 where no light
+// passes (ExitPupil::sample).
+fn pupil_sample(film_mm: vec2<f32>, u: vec2<f32>, wavelength_um: f32) -> vec3<f32> {
+    let r = length(film_mm);
+    let br = bracket(band_of(wavelength_um), r);
+    if (br.w == 0.0) {
+        return vec3<f32>(0.0, 0.0, 0.0);
+    }
+    let a = regions[u32(br.x)];
+    let b = regions[u32(br.y)];
+    let t = br.z;
+    var radii: array<f32, 24>;
+    for (var k = 0u; k < DIRECTIONS; k++) {
+        radii[k] = a.radii[k] + (b.radii[k] - a.radii[k]) * t;
+    }
+    let center = vec2<f32>(a.center_mm + (b.center_mm - a.center_mm) * t, 0.0);
+    let scale = a.scale_mm + (b.scale_mm - a.scale_mm) * t;
+    var total = 0.0;
+    for (var k = 0u; k < DIRECTIONS; k++) {
+        total += radii[k] * radii[(k + 1u) % DIRECTIONS];
+    }
+    let area = 0.5 * sin(TAU / f32(DIRECTIONS)) * total * scale.x * scale.y;
+    // The sector holding u.x of the area, and the position across it.
+    let target_area = u.x * total;
+    var below = 0.0;
+    var sector = DIRECTIONS - 1u;
+    for (var k = 0u; k < DIRECTIONS; k++) {
+        let w = radii[k] * radii[(k + 1u) % DIRECTIONS];
+        if (below + w >= target_area) {
+            sector = k;
+            break;
+        }
+        below += w;
+    }
+    let w = radii[sector] * radii[(sector + 1u) % DIRECTIONS];
+    var across = 0.5;
+    if (w > 0.0) {
+        across = clamp((target_area - below) / w, 0.0, 1.0);
+    }
+    let edge_from = direction_k(sector) * radii[sector];
+    let edge_to = direction_k(sector + 1u) * radii[(sector + 1u) % DIRECTIONS];
+    let p = center + (edge_from * (1.0 - across) + edge_to * across) * sqrt(u.y) * scale;
+    var rot = vec2<f32>(1.0, 0.0);
+    if (r > 0.0) {
+        rot = film_mm / r;
+    }
+    return vec3<f32>(p.x * rot.x - p.y * rot.y, p.x * rot.y + p.y * rot.x, area);
+}
+
+// A ray leaving the lens into the scene (render::camera::CameraRay).
+struct CameraRay {
+    origin_m: vec3<f32>,
+    direction: vec3<f32>,
+    // Radiometric weight, sr; 0 when no ray (blocked, or no light).
+    weight: f32,
+    // Diagnostics: surface that blocked it (0: passed), reason, and
+    // whether the pupil table had light for this film point.
+    blocked_at: u32,
+    reason: u32,
+    lit: bool,
+}
+
+// The narrow call (LensCamera::generate_ray): film point (mm), unit-square
+// pupil sample, wavelength (um).
+fn generate_ray(film_mm: vec2<f32>, u: vec2<f32>, wavelength_um: f32) -> CameraRay {
+    var out = CameraRay(vec3<f32>(0.0), vec3<f32>(0.0, 0.0, 1.0), 0.0, 0u, 0u, false);
+    let sample = pupil_sample(film_mm, u, wavelength_um);
+    if (sample.z <= 0.0) {
+        return out;
+    }
+    out.lit = true;
+    let film = vec3<f32>(film_mm, lens.film_z_mm);
+    let dir = normalize(vec3<f32>(sample.xy, lens.plane_z_mm) - film);
+    let ray = trace_film_to_object(film, dir, wavelength_um);
+    out.blocked_at = ray.blocked_at;
+    out.reason = ray.reason;
+    if (ray.blocked_at != 0u) {
+        return out;
+    }
+    let cos2 = dir.z * dir.z;
+    out.weight = ray.transmittance * cos2 * cos2 * sample.z * lens.inv_plane_distance2;
+    out.origin_m = vec3<f32>(ray.o.x, ray.o.y, -ray.o.z) * 1e-3;
+    let d = normalize(ray.d);
+    out.direction = vec3<f32>(d.x, d.y, -d.z);
+    return out;
+}
