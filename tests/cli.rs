@@ -319,3 +319,44 @@ fn app_refuses_a_missing_backdrop_before_opening_a_window() {
     assert!(!out.status.success());
     assert!(stderr(&out).contains("/nonexistent/photo.jpg"), "{}", stderr(&out));
 }
+
+#[test]
+fn render_on_each_device_says_where_it_ran_and_falls_back_to_the_cpu() {
+    let dir = temp_dir("render-device");
+    let png = dir.join("frame.png");
+    let run = |device: &str| {
+        lensbench(&[
+            "render",
+            "--device",
+            device,
+            "--stats",
+            "--out",
+            png.to_str().unwrap(),
+            "--width",
+            "32",
+            "--spp",
+            "1",
+        ])
+    };
+    let cpu = run("cpu");
+    assert!(cpu.status.success(), "{}", stderr(&cpu));
+    assert!(stderr(&cpu).contains("on CPU: "), "{}", stderr(&cpu));
+    assert!(stderr(&cpu).contains("camera_rays_per_s="), "{}", stderr(&cpu));
+    let gpu = run("gpu");
+    assert!(gpu.status.success(), "{}", stderr(&gpu));
+    let text = stderr(&gpu);
+    if std::env::var("LENSBENCH_REQUIRE_GPU").as_deref() == Ok("1") {
+        assert!(text.contains("on GPU"), "{text}");
+        assert!(text.contains("first_preview_ms="), "{text}");
+    } else {
+        assert!(
+            text.contains("on GPU") || text.contains("rendering on the CPU"),
+            "{text}"
+        );
+    }
+    assert_eq!(lensbench::io::image_io::load_texture(&png).unwrap().width, 32);
+    let bad = run("tpu");
+    assert!(!bad.status.success());
+    assert!(stderr(&bad).contains("auto, gpu or cpu"), "{}", stderr(&bad));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -4,8 +4,11 @@
 //! wgpu finds (lavapipe in CI); with LENSBENCH_REQUIRE_GPU=1 a missing
 //! adapter fails instead of skipping.
 
+mod common;
+
 use std::sync::Arc;
 
+use common::gpu::gpu;
 use glam::{DVec2, DVec3};
 use lensbench::io::library::{SHIPPED, default_lens};
 use lensbench::optics::trace::{Apertures, Ray};
@@ -14,33 +17,12 @@ use lensbench::render::camera::{CameraSample, CameraSettings, LensCamera};
 use lensbench::render::film::{Exposure, LinearImage, luminance, srgb_encode, tone_map};
 use lensbench::render::gpu::camera_rays::GpuCameraRays;
 use lensbench::render::gpu::display::GpuDisplay;
-use lensbench::render::gpu::{DeviceChoice, GpuContext, GpuRenderer};
+use lensbench::render::gpu::{GpuContext, GpuRenderer};
 use lensbench::render::renderer::{RenderSettings, Renderer};
 use lensbench::render::sampling::{Pcg32, SobolSampler};
 use lensbench::render::scene::Scene;
 use lensbench::render::scenes::{backdrop, default_scene, flat_field};
 use lensbench::render::texture::ImageTexture;
-
-/// The shared device, or None (skip) when there is none and none is
-/// required.
-fn gpu() -> Option<Arc<GpuContext>> {
-    static CTX: std::sync::OnceLock<Option<Arc<GpuContext>>> = std::sync::OnceLock::new();
-    CTX.get_or_init(|| match GpuContext::new(DeviceChoice::Gpu) {
-        Ok(ctx) => {
-            eprintln!("GPU tests on {}", ctx.label());
-            Some(Arc::new(ctx))
-        }
-        Err(e) => {
-            assert!(
-                std::env::var("LENSBENCH_REQUIRE_GPU").as_deref() != Ok("1"),
-                "LENSBENCH_REQUIRE_GPU=1 but {e}"
-            );
-            eprintln!("skipping the GPU tests: {e}");
-            None
-        }
-    })
-    .clone()
-}
 
 fn camera(lens: &Lens, focus_m: f64) -> LensCamera {
     let settings = CameraSettings {

@@ -1,5 +1,12 @@
 //! The renderer against the optics: each test would fail if the camera or
-//! the renderer broke. Images are small so the suite stays quick.
+//! the renderer broke. Images are small so the suite stays quick. The
+//! physics checks run on both paths: the CPU renderer (the reference) and
+//! the GPU one (on lavapipe in CI; skipped without an adapter unless
+//! LENSBENCH_REQUIRE_GPU=1).
+
+mod common;
+
+use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
 use lensbench::io::image_io::{FrameFormat, encode_frame};
@@ -12,17 +19,61 @@ use lensbench::optics::illumination::irradiance;
 use lensbench::optics::trace::{Outcome, TraceOptions, TraceSystem};
 use lensbench::render::camera::{CameraSettings, LensCamera};
 use lensbench::render::film::{LinearImage, luminance};
+use lensbench::render::gpu::{GpuContext, GpuRenderer};
 use lensbench::render::renderer::{RenderSettings, Renderer};
 use lensbench::render::scene::{Environment, Material, Object, Scene, Shape};
 use lensbench::render::scenes::{default_scene, flat_field};
 use lensbench::render::texture::Texture;
 
+/// Where a physics check renders.
+enum Path {
+    Cpu,
+    Gpu(Arc<GpuContext>),
+}
+
+impl Path {
+    /// The GPU path, None (skip) when there is no adapter.
+    fn gpu() -> Option<Self> {
+        common::gpu::gpu().map(Self::Gpu)
+    }
+
+    fn render(&self, camera: &LensCamera, scene: Scene, width: usize, spp: u32, dispersion: bool) -> LinearImage {
+        let mut settings = RenderSettings::for_film(width, camera);
+        settings.dispersion = dispersion;
+        match self {
+            Self::Cpu => {
+                let mut renderer = Renderer::new(camera.clone(), scene, settings);
+                renderer.render_pass(spp);
+                renderer.image()
+            }
+            Self::Gpu(ctx) => {
+                let mut renderer = GpuRenderer::new(Arc::clone(ctx), camera, &scene, settings).unwrap();
+                renderer.render_pass(spp).unwrap();
+                renderer.image().unwrap()
+            }
+        }
+    }
+}
+
 fn render(camera: &LensCamera, scene: Scene, width: usize, spp: u32, dispersion: bool) -> LinearImage {
-    let mut settings = RenderSettings::for_film(width, camera);
-    settings.dispersion = dispersion;
-    let mut renderer = Renderer::new(camera.clone(), scene, settings);
-    renderer.render_pass(spp);
-    renderer.image()
+    Path::Cpu.render(camera, scene, width, spp, dispersion)
+}
+
+/// A check as a CPU test and a GPU test.
+macro_rules! on_both_paths {
+    ($check:ident, $cpu:ident, $gpu:ident) => {
+        #[test]
+        fn $cpu() {
+            $check(&Path::Cpu);
+        }
+
+        #[test]
+        fn $gpu() {
+            if let Some(path) = Path::gpu() {
+                $check(&path);
+            }
+        }
+    };
 }
 
 /// Film coordinates (mm) of pixel (x, y)'s centre, as the renderer reads
@@ -35,11 +86,16 @@ fn film_of_pixel(camera: &LensCamera, img: &LinearImage, x: f64, y: f64) -> DVec
     )
 }
 
-#[test]
-fn flat_field_falloff_matches_relative_illumination() {
+on_both_paths!(
+    flat_field_falloff,
+    flat_field_falloff_matches_relative_illumination,
+    gpu_flat_field_falloff_matches_relative_illumination
+);
+
+fn flat_field_falloff(path: &Path) {
     let lens = find_shipped("wide-22mm").unwrap().load().unwrap();
     let camera = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
-    let img = render(&camera, flat_field(), 72, 96, true);
+    let img = path.render(&camera, flat_field(), 72, 96, true);
     let system = TraceSystem::new(camera.lens(), lens.design_wavelength_um);
     let pupil = camera.pupil(lens.design_wavelength_um);
     let e0 = irradiance(&system, pupil, 0.0, 64, true);
@@ -164,7 +220,7 @@ fn centroid(img: &LinearImage, floor: f64) -> DVec2 {
 
 /// Renders an out-of-focus emitter and returns the image, the film pixel
 /// pitch and the predicted geometric blur diameter (mm).
-fn bokeh(stop: StopShape) -> (LinearImage, f64, f64) {
+fn bokeh(path: &Path, stop: StopShape) -> (LinearImage, f64, f64) {
     let mut lens = default_lens();
     lens.stop_shape = stop;
     // A small film around the axis, so the disc spans many pixels.
@@ -187,7 +243,7 @@ fn bokeh(stop: StopShape) -> (LinearImage, f64, f64) {
     // that convolution stays on the geometric rim, which is what is
     // measured.
     let object_mm = 3000.0;
-    let img = render(
+    let img = path.render(
         &camera,
         points_scene(&[(DVec3::new(0.0, 0.0, object_mm * 1e-3), 0.008)]),
         160,
@@ -235,13 +291,18 @@ fn six_fold(lit: &[DVec2]) -> f64 {
     vertex / edge
 }
 
-#[test]
-fn bokeh_disc_has_the_predicted_size_and_the_stop_shape() {
+on_both_paths!(
+    bokeh_disc,
+    bokeh_disc_has_the_predicted_size_and_the_stop_shape,
+    gpu_bokeh_disc_has_the_predicted_size_and_the_stop_shape
+);
+
+fn bokeh_disc(path: &Path) {
     let hexagon = StopShape::Polygon {
         blades: 6,
         rotation_rad: 0.0,
     };
-    let (img, px, blur_mm) = bokeh(hexagon);
+    let (img, px, blur_mm) = bokeh(path, hexagon);
     let lit = disc(&img);
     // Area-equivalent diameter: a hexagon's area is 0.827 of its circle's.
     let area_mm2 = lit.len() as f64 * px * px;
@@ -250,7 +311,7 @@ fn bokeh_disc_has_the_predicted_size_and_the_stop_shape() {
         (diameter / blur_mm - 1.0).abs() < 0.05,
         "bokeh {diameter:.3} mm vs predicted {blur_mm:.3} mm"
     );
-    let (round, _, _) = bokeh(StopShape::Circular);
+    let (round, _, _) = bokeh(path, StopShape::Circular);
     let round_lit = disc(&round);
     let round_diameter = (round_lit.len() as f64 * px * px * 4.0 / std::f64::consts::PI).sqrt();
     assert!(
@@ -291,8 +352,13 @@ fn pixel_of_film(camera: &LensCamera, img: &LinearImage, f: DVec2) -> DVec2 {
     )
 }
 
-#[test]
-fn point_images_land_where_the_real_chief_rays_do() {
+on_both_paths!(
+    point_images,
+    point_images_land_where_the_real_chief_rays_do,
+    gpu_point_images_land_where_the_real_chief_rays_do
+);
+
+fn point_images(path: &Path) {
     // Distortion: small emitters on the focused plane toward the corner of
     // the wide-angle lens image where the real chief ray says, within half
     // a pixel (paraxial optics would be off by several pixels).
@@ -302,7 +368,7 @@ fn point_images_land_where_the_real_chief_rays_do() {
     let footprint = 2.0 * d / camera.focus().magnification.abs() * 1e-3 * camera.film().width_mm / 200.0 / 2.0;
     for (fx, fy) in [(0.55, 0.35), (-0.3, 0.2)] {
         let p = DVec3::new(fx * d, fy * d, d);
-        let img = render(&camera, points_scene(&[(p, 0.4 * footprint)]), 200, 32, false);
+        let img = path.render(&camera, points_scene(&[(p, 0.4 * footprint)]), 200, 32, false);
         let measured = centroid(&img, 0.0);
         let predicted = pixel_of_film(&camera, &img, chief_on_film(&camera, lens.design_wavelength_um, p));
         assert!(
@@ -312,8 +378,13 @@ fn point_images_land_where_the_real_chief_rays_do() {
     }
 }
 
-#[test]
-fn lateral_colour_follows_the_chief_rays_and_vanishes_without_dispersion() {
+on_both_paths!(
+    lateral_colour,
+    lateral_colour_follows_the_chief_rays_and_vanishes_without_dispersion,
+    gpu_lateral_colour_follows_the_chief_rays_and_vanishes_without_dispersion
+);
+
+fn lateral_colour(path: &Path) {
     let lens: Lens = find_shipped("wide-22mm").unwrap().load().unwrap();
     let camera = focused(&lens, 1.0);
     let d = camera.focus().object_distance_mm.unwrap() * 1e-3;
@@ -331,7 +402,7 @@ fn lateral_colour_follows_the_chief_rays_and_vanishes_without_dispersion() {
         }
         sum / w
     };
-    let img = render(&camera, scene.clone(), 200, 24, true);
+    let img = path.render(&camera, scene.clone(), 200, 24, true);
     let shift = channel(&img, 0) - channel(&img, 2);
     let predicted = pixel_of_film(&camera, &img, chief_on_film(&camera, 0.6563, p))
         - pixel_of_film(&camera, &img, chief_on_film(&camera, 0.4861, p));
@@ -340,7 +411,7 @@ fn lateral_colour_follows_the_chief_rays_and_vanishes_without_dispersion() {
         "red-blue {shift} vs C-F chief rays {predicted}"
     );
     assert!(predicted.length() > 0.3, "there is lateral colour to see: {predicted}");
-    let flat = render(&camera, scene, 200, 24, false);
+    let flat = path.render(&camera, scene, 200, 24, false);
     let none = channel(&flat, 0) - channel(&flat, 2);
     assert!(none.length() < 0.1, "without dispersion: {none}");
 }

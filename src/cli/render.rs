@@ -11,8 +11,11 @@ use clap::Args;
 use lensbench::io::image_io::{FrameFormat, load_texture, write_frame};
 use lensbench::io::scene_ron::load_scene;
 use lensbench::render::camera::{CameraSettings, LensCamera};
-use lensbench::render::film::Exposure;
+use lensbench::render::film::{Exposure, LinearImage};
+use lensbench::render::gpu::renderer::{FrameTimings, render_frame};
+use lensbench::render::gpu::{DeviceChoice, GpuContext, GpuError};
 use lensbench::render::renderer::{RenderSettings, Renderer};
+use lensbench::render::scene::Scene;
 use lensbench::render::scenes::{backdrop, default_scene, flat_field};
 
 use super::resolve_lens;
@@ -58,6 +61,15 @@ pub struct RenderArgs {
     /// Manual exposure compensation in stops (default: auto exposure).
     #[arg(long, allow_hyphen_values = true)]
     pub exposure_ev: Option<f64>,
+    /// Where to render: `auto` (a hardware GPU if there is one, else the
+    /// CPU), `gpu` (any GPU adapter, software ones too) or `cpu`. A GPU
+    /// that fails falls back to the CPU with a message.
+    #[arg(long, default_value = "auto", value_parser = clap::value_parser!(DeviceChoice))]
+    pub device: DeviceChoice,
+    /// Print a line of timings: set-up, first 1-spp pass, samples/s, and
+    /// camera rays/s through the lens alone.
+    #[arg(long)]
+    pub stats: bool,
     /// Output file, .png or .exr.
     #[arg(long)]
     pub out: PathBuf,
@@ -92,24 +104,25 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     render.height = args.height.unwrap_or(render.height).max(1);
     render.seed = args.seed;
     render.dispersion = !args.no_dispersion;
-    let mut renderer = Renderer::new(camera, scene, render);
-    let start = Instant::now();
-    progressive(&mut renderer, args.spp.max(1));
-    let seconds = start.elapsed().as_secs_f64();
-    let image = renderer.image();
+    let spp = args.spp.max(1);
+    let bar = progress_bar(spp);
+    let done = render_on(args.device, &camera, &scene, render, spp, &bar);
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     let exposure = match args.exposure_ev {
         Some(ev) => Exposure::Manual { ev },
         None => Exposure::Auto,
     };
-    write_frame(&args.out, &image, exposure.scale(&image)).with_context(|| "the frame was not written")?;
-    let samples = (render.width * render.height) as f64 * f64::from(renderer.samples_per_pixel());
+    write_frame(&args.out, &done.image, exposure.scale(&done.image)).with_context(|| "the frame was not written")?;
+    let samples = (render.width * render.height) as f64 * f64::from(spp);
+    let seconds = done.timings.total_s.max(1e-9);
     eprintln!(
-        "{}: {}x{} at {} spp in {:.2} s: {:.3} M samples/s ({} wavelengths a sample{})",
+        "{}: {}x{} at {spp} spp in {seconds:.2} s on {}: {:.3} M samples/s ({} wavelengths a sample{})",
         args.out.display(),
         render.width,
         render.height,
-        renderer.samples_per_pixel(),
-        seconds,
+        done.device,
         samples / seconds / 1e6,
         4,
         if render.dispersion {
@@ -118,31 +131,159 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             ", one lens ray"
         }
     );
+    if args.stats {
+        print_stats(&done, &camera, samples / seconds);
+    }
     Ok(())
 }
 
-/// Renders `spp` samples per pixel in passes, with a progress bar when
-/// standard error is a terminal.
-fn progressive(renderer: &mut Renderer, spp: u32) {
-    let bar = std::io::stderr().is_terminal().then(|| {
+/// A finished frame and where and how fast it was made.
+struct Rendered {
+    image: LinearImage,
+    /// "GPU: ..." or "CPU: n threads".
+    device: String,
+    timings: FrameTimings,
+    /// The GPU it ran on, for the stats.
+    gpu: Option<Arc<GpuContext>>,
+}
+
+/// Renders on the chosen device; a GPU that is missing or fails falls back
+/// to the CPU path with a message on stderr.
+fn render_on(
+    choice: DeviceChoice,
+    camera: &LensCamera,
+    scene: &Scene,
+    settings: RenderSettings,
+    spp: u32,
+    bar: &Option<indicatif::ProgressBar>,
+) -> Rendered {
+    if choice != DeviceChoice::Cpu {
+        match render_gpu(choice, camera, scene, settings, spp, bar) {
+            Ok(done) => return done,
+            Err(e) if choice == DeviceChoice::Auto && matches!(e, GpuError::NoAdapter(_)) => {
+                eprintln!("lensbench: {e}; rendering on the CPU");
+            }
+            Err(e) => eprintln!("lensbench: the GPU render failed ({e}); rendering on the CPU"),
+        }
+    }
+    render_cpu(camera, scene, settings, spp, bar)
+}
+
+fn render_gpu(
+    choice: DeviceChoice,
+    camera: &LensCamera,
+    scene: &Scene,
+    settings: RenderSettings,
+    spp: u32,
+    bar: &Option<indicatif::ProgressBar>,
+) -> Result<Rendered, GpuError> {
+    let ctx = Arc::new(GpuContext::new(choice)?);
+    let mut progress = |done: u64, total: u64| {
+        if let Some(bar) = bar {
+            bar.set_position(done * u64::from(spp) / total.max(1));
+        }
+    };
+    let (image, timings) = render_frame(&ctx, camera, scene, settings, spp, None, &mut progress)?;
+    Ok(Rendered {
+        image,
+        device: ctx.label(),
+        timings,
+        gpu: Some(ctx),
+    })
+}
+
+/// Renders `spp` samples per pixel in passes on the CPU.
+fn render_cpu(
+    camera: &LensCamera,
+    scene: &Scene,
+    settings: RenderSettings,
+    spp: u32,
+    bar: &Option<indicatif::ProgressBar>,
+) -> Rendered {
+    let start = Instant::now();
+    let mut renderer = Renderer::new(camera.clone(), scene.clone(), settings);
+    let mut timings = FrameTimings {
+        upload_s: start.elapsed().as_secs_f64(),
+        ..FrameTimings::default()
+    };
+    let mut done = 0;
+    while done < spp {
+        // Small passes first so the estimate is usable early.
+        let pass = (done.max(1)).min(spp - done).min(16);
+        let pass_start = Instant::now();
+        renderer.render_pass(pass);
+        if done == 0 {
+            timings.first_pass_s = pass_start.elapsed().as_secs_f64();
+        }
+        done += pass;
+        if let Some(bar) = bar {
+            bar.set_position(u64::from(done));
+        }
+    }
+    timings.total_s = start.elapsed().as_secs_f64();
+    Rendered {
+        image: renderer.image(),
+        device: format!("CPU: {} threads", rayon::current_num_threads()),
+        timings,
+        gpu: None,
+    }
+}
+
+/// A progress bar in spp when standard error is a terminal.
+fn progress_bar(spp: u32) -> Option<indicatif::ProgressBar> {
+    std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(u64::from(spp));
         bar.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} spp  {elapsed_precise} (eta {eta})")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar
-    });
-    let mut done = 0;
-    while done < spp {
-        // Small passes first so the estimate is usable early.
-        let pass = (done.max(1)).min(spp - done).min(16);
-        renderer.render_pass(pass);
-        done += pass;
-        if let Some(bar) = &bar {
-            bar.set_position(u64::from(done));
-        }
+    })
+}
+
+/// The `--stats` line: the frame's timings and the lens path's speed on
+/// the same device.
+fn print_stats(done: &Rendered, camera: &LensCamera, samples_per_s: f64) {
+    let rays = camera_rays_per_s(done.gpu.as_ref(), camera);
+    eprintln!(
+        "stats: device={:?} setup_ms={:.2} first_pass_ms={:.2} first_preview_ms={:.2} samples_per_s={:.4e} camera_rays_per_s={}",
+        done.device,
+        done.timings.upload_s * 1e3,
+        done.timings.first_pass_s * 1e3,
+        (done.timings.upload_s + done.timings.first_pass_s) * 1e3,
+        samples_per_s,
+        rays.map_or_else(|e| format!("null ({e})"), |r| format!("{r:.4e}")),
+    );
+}
+
+/// Camera rays per second through `camera`'s lens alone (pupil sample,
+/// lens trace, weight), on the GPU that rendered, else on every CPU core.
+fn camera_rays_per_s(gpu: Option<&Arc<GpuContext>>, camera: &LensCamera) -> Result<f64, String> {
+    use lensbench::render::camera::CameraSample;
+    let design = camera.lens().design_wavelength_um;
+    if let Some(ctx) = gpu {
+        let rays = lensbench::render::gpu::camera_rays::GpuCameraRays::new(Arc::clone(ctx), camera)
+            .map_err(|e| e.to_string())?;
+        let (threads, per_thread) = (1 << 16, 64);
+        rays.throughput(threads, 4, design, 1).map_err(|e| e.to_string())?;
+        let start = Instant::now();
+        rays.throughput(threads, per_thread, design, 2)
+            .map_err(|e| e.to_string())?;
+        return Ok(f64::from(threads * per_thread) / start.elapsed().as_secs_f64());
     }
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
+    let film = camera.film();
+    let samples: Vec<CameraSample> = (0..1u32 << 18)
+        .map(|i| {
+            let u = glam::DVec2::new(f64::from(i % 512) / 512.0 - 0.5, f64::from(i / 512) / 512.0 - 0.5);
+            CameraSample {
+                film_mm: u * glam::DVec2::new(film.width_mm, film.height_mm),
+                pupil: glam::DVec2::new((f64::from(i) * 0.618_034) % 1.0, (f64::from(i) * 0.754_878) % 1.0),
+                wavelength_um: design,
+            }
+        })
+        .collect();
+    let mut out = Vec::new();
+    let start = Instant::now();
+    camera.generate_rays_parallel(&samples, &mut out);
+    Ok(samples.len() as f64 / start.elapsed().as_secs_f64())
 }

@@ -100,8 +100,9 @@ pub fn xyz_to_rgb(xyz: DVec3) -> DVec3 {
     xyz_to_linear_srgb(xyz) / white
 }
 
-/// Smits' basis spectra, ten bins over 380-720 nm.
-const SMITS: [[f64; 10]; 7] = [
+/// Smits' basis spectra, ten bins over 380-720 nm (white, cyan, magenta,
+/// yellow, red, green, blue); the GPU gets them from here too.
+pub(crate) const SMITS: [[f64; 10]; 7] = [
     [
         1.0000, 1.0000, 0.9999, 0.9993, 0.9992, 0.9998, 1.0000, 1.0000, 1.0000, 1.0000,
     ], // white

@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod gpu;
+
 use std::path::{Path, PathBuf};
 
 use lensbench::io::load_lens;

@@ -21,11 +21,15 @@ use crate::render::scene::Scene;
 
 /// Bytes per film pixel on the GPU (XYZ sums and a pad, f32).
 const PIXEL_BYTES: u64 = 16;
-/// The longest a dispatch should take, so an edit stops a pass soon and
-/// the window's own drawing (on the same queue) is not held up.
-const DISPATCH_TARGET_S: f64 = 0.012;
+/// How long a dispatch should take, so an edit stops a pass soon and the
+/// window's own drawing (on the same queue) is not held up.
+const DISPATCH_TARGET_S: f64 = 0.008;
+/// The same on a software adapter (lavapipe), where every dispatch costs
+/// about 30 ms on top of its work (measured on the 2-core VM): longer
+/// dispatches, so that cost stays a small share.
+const DISPATCH_TARGET_SOFTWARE_S: f64 = 0.3;
 /// Samples in the first dispatch of a renderer, before its speed is known.
-const FIRST_DISPATCH_SAMPLES: u64 = 1 << 15;
+const FIRST_DISPATCH_SAMPLES: u64 = 1 << 16;
 /// Film tiles hold at most this many bytes.
 const TILE_BYTES: u64 = 256 << 20;
 
@@ -158,28 +162,37 @@ impl GpuRenderer {
 
     /// Adds `spp` samples per pixel unless `cancel` turns true (polled
     /// before each dispatch). A cancelled pass clears the film (it was
-    /// partly added) and returns false.
+    /// partly added) and returns false. Two dispatches are kept in flight,
+    /// so the device never waits for the next one to be queued.
     pub fn render_pass_unless(&mut self, spp: u32, cancel: &dyn Fn() -> bool) -> Result<bool, GpuError> {
         let width = self.tile.width as u64;
+        let start = Instant::now();
+        let mut in_flight = std::collections::VecDeque::new();
         let mut y = 0;
         while y < self.tile.height {
             if cancel() {
+                self.ctx.wait()?;
                 self.reset()?;
                 return Ok(false);
             }
             let rows = (self.samples_per_dispatch / (width * u64::from(spp)).max(1)).max(1) as usize;
             let rows = rows.min(self.tile.height - y);
-            let start = Instant::now();
-            self.dispatch(y, rows, spp)?;
-            self.tune(start.elapsed().as_secs_f64(), rows as u64 * width * u64::from(spp));
+            in_flight.push_back(self.dispatch(y, rows, spp));
+            if in_flight.len() > 2
+                && let Some(oldest) = in_flight.pop_front()
+            {
+                self.wait_for(oldest)?;
+            }
             y += rows;
         }
+        self.ctx.wait()?;
+        self.tune(start.elapsed().as_secs_f64(), self.tile.pixels() * u64::from(spp));
         self.spp += spp;
         Ok(true)
     }
 
-    /// One dispatch: `rows` rows of the tile from its row `y`, waited for.
-    fn dispatch(&self, y: usize, rows: usize, spp: u32) -> Result<(), GpuError> {
+    /// Queues one dispatch: `rows` rows of the tile from its row `y`.
+    fn dispatch(&self, y: usize, rows: usize, spp: u32) -> wgpu::SubmissionIndex {
         let s = &self.settings;
         let params = RenderParams {
             tile_x0: self.tile.x0 as u32,
@@ -193,6 +206,8 @@ impl GpuRenderer {
             film_mm: self.lens.film_mm,
             ..RenderParams::zeroed_for(s)
         };
+        // Queued writes land between submissions, so each dispatch reads
+        // its own parameters.
         self.ctx
             .queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
@@ -210,21 +225,37 @@ impl GpuRenderer {
             pass.set_bind_group(2, &self.film_group, &[]);
             pass.dispatch_workgroups(self.tile.width.div_ceil(8) as u32, rows.div_ceil(8) as u32, 1);
         }
-        self.ctx.queue.submit([encoder.finish()]);
-        self.ctx.wait()
+        self.ctx.queue.submit([encoder.finish()])
     }
 
-    /// Sizes the next dispatch from how long this one took.
+    fn wait_for(&self, index: wgpu::SubmissionIndex) -> Result<(), GpuError> {
+        self.ctx
+            .device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        self.ctx.check()
+    }
+
+    /// Sizes the next dispatches from the speed of this pass.
     fn tune(&mut self, seconds: f64, samples: u64) {
         if seconds <= 0.0 {
             return;
         }
-        let ideal = samples as f64 * DISPATCH_TARGET_S / seconds;
+        let target = if self.ctx.is_software() {
+            DISPATCH_TARGET_SOFTWARE_S
+        } else {
+            DISPATCH_TARGET_S
+        };
+        let ideal = samples as f64 / seconds * target;
         let limited = ideal.clamp(
-            self.samples_per_dispatch as f64 / 4.0,
-            self.samples_per_dispatch as f64 * 4.0,
+            self.samples_per_dispatch as f64 / 8.0,
+            self.samples_per_dispatch as f64 * 8.0,
         );
-        self.samples_per_dispatch = (limited as u64).max(1024);
+        let floor = if self.ctx.is_software() { 1 << 15 } else { 1 << 12 };
+        self.samples_per_dispatch = (limited as u64).max(floor);
     }
 
     /// Clears the film.
@@ -335,21 +366,40 @@ pub fn read_buffer<T: bytemuck::Pod>(ctx: &GpuContext, buffer: &wgpu::Buffer) ->
     Ok(data)
 }
 
+/// How long the parts of a frame took, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameTimings {
+    /// Uploading the lens and the scene (pipelines built before).
+    pub upload_s: f64,
+    /// The first tile's first pass (1 spp): with the upload, what a
+    /// preview costs.
+    pub first_pass_s: f64,
+    /// Everything.
+    pub total_s: f64,
+}
+
 /// Renders a whole frame of `spp` samples per pixel in tiles (rows of the
-/// image, each film at most [`TILE_BYTES`]), calling `progress` with the
-/// samples done and the total; returns the image as the CPU film computes
-/// it from the sums.
+/// image, each film at most `tile_bytes`, and at most what one binding
+/// holds), calling `progress` with the samples done and the total; returns
+/// the image as the CPU film computes it from the sums.
 pub fn render_frame(
     ctx: &Arc<GpuContext>,
     camera: &LensCamera,
     scene: &Scene,
     settings: RenderSettings,
     spp: u32,
+    tile_bytes: Option<u64>,
     progress: &mut dyn FnMut(u64, u64),
-) -> Result<LinearImage, GpuError> {
+) -> Result<(LinearImage, FrameTimings), GpuError> {
+    ctx.pipelines()?;
+    let start = Instant::now();
     let lens = Arc::new(GpuLens::new(ctx, camera)?);
     let scene = Arc::new(GpuScene::new(ctx, scene)?);
-    let budget = TILE_BYTES.min(ctx.max_binding_bytes()) / PIXEL_BYTES;
+    let mut timings = FrameTimings {
+        upload_s: start.elapsed().as_secs_f64(),
+        ..FrameTimings::default()
+    };
+    let budget = tile_bytes.unwrap_or(TILE_BYTES).min(ctx.max_binding_bytes()) / PIXEL_BYTES;
     let rows_per_tile = ((budget / settings.width.max(1) as u64).max(1) as usize).min(settings.height);
     let total = (settings.width * settings.height) as u64 * u64::from(spp);
     let mut done = 0;
@@ -367,7 +417,11 @@ pub fn render_frame(
         while left > 0 {
             // Small passes first, so progress moves early.
             let pass = r.samples_per_pixel().max(1).min(left).min(64);
+            let pass_start = Instant::now();
             r.render_pass(pass)?;
+            if timings.first_pass_s == 0.0 {
+                timings.first_pass_s = pass_start.elapsed().as_secs_f64();
+            }
             left -= pass;
             done += tile.pixels() * u64::from(pass);
             progress(done, total);
@@ -375,5 +429,9 @@ pub fn render_frame(
         sums.extend(r.sums()?);
         y0 += tile.height;
     }
-    Ok(Film::from_sums(settings.width, settings.height, sums, spp).image())
+    timings.total_s = start.elapsed().as_secs_f64();
+    Ok((
+        Film::from_sums(settings.width, settings.height, sums, spp).image(),
+        timings,
+    ))
 }

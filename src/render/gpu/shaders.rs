@@ -33,8 +33,32 @@ fn prelude() -> String {
         let v = |dim| sobol_burley::parts::sobol_rev(index_rev, dim);
         let _ = writeln!(text, "    vec2<u32>({:#010x}u, {:#010x}u),", v(0), v(1));
     }
-    text.push_str(");\n");
+    text.push_str(");\n\n");
+    smits(&mut text);
     text
+}
+
+/// `smits_bin(nm)`: the CPU's Smits table as one constant per bin (ten
+/// bins of 34 nm from 380 nm, clamped), so the GPU uplifts colours with
+/// the same numbers and no per-thread table.
+fn smits(text: &mut String) {
+    use crate::render::spectrum::SMITS;
+    text.push_str("fn smits_bin(nm: f32) -> SmitsBin {\n");
+    text.push_str("    let b = u32(min(max(floor((nm - 380.0) / 34.0), 0.0), 9.0));\n    switch b {\n");
+    for bin in 0..10 {
+        let values: Vec<String> = SMITS.iter().map(|basis| format!("{:?}", basis[bin] as f32)).collect();
+        let case = if bin == 9 {
+            "default".to_owned()
+        } else {
+            format!("case {bin}u")
+        };
+        let _ = writeln!(
+            text,
+            "        {case}: {{ return SmitsBin(array<f32, 7>({})); }}",
+            values.join(", ")
+        );
+    }
+    text.push_str("    }\n}\n");
 }
 
 fn compose(label: &'static str, modules: &[&str]) -> Program {
@@ -58,13 +82,13 @@ pub fn render() -> Program {
 /// Camera rays alone (`camera_rays`, `camera_ray_throughput`).
 #[must_use]
 pub fn camera_rays() -> Program {
-    compose("lensbench camera rays", &[SAMPLING, LENS, CAMERA_RAYS])
+    compose("lensbench camera rays", &[SAMPLING, LENS, SPECTRUM, CAMERA_RAYS])
 }
 
 /// The display passes (`reduce`, `finalize`, `tonemap`).
 #[must_use]
 pub fn display() -> Program {
-    compose("lensbench display", &[DISPLAY])
+    compose("lensbench display", &[SPECTRUM, DISPLAY])
 }
 
 /// Every program, for validation.

@@ -2,8 +2,8 @@
 // event estimation and cosine-weighted diffuse bounces, combined by the
 // power heuristic.
 
-fn spectral(texture: u32, uv: vec2<f32>, nm: f32) -> f32 {
-    return rgb_to_spectrum(texture_at(texture, uv), nm);
+fn spectral(texture: u32, uv: vec2<f32>, basis: SmitsBin) -> f32 {
+    return rgb_to_spectrum(texture_at(texture, uv), basis);
 }
 
 fn power_heuristic(a: f32, b: f32) -> f32 {
@@ -63,7 +63,7 @@ fn sample_emitter(ob: Object, u: vec2<f32>) -> array<vec3<f32>, 2> {
 }
 
 // Light sampling: one emitter chosen at random, MIS-weighted.
-fn direct(p: vec3<f32>, n: vec3<f32>, nm: f32, rng: ptr<function, Rng>) -> f32 {
+fn direct(p: vec3<f32>, n: vec3<f32>, basis: SmitsBin, rng: ptr<function, Rng>) -> f32 {
     let count = scene.light_count;
     if (count == 0u) {
         return 0.0;
@@ -82,12 +82,13 @@ fn direct(p: vec3<f32>, n: vec3<f32>, nm: f32, rng: ptr<function, Rng>) -> f32 {
     let pdf_light = dist2 / (cos_l * ob.e.w * f32(count));
     let pdf_bsdf = cos_s / PI;
     let uv = select(vec2<f32>(0.0), vec2<f32>(0.5), ob.shape == SHAPE_RECT);
-    let le = spectral(ob.texture, uv, nm) * ob.d.w;
+    let le = spectral(ob.texture, uv, basis) * ob.d.w;
     return le * cos_s / PI / pdf_light * power_heuristic(pdf_light, pdf_bsdf);
 }
 
-// Spectral radiance at `nm` seen looking along unit dir from origin.
-fn radiance(origin: vec3<f32>, dir: vec3<f32>, nm: f32, max_bounces: u32, rng: ptr<function, Rng>) -> f32 {
+// Spectral radiance at the wavelength of `basis` (its Smits bin) seen
+// looking along unit dir from origin.
+fn radiance(origin: vec3<f32>, dir: vec3<f32>, basis: SmitsBin, max_bounces: u32, rng: ptr<function, Rng>) -> f32 {
     var o = origin;
     var d = dir;
     var throughput = 1.0;
@@ -98,13 +99,13 @@ fn radiance(origin: vec3<f32>, dir: vec3<f32>, nm: f32, max_bounces: u32, rng: p
     for (var bounce = 0u; bounce <= max_bounces + 1u; bounce++) {
         let hit = scene_intersect(o, d, NO_HIT);
         if (hit.t >= NO_HIT) {
-            total += throughput * rgb_to_spectrum(environment(d), nm);
+            total += throughput * rgb_to_spectrum(environment(d), basis);
             break;
         }
         let ob = objects[hit.object];
         if (ob.material == MATERIAL_EMISSIVE) {
             if (hit.front) {
-                let le = spectral(ob.texture, hit.uv, nm) * ob.d.w;
+                let le = spectral(ob.texture, hit.uv, basis) * ob.d.w;
                 var w = 1.0;
                 if (bsdf_pdf >= 0.0) {
                     w = power_heuristic(bsdf_pdf, light_pdf(hit.object, o, hit.point, hit.normal));
@@ -115,7 +116,7 @@ fn radiance(origin: vec3<f32>, dir: vec3<f32>, nm: f32, max_bounces: u32, rng: p
         }
         let offset = hit.normal * epsilon_at(hit.point);
         if (ob.material == MATERIAL_MIRROR) {
-            throughput *= rgb_to_spectrum(ob.d.xyz, nm);
+            throughput *= rgb_to_spectrum(ob.d.xyz, basis);
             d = d - hit.normal * (2.0 * dot(d, hit.normal));
             o = hit.point + offset;
             bsdf_pdf = -1.0;
@@ -123,9 +124,9 @@ fn radiance(origin: vec3<f32>, dir: vec3<f32>, nm: f32, max_bounces: u32, rng: p
             if (bounce > max_bounces) {
                 break;
             }
-            let albedo = spectral(ob.texture, hit.uv, nm);
+            let albedo = spectral(ob.texture, hit.uv, basis);
             let p = hit.point + offset;
-            total += throughput * albedo * direct(p, hit.normal, nm, rng);
+            total += throughput * albedo * direct(p, hit.normal, basis, rng);
             d = cosine_hemisphere(hit.normal, rng_2d(rng));
             bsdf_pdf = max(dot(d, hit.normal), 0.0) / PI;
             throughput *= albedo;

@@ -53,8 +53,14 @@ fn sobol_rev(index_rev: u32, dimension: u32) -> u32 {
 fn sobol_sample(sample_index: u32, dimension: u32, seed: u32) -> f32 {
     let shuffled = owen_scramble_rev(reverseBits(sample_index), sobol_hash(seed ^ 0x79c68e4au));
     let sobol = sobol_rev(shuffled, dimension);
-    var lane = array<u32, 4>(0x912f69bau, 0x174f18abu, 0x691e72cau, 0xb40cc1b8u);
-    let scramble = (dimension >> 2u) ^ (seed * 0x9c8f2d3bu) ^ lane[dimension & 3u];
+    var lane: u32;
+    switch dimension & 3u {
+        case 0u: { lane = 0x912f69bau; }
+        case 1u: { lane = 0x174f18abu; }
+        case 2u: { lane = 0x691e72cau; }
+        default: { lane = 0xb40cc1b8u; }
+    }
+    let scramble = (dimension >> 2u) ^ (seed * 0x9c8f2d3bu) ^ lane;
     let bits = reverseBits(owen_scramble_rev(sobol, sobol_hash(scramble)));
     return bitcast<f32>((bits >> 9u) | 0x3f800000u) - 1.0;
 }

@@ -234,15 +234,14 @@ fn chart(uv: vec2<f32>) -> vec3<f32> {
     }
     let cell = floor(cells);
     if (cell.y == 0.0 && cell.x >= 3.0 && cell.x < 9.0) {
-        var patches = array<vec3<f32>, 6>(
-            vec3<f32>(0.7, 0.1, 0.1),
-            vec3<f32>(0.1, 0.6, 0.15),
-            vec3<f32>(0.1, 0.15, 0.7),
-            vec3<f32>(0.75, 0.7, 0.1),
-            vec3<f32>(0.1, 0.6, 0.7),
-            vec3<f32>(0.7, 0.15, 0.6),
-        );
-        return patches[u32(cell.x - 3.0)];
+        switch u32(cell.x - 3.0) {
+            case 0u: { return vec3<f32>(0.7, 0.1, 0.1); }
+            case 1u: { return vec3<f32>(0.1, 0.6, 0.15); }
+            case 2u: { return vec3<f32>(0.1, 0.15, 0.7); }
+            case 3u: { return vec3<f32>(0.75, 0.7, 0.1); }
+            case 4u: { return vec3<f32>(0.1, 0.6, 0.7); }
+            default: { return vec3<f32>(0.7, 0.15, 0.6); }
+        }
     }
     return vec3<f32>(select(CHART_BLACK, CHART_WHITE, rem2(cell.x + cell.y) < 1.0));
 }

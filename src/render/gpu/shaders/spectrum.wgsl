@@ -26,36 +26,17 @@ fn cie_xyz(nm: f32) -> vec3<f32> {
     );
 }
 
-// Smits' basis spectra, ten bins over 380-720 nm: white, cyan, magenta,
-// yellow, red, green, blue.
-const SMITS = array<array<f32, 10>, 7>(
-    array<f32, 10>(1.0000, 1.0000, 0.9999, 0.9993, 0.9992, 0.9998, 1.0000, 1.0000, 1.0000, 1.0000),
-    array<f32, 10>(0.9710, 0.9426, 1.0007, 1.0007, 1.0007, 1.0007, 0.1564, 0.0000, 0.0000, 0.0000),
-    array<f32, 10>(1.0000, 1.0000, 0.9685, 0.2229, 0.0000, 0.0458, 0.8369, 1.0000, 1.0000, 0.9959),
-    array<f32, 10>(0.0001, 0.0000, 0.1088, 0.6651, 1.0000, 1.0000, 0.9996, 0.9586, 0.9685, 0.9840),
-    array<f32, 10>(0.1012, 0.0515, 0.0000, 0.0000, 0.0000, 0.0000, 0.8325, 1.0149, 1.0149, 1.0149),
-    array<f32, 10>(0.0000, 0.0000, 0.0273, 0.7937, 1.0000, 0.9418, 0.1719, 0.0000, 0.0000, 0.0025),
-    array<f32, 10>(1.0000, 1.0000, 0.8916, 0.3323, 0.0000, 0.0000, 0.0003, 0.0369, 0.0483, 0.0496),
-);
-
-// The seven basis values at one wavelength's bin.
+// The seven Smits basis values (white, cyan, magenta, yellow, red, green,
+// blue) at one wavelength's bin: `smits_bin(nm)` is generated from the
+// CPU's table into the prelude, one constant per bin (no table copied into
+// each thread's memory).
 struct SmitsBin {
     v: array<f32, 7>,
 }
 
-fn smits_bin(nm: f32) -> SmitsBin {
-    let b = u32(min(max(floor((nm - 380.0) / 34.0), 0.0), 9.0));
-    var table = SMITS;
-    var out: SmitsBin;
-    for (var i = 0u; i < 7u; i++) {
-        out.v[i] = table[i][b];
-    }
-    return out;
-}
-
-// The spectral value at `nm` of linear RGB `rgb` (Smits' method).
-fn rgb_to_spectrum(rgb_in: vec3<f32>, nm: f32) -> f32 {
-    let s = smits_bin(nm);
+// The spectral value at the wavelength of basis `s` of linear RGB `rgb`
+// (Smits' method).
+fn rgb_to_spectrum(rgb_in: vec3<f32>, s: SmitsBin) -> f32 {
     let r = max(rgb_in.x, 0.0);
     let g = max(rgb_in.y, 0.0);
     let bl = max(rgb_in.z, 0.0);
