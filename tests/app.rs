@@ -111,7 +111,9 @@ fn viewport_snapshot() {
     let render = RenderSettings::for_film(200, &camera);
     let mut renderer = Renderer::new(camera, scene, render);
     renderer.render_pass(16);
-    let frame = Frame::of(&renderer, 1, None, 0.1);
+    let mut frame = Frame::of(&renderer, 1, None, 0.1);
+    // The thread count is the machine's; the snapshot should not be.
+    frame.device = "CPU: 2 threads".into();
     let view = ViewSettings::default();
     let film = default_lens().film;
     let mut viewport = Viewport::new("frame.png");
@@ -570,4 +572,71 @@ fn every_shipped_lens_gets_fans_spots_and_rays_for_all_three_fields() {
         }
         assert!(a.complete && !a.illumination.is_empty());
     }
+}
+
+/// The app rendering its viewport on the harness's wgpu device (lavapipe
+/// in CI), as `lensbench` does on eframe's.
+fn gpu_app() -> Option<Harness<'static, LensbenchApp>> {
+    let harness = Harness::builder().with_size([1100.0, 700.0]).wgpu().build_eframe(|cc| {
+        let options = lensbench::app::AppOptions {
+            gpu: lensbench::app::GpuViewport::of(cc),
+            ..Default::default()
+        };
+        LensbenchApp::with_options(
+            &cc.egui_ctx,
+            default_lens(),
+            ViewSettings::default(),
+            lensbench::app::files::Persisted::default(),
+            &options,
+        )
+    });
+    let on_gpu = harness.state().frame().is_none_or(|f| !f.device.starts_with("CPU"));
+    (on_gpu || std::env::var("LENSBENCH_REQUIRE_GPU").as_deref() == Ok("1")).then_some(harness)
+}
+
+#[test]
+fn the_gpu_viewport_renders_at_the_panels_pixel_size_exports_and_hands_odd_lenses_to_the_cpu() {
+    let Some(mut harness) = gpu_app() else { return };
+    wait(&mut harness, |a| a.frame().is_some_and(|f| f.spp >= 1));
+    let frame = harness.state().frame().unwrap();
+    assert!(frame.device.starts_with("GPU"), "{}", frame.device);
+    assert!(frame.texture.is_some(), "drawn from the GPU texture");
+    let rect = harness.get_by_label("rendered frame").rect();
+    let ppp = harness.ctx.pixels_per_point();
+    assert!(
+        (rect.width() * ppp - frame.width as f32).abs() <= 1.0,
+        "rendered {} px across for a {} px image",
+        frame.width,
+        rect.width() * ppp
+    );
+    assert!(
+        harness.query_by_label_contains("GPU").is_some(),
+        "the status line names the device"
+    );
+    // Export reads the film back from the GPU.
+    let dir = std::env::temp_dir().join(format!("lensbench-gpu-app-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("frame.exr");
+    harness.state_mut().export_to(&path);
+    let img = lensbench::io::image_io::load_texture(&path).expect("the exported frame reads back");
+    assert_eq!((img.width, img.height), (frame.width, frame.height));
+    assert!(img.pixels.iter().any(|p| p[1] > 0.0), "not black");
+    std::fs::remove_dir_all(&dir).ok();
+    // A stop of more blades than the GPU path takes renders on the CPU,
+    // saying why; the next lens goes back to the GPU.
+    let mut lens = default_lens();
+    lens.stop_shape = lensbench::optics::StopShape::Polygon {
+        blades: 100,
+        rotation_rad: 0.0,
+    };
+    harness.state_mut().edit_lens(lens).unwrap();
+    wait(&mut harness, |a| {
+        a.frame().is_some_and(|f| f.device.starts_with("CPU") && f.spp >= 1)
+    });
+    let notice = harness.state().frame().unwrap().notice.clone().unwrap_or_default();
+    assert!(notice.contains("blades"), "{notice}");
+    harness.state_mut().edit_lens(default_lens()).unwrap();
+    wait(&mut harness, |a| {
+        a.frame().is_some_and(|f| f.device.starts_with("GPU") && f.spp >= 1)
+    });
 }

@@ -154,12 +154,12 @@ impl LensbenchApp {
 
     /// Writes the newest frame to `path` (PNG or EXR by extension).
     pub fn export_to(&mut self, path: &Path) {
-        let message = match self.render_worker.frame() {
-            Some(f) if f.width > 0 => match write_frame(path, &f.linear, 1.0) {
-                Ok(()) => format!("wrote {} ({} spp)", path.display(), f.spp),
+        let message = match self.render_worker.export_image(std::time::Duration::from_secs(20)) {
+            Ok((image, spp)) => match write_frame(path, &image, 1.0) {
+                Ok(()) => format!("wrote {} ({spp} spp)", path.display()),
                 Err(e) => format!("export failed: {e}"),
             },
-            _ => "nothing rendered yet".to_owned(),
+            Err(e) => format!("export failed: {e}"),
         };
         self.viewport.export_message = Some(message);
     }

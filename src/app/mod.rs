@@ -57,6 +57,31 @@ pub struct AppOptions {
     pub stats: bool,
     /// AGF catalogs to add (besides the ones remembered from earlier runs).
     pub glass_catalogs: Vec<PathBuf>,
+    /// Render the viewport on eframe's wgpu device (None: on the CPU).
+    pub gpu: Option<GpuViewport>,
+}
+
+/// eframe's wgpu device, for the GPU viewport.
+#[derive(Clone)]
+pub struct GpuViewport(pub eframe::egui_wgpu::RenderState);
+
+impl std::fmt::Debug for GpuViewport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "GpuViewport({})", self.0.adapter.get_info().name)
+    }
+}
+
+impl GpuViewport {
+    /// The device of an eframe creation context, when it has one.
+    #[must_use]
+    pub fn of(cc: &eframe::CreationContext<'_>) -> Option<Self> {
+        cc.wgpu_render_state.clone().map(Self)
+    }
+
+    fn context(&self) -> crate::render::gpu::GpuContext {
+        let s = &self.0;
+        crate::render::gpu::GpuContext::from_device(s.device.clone(), s.queue.clone(), s.adapter.get_info())
+    }
 }
 
 /// The application.
@@ -98,6 +123,10 @@ pub struct LensbenchApp {
     show_stats: bool,
     /// The newest frame revision already counted as shown.
     shown_revision: u64,
+    /// The viewport's image size in pixels (GPU renders match it), and
+    /// the size the last render request was sent with.
+    viewport_px: Option<[usize; 2]>,
+    sent_px: Option<[usize; 2]>,
     /// First-order data of the current revision, computed on the UI
     /// thread (microseconds), so the numbers change in the frame of the
     /// edit; the worker brings the ray-traced analyses.
@@ -144,17 +173,22 @@ impl LensbenchApp {
             }
         };
         let gate = Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let gpu = options.gpu.as_ref().map(|g| Arc::new(g.context()));
+        let mut viewport = Viewport::new("lensbench-frame.png");
+        if let Some(g) = &options.gpu {
+            viewport = viewport.with_gpu(g.0.clone());
+        }
         let mut app = Self {
             doc,
             analysis_worker: AnalysisWorker::start_with_gate(Some(Arc::clone(&gate)), move || a.request_repaint()),
-            render_worker: RenderWorker::start_after(Some(gate), move || r.request_repaint()),
+            render_worker: RenderWorker::start_on(Some(gate), gpu, move || r.request_repaint()),
             analysis: None,
             analysis_error: None,
             edit_error: None,
             sent_revision: 0,
             selected: None,
             tab: Tab::Fans,
-            viewport: Viewport::new("lensbench-frame.png"),
+            viewport,
             pending_open: None,
             confirm_quit: false,
             allow_close: false,
@@ -168,6 +202,8 @@ impl LensbenchApp {
             stats: Stats::default(),
             show_stats: options.stats,
             shown_revision: 0,
+            viewport_px: None,
+            sent_px: None,
             first_order: None,
         };
         app.send_requests();
@@ -263,6 +299,18 @@ impl LensbenchApp {
     fn send_requests(&mut self) {
         let revision = self.doc.revision();
         if revision == self.sent_revision {
+            // A resized viewport restarts the render of the same revision.
+            if self.viewport_px != self.sent_px {
+                let state = self.doc.state().clone();
+                self.sent_px = self.viewport_px;
+                self.render_worker.request(RenderRequest {
+                    revision,
+                    lens: state.lens,
+                    view: state.view,
+                    sent_at: Instant::now(),
+                    size_px: self.viewport_px,
+                });
+            }
             return;
         }
         let state = self.doc.state().clone();
@@ -272,11 +320,13 @@ impl LensbenchApp {
             lens: state.lens.clone(),
             view: state.view.clone(),
         });
+        self.sent_px = self.viewport_px;
         self.render_worker.request(RenderRequest {
             revision,
             lens: state.lens,
             view: state.view,
             sent_at,
+            size_px: self.viewport_px,
         });
         // The first request is the start-up, not an edit.
         if self.sent_revision != 0 {
@@ -380,6 +430,28 @@ impl eframe::App for LensbenchApp {
     }
 }
 
+/// eframe's wgpu set-up with the adapter's storage-buffer limits, so the
+/// GPU viewport can hold large films and photos (egui's defaults stop at
+/// 128 MiB a binding).
+fn gpu_setup() -> eframe::egui_wgpu::WgpuSetup {
+    let mut setup = eframe::egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    let base = Arc::clone(&setup.device_descriptor);
+    setup.device_descriptor = Arc::new(move |adapter| {
+        let mut descriptor = base(adapter);
+        let limits = adapter.limits();
+        let wanted = &mut descriptor.required_limits;
+        wanted.max_storage_buffer_binding_size = wanted
+            .max_storage_buffer_binding_size
+            .max(limits.max_storage_buffer_binding_size);
+        wanted.max_buffer_size = wanted.max_buffer_size.max(limits.max_buffer_size);
+        wanted.max_storage_buffers_per_shader_stage = wanted
+            .max_storage_buffers_per_shader_stage
+            .max(limits.max_storage_buffers_per_shader_stage.min(16));
+        descriptor
+    });
+    eframe::egui_wgpu::WgpuSetup::CreateNew(setup)
+}
+
 /// Opens the desktop app on the default lens.
 pub fn run() -> eframe::Result {
     run_with(default_lens(), document::ViewSettings::default(), AppOptions::default())
@@ -387,7 +459,7 @@ pub fn run() -> eframe::Result {
 
 /// Opens the desktop app on `lens` with `view` settings.
 pub fn run_with(lens: Lens, view: document::ViewSettings, options: AppOptions) -> eframe::Result {
-    let native = eframe::NativeOptions {
+    let mut native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1440.0, 860.0])
             .with_title("lensbench")
@@ -395,6 +467,7 @@ pub fn run_with(lens: Lens, view: document::ViewSettings, options: AppOptions) -
         persist_window: true,
         ..eframe::NativeOptions::default()
     };
+    native.wgpu_options.wgpu_setup = gpu_setup();
     eframe::run_native(
         "lensbench",
         native,
@@ -403,6 +476,10 @@ pub fn run_with(lens: Lens, view: document::ViewSettings, options: AppOptions) -
                 .storage
                 .and_then(|s| eframe::get_value::<Persisted>(s, files::STORAGE_KEY))
                 .unwrap_or_default();
+            let options = AppOptions {
+                gpu: GpuViewport::of(cc),
+                ..options
+            };
             Ok(Box::new(LensbenchApp::with_options(
                 &cc.egui_ctx,
                 lens,

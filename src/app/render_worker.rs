@@ -1,18 +1,24 @@
 //! The render worker: a progressive render of the newest document state,
-//! one sample per pixel per pass, restarted on every new revision. Frames
-//! go to the UI as display-ready images; the UI thread never renders.
+//! one sample per pixel per pass, restarted on every new request. On the
+//! GPU (eframe's device) it renders at the viewport's pixel size into a
+//! texture the UI draws without a read-back; on the CPU it publishes
+//! display-ready images. A GPU that fails hands over to the CPU with a
+//! notice. The UI thread never renders.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::io::image_io::load_texture;
 use crate::optics::Lens;
 use crate::render::camera::{CameraSettings, LensCamera};
 use crate::render::film::{Exposure, LinearImage, srgb_encode, tone_map};
+use crate::render::gpu::display::GpuDisplay;
+use crate::render::gpu::{GpuContext, GpuError, GpuRenderer};
 use crate::render::pick::DepthPicker;
 use crate::render::renderer::{RenderSettings, Renderer};
+use crate::render::scene::Scene;
 use crate::render::scenes::{backdrop, default_scene, flat_field};
 use crate::render::texture::ImageTexture;
 
@@ -23,6 +29,9 @@ pub const GATE_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
 
 /// Passes after which the render stops refining.
 const MAX_SPP: u32 = 1024;
+
+/// The largest render a GPU viewport asks for, pixels a side.
+pub const MAX_VIEWPORT_PX: usize = 8192;
 
 /// What to render.
 #[derive(Clone, Debug)]
@@ -35,6 +44,18 @@ pub struct RenderRequest {
     pub view: ViewSettings,
     /// When the UI sent it (for the edit-to-preview latency).
     pub sent_at: Instant,
+    /// The viewport's image size in physical pixels: the GPU renders at
+    /// that size (None, or on the CPU: `view.render_width` across).
+    pub size_px: Option<[usize; 2]>,
+}
+
+/// The GPU texture a frame is drawn from; `id` changes with the texture.
+#[derive(Clone, Debug)]
+pub struct FrameTexture {
+    /// Unique per texture the worker made.
+    pub id: u64,
+    /// The texture (sRGB-encoded RGBA8, as egui's own).
+    pub view: wgpu::TextureView,
 }
 
 /// A display-ready frame.
@@ -50,10 +71,17 @@ pub struct Frame {
     pub width: usize,
     /// Height, pixels.
     pub height: usize,
-    /// 8-bit sRGB RGBA pixels.
+    /// 8-bit sRGB RGBA pixels (CPU frames; empty when `texture` is set).
     pub rgba: Vec<u8>,
-    /// The linear image (for export), exposure applied.
+    /// The linear image (for export), exposure applied (CPU frames; a GPU
+    /// frame's is read back on export).
     pub linear: LinearImage,
+    /// The GPU texture holding the frame, for GPU frames.
+    pub texture: Option<FrameTexture>,
+    /// Where it was rendered: "GPU: name (backend)" or "CPU: n threads".
+    pub device: String,
+    /// Why the GPU is not in use, when it failed.
+    pub notice: Option<String>,
     /// An error setting the camera up, if any.
     pub error: Option<String>,
     /// The camera and scene of this render, for click-to-focus.
@@ -62,19 +90,27 @@ pub struct Frame {
     pub requested_at: Instant,
 }
 
+/// What the worker is asked.
+enum Message {
+    Render(Box<RenderRequest>),
+    /// The current image for export, exposure applied.
+    Export(Sender<Result<LinearImage, String>>),
+}
+
 /// The worker handle.
 pub struct RenderWorker {
-    requests: Sender<RenderRequest>,
+    messages: Sender<Message>,
     frame: Arc<Mutex<Option<Arc<Frame>>>>,
-    /// The newest revision asked for: a pass of an older one stops early.
+    /// The newest request sent: a pass of an older one stops early.
     newest: Arc<AtomicU64>,
+    sent: AtomicU64,
 }
 
 impl RenderWorker {
-    /// Starts the thread; `wake` is called after each pass.
+    /// Starts the thread on the CPU; `wake` is called after each pass.
     #[must_use]
     pub fn start(wake: impl Fn() + Send + 'static) -> Self {
-        Self::start_after(None, wake)
+        Self::start_on(None, None, wake)
     }
 
     /// Like [`Self::start`], but each new revision's render waits (up to
@@ -83,32 +119,75 @@ impl RenderWorker {
     /// the ray fans are not slowed by the render's first pass.
     #[must_use]
     pub fn start_after(gate: Option<Arc<AtomicU64>>, wake: impl Fn() + Send + 'static) -> Self {
-        let (requests, inbox) = channel::<RenderRequest>();
+        Self::start_on(gate, None, wake)
+    }
+
+    /// Starts the thread rendering on `gpu` (when given) with the CPU as
+    /// the fallback.
+    #[must_use]
+    pub fn start_on(
+        gate: Option<Arc<AtomicU64>>,
+        gpu: Option<Arc<GpuContext>>,
+        wake: impl Fn() + Send + 'static,
+    ) -> Self {
+        let (messages, inbox) = channel::<Message>();
         let frame = Arc::new(Mutex::new(None));
         let newest = Arc::new(AtomicU64::new(0));
         let (shared, latest) = (Arc::clone(&frame), Arc::clone(&newest));
         std::thread::Builder::new()
             .name("render".into())
-            .spawn(move || run(&inbox, &shared, &latest, gate.as_deref(), &wake))
+            .spawn(move || {
+                let mut worker = Worker {
+                    inbox,
+                    frame: shared,
+                    newest: latest,
+                    gate,
+                    gpu,
+                    notice: None,
+                    pool: render_pool(),
+                    textures: None,
+                    next_texture: 1,
+                };
+                worker.run(&wake);
+            })
             .ok();
         Self {
-            requests,
+            messages,
             frame,
             newest,
+            sent: AtomicU64::new(0),
         }
     }
 
     /// Restarts the render for a new state (a pass in flight for an older
     /// one is abandoned).
     pub fn request(&self, request: RenderRequest) {
-        self.newest.fetch_max(request.revision, Ordering::SeqCst);
-        self.requests.send(request).ok();
+        let n = self.sent.fetch_add(1, Ordering::SeqCst) + 1;
+        self.newest.store(n, Ordering::SeqCst);
+        self.messages.send(Message::Render(Box::new(request))).ok();
     }
 
     /// The newest frame (shared, so the UI thread copies no pixels).
     #[must_use]
     pub fn frame(&self) -> Option<Arc<Frame>> {
         self.frame.lock().ok().and_then(|f| f.clone())
+    }
+
+    /// The current image for export, exposure applied: a CPU frame's own,
+    /// or read back from the GPU by the worker (waiting up to `timeout`).
+    pub fn export_image(&self, timeout: Duration) -> Result<(LinearImage, u32), String> {
+        let frame = self.frame().filter(|f| f.width > 0).ok_or("nothing rendered yet")?;
+        if frame.texture.is_none() {
+            return Ok((frame.linear.clone(), frame.spp));
+        }
+        let (reply, answer) = channel();
+        self.messages
+            .send(Message::Export(reply))
+            .map_err(|_| "the render worker has stopped")?;
+        let image = answer
+            .recv_timeout(timeout)
+            .map_err(|_| "the render did not answer in time")??;
+        Ok((image, frame.spp))
     }
 }
 
@@ -150,85 +229,295 @@ fn lower_this_threads_priority() {
 #[cfg(not(target_os = "linux"))]
 fn lower_this_threads_priority() {}
 
-fn run(
-    inbox: &Receiver<RenderRequest>,
-    frame: &Mutex<Option<Arc<Frame>>>,
-    newest: &AtomicU64,
-    gate: Option<&AtomicU64>,
-    wake: &dyn Fn(),
-) {
-    let pool = render_pool();
-    let Ok(mut request) = inbox.recv() else { return };
-    let mut textures: TextureCache = None;
-    loop {
-        while let Ok(newer) = inbox.try_recv() {
-            request = newer;
+/// A render in progress on one of the two paths.
+enum Engine {
+    Cpu(Box<Renderer>),
+    Gpu(Box<GpuEngine>),
+}
+
+/// The GPU render, its display texture and that texture's id.
+struct GpuEngine {
+    renderer: GpuRenderer,
+    display: GpuDisplay,
+    texture: FrameTexture,
+}
+
+impl Engine {
+    fn samples_per_pixel(&self) -> u32 {
+        match self {
+            Self::Cpu(r) => r.samples_per_pixel(),
+            Self::Gpu(g) => g.renderer.samples_per_pixel(),
         }
-        if let Some(gate) = gate {
-            let until = Instant::now() + GATE_WAIT;
-            while gate.load(Ordering::SeqCst) < request.revision && Instant::now() < until {
-                std::thread::sleep(std::time::Duration::from_micros(250));
-            }
+    }
+
+    /// One pass unless `stale` turns true; Ok(false) when abandoned.
+    fn pass(&mut self, pool: Option<&rayon::ThreadPool>, stale: &(dyn Fn() -> bool + Sync)) -> Result<bool, GpuError> {
+        match self {
+            Self::Cpu(r) => Ok(on_pool(pool, || r.render_pass_unless(1, stale))),
+            Self::Gpu(g) => g.renderer.render_pass_unless(1, stale),
         }
-        match on_pool(pool.as_ref(), || setup(&request, &mut textures)) {
-            Ok(mut renderer) => {
-                let picker = Arc::new(renderer.depth_picker());
-                // Refine until done or a newer request arrives.
-                loop {
-                    let start = Instant::now();
-                    let stale = || newest.load(Ordering::SeqCst) > request.revision;
-                    if on_pool(pool.as_ref(), || renderer.render_pass_unless(1, &stale)) {
-                        let seconds = start.elapsed().as_secs_f64().max(1e-9);
-                        publish(frame, &request, &renderer, seconds, &picker);
-                        wake();
-                    }
-                    match inbox.try_recv() {
-                        Ok(newer) => {
-                            request = newer;
-                            break;
-                        }
-                        Err(TryRecvError::Disconnected) => return,
-                        Err(TryRecvError::Empty) if renderer.samples_per_pixel() >= MAX_SPP => match inbox.recv() {
-                            Ok(newer) => {
-                                request = newer;
-                                break;
-                            }
-                            Err(_) => return,
-                        },
-                        Err(TryRecvError::Empty) => {}
-                    }
+    }
+
+    /// The current image with `exposure` applied, as exports want it.
+    fn exposed_image(&self, exposure: Exposure) -> Result<LinearImage, String> {
+        let image = match self {
+            Self::Cpu(r) => r.image(),
+            Self::Gpu(g) => g.renderer.image().map_err(|e| e.to_string())?,
+        };
+        let scale = exposure.scale(&image);
+        Ok(image.scaled(scale))
+    }
+}
+
+fn exposure_of(view: &ViewSettings) -> Exposure {
+    match view.exposure_ev {
+        Some(ev) => Exposure::Manual { ev },
+        None => Exposure::Auto,
+    }
+}
+
+/// The worker thread's state.
+struct Worker {
+    inbox: Receiver<Message>,
+    frame: Arc<Mutex<Option<Arc<Frame>>>>,
+    newest: Arc<AtomicU64>,
+    gate: Option<Arc<AtomicU64>>,
+    /// The GPU, until it fails.
+    gpu: Option<Arc<GpuContext>>,
+    /// Why the GPU was given up, or why the current request renders on
+    /// the CPU.
+    notice: Option<String>,
+    pool: Option<rayon::ThreadPool>,
+    textures: TextureCache,
+    next_texture: u64,
+}
+
+impl Worker {
+    fn device_label(&self, engine: Option<&Engine>) -> String {
+        match (&self.gpu, engine) {
+            (Some(ctx), None | Some(Engine::Gpu(_))) => ctx.label(),
+            _ => format!(
+                "CPU: {} threads",
+                self.pool
+                    .as_ref()
+                    .map_or_else(rayon::current_num_threads, rayon::ThreadPool::current_num_threads)
+            ),
+        }
+    }
+
+    /// The next render request, answering exports meanwhile; None when
+    /// the app has gone.
+    fn next_request(
+        &mut self,
+        engine: Option<&Engine>,
+        view: Option<&ViewSettings>,
+        block: bool,
+    ) -> Option<Option<RenderRequest>> {
+        loop {
+            let message = if block {
+                self.inbox.recv().ok()
+            } else {
+                match self.inbox.try_recv() {
+                    Ok(m) => Some(m),
+                    Err(TryRecvError::Empty) => return Some(None),
+                    Err(TryRecvError::Disconnected) => None,
                 }
-            }
-            Err(error) => {
-                if let Ok(mut f) = frame.lock() {
-                    *f = Some(Arc::new(Frame {
-                        revision: request.revision,
-                        spp: 0,
-                        samples_per_second: 0.0,
-                        width: 0,
-                        height: 0,
-                        rgba: Vec::new(),
-                        linear: LinearImage {
-                            width: 0,
-                            height: 0,
-                            pixels: Vec::new(),
-                        },
-                        error: Some(error),
-                        picker: None,
-                        requested_at: request.sent_at,
-                    }));
-                }
-                wake();
-                match inbox.recv() {
-                    Ok(newer) => request = newer,
-                    Err(_) => return,
+            };
+            match message? {
+                Message::Render(r) => return Some(Some(*r)),
+                Message::Export(reply) => {
+                    let image = match (engine, view) {
+                        (Some(e), Some(v)) => e.exposed_image(exposure_of(v)),
+                        _ => Err("nothing rendered yet".to_owned()),
+                    };
+                    reply.send(image).ok();
                 }
             }
         }
     }
+
+    fn run(&mut self, wake: &dyn Fn()) {
+        let Some(Some(mut request)) = self.next_request(None, None, true) else {
+            return;
+        };
+        let mut generation = 1;
+        loop {
+            // Drain to the newest request.
+            while let Some(Some(newer)) = self.next_request(None, None, false) {
+                request = newer;
+                generation += 1;
+            }
+            self.wait_for_gate(&request);
+            let mut engine = match self.setup(&request) {
+                Ok(e) => e,
+                Err(error) => {
+                    self.publish_error(&request, error);
+                    wake();
+                    match self.next_request(None, None, true) {
+                        Some(Some(newer)) => {
+                            request = newer;
+                            generation += 1;
+                            continue;
+                        }
+                        _ => return,
+                    }
+                }
+            };
+            let picker = Arc::new(engine.1);
+            let engine = &mut engine.0;
+            // Refine until done or a newer request arrives.
+            loop {
+                let start = Instant::now();
+                let newest = Arc::clone(&self.newest);
+                let stale = move || newest.load(Ordering::SeqCst) > generation;
+                match engine.pass(self.pool.as_ref(), &stale) {
+                    Ok(true) => {
+                        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+                        if let Err(e) = self.publish(&request, engine, seconds, &picker) {
+                            self.give_up_gpu(&e);
+                            break;
+                        }
+                        wake();
+                    }
+                    Ok(false) => {}
+                    Err(e) => {
+                        self.give_up_gpu(&e);
+                        break;
+                    }
+                }
+                let done = engine.samples_per_pixel() >= MAX_SPP;
+                match self.next_request(Some(engine), Some(&request.view), done) {
+                    Some(Some(newer)) => {
+                        request = newer;
+                        generation += 1;
+                        break;
+                    }
+                    Some(None) => {}
+                    None => return,
+                }
+            }
+        }
+    }
+
+    fn wait_for_gate(&self, request: &RenderRequest) {
+        // A hardware GPU does not compete with the analysis for the cores.
+        if self.gpu.as_ref().is_some_and(|g| !g.is_software()) {
+            return;
+        }
+        if let Some(gate) = &self.gate {
+            let until = Instant::now() + GATE_WAIT;
+            while gate.load(Ordering::SeqCst) < request.revision && Instant::now() < until {
+                std::thread::sleep(Duration::from_micros(250));
+            }
+        }
+    }
+
+    /// Switches to the CPU for good, saying why; a request the GPU path
+    /// does not handle (a lens or scene beyond its limits) goes to the CPU
+    /// alone and the next one tries the GPU again.
+    fn give_up_gpu(&mut self, error: &GpuError) {
+        if matches!(error, GpuError::Unsupported(_)) {
+            self.notice = Some(format!("{error}: this one renders on the CPU"));
+        } else if self.gpu.take().is_some() {
+            self.notice = Some(format!("GPU failed ({error}); rendering on the CPU"));
+        }
+    }
+
+    /// The engine for `request`, on the GPU while it works; a GPU that
+    /// fails here hands over to the CPU at once.
+    fn setup(&mut self, request: &RenderRequest) -> Result<(Engine, DepthPicker), String> {
+        let (camera, scene) = on_pool(self.pool.as_ref(), || camera_and_scene(request, &mut self.textures))?;
+        let picker = DepthPicker::new(camera.clone(), scene.clone());
+        if let Some(ctx) = self.gpu.clone() {
+            match self.gpu_engine(&ctx, request, &camera, &scene) {
+                Ok(engine) => {
+                    self.notice = None;
+                    return Ok((engine, picker));
+                }
+                Err(e) => self.give_up_gpu(&e),
+            }
+        }
+        let mut render = RenderSettings::for_film(request.view.render_width.max(16), &camera);
+        render.dispersion = request.view.dispersion;
+        Ok((Engine::Cpu(Box::new(Renderer::new(camera, scene, render))), picker))
+    }
+
+    fn gpu_engine(
+        &mut self,
+        ctx: &Arc<GpuContext>,
+        request: &RenderRequest,
+        camera: &LensCamera,
+        scene: &Scene,
+    ) -> Result<Engine, GpuError> {
+        let mut render = match request.size_px {
+            Some([w, h]) => {
+                let mut s = RenderSettings::for_film(w.clamp(16, MAX_VIEWPORT_PX), camera);
+                s.height = h.clamp(1, MAX_VIEWPORT_PX);
+                s
+            }
+            None => RenderSettings::for_film(request.view.render_width.max(16), camera),
+        };
+        render.dispersion = request.view.dispersion;
+        let renderer = GpuRenderer::new(Arc::clone(ctx), camera, scene, render)?;
+        let display = GpuDisplay::new(&renderer)?;
+        let texture = FrameTexture {
+            id: self.next_texture,
+            view: display.view().clone(),
+        };
+        self.next_texture += 1;
+        Ok(Engine::Gpu(Box::new(GpuEngine {
+            renderer,
+            display,
+            texture,
+        })))
+    }
+
+    fn publish_error(&self, request: &RenderRequest, error: String) {
+        let mut frame = Frame::empty(request.revision, self.device_label(None));
+        frame.error = Some(error);
+        frame.notice.clone_from(&self.notice);
+        frame.requested_at = request.sent_at;
+        if let Ok(mut f) = self.frame.lock() {
+            *f = Some(Arc::new(frame));
+        }
+    }
+
+    fn publish(
+        &self,
+        request: &RenderRequest,
+        engine: &Engine,
+        seconds: f64,
+        picker: &Arc<DepthPicker>,
+    ) -> Result<(), GpuError> {
+        let exposure = exposure_of(&request.view);
+        let mut next = match engine {
+            Engine::Cpu(r) => Frame::of(r, request.revision, request.view.exposure_ev, seconds),
+            Engine::Gpu(g) => {
+                g.display.update(&g.renderer, exposure)?;
+                let (width, height) = g.display.size();
+                let mut f = Frame::empty(request.revision, String::new());
+                f.spp = g.renderer.samples_per_pixel();
+                f.samples_per_second = (width * height) as f64 / seconds;
+                f.width = width;
+                f.height = height;
+                f.texture = Some(g.texture.clone());
+                f
+            }
+        };
+        next.device = self.device_label(Some(engine));
+        next.notice.clone_from(&self.notice);
+        next.picker = Some(Arc::clone(picker));
+        next.requested_at = request.sent_at;
+        if let Ok(mut f) = self.frame.lock() {
+            *f = Some(Arc::new(next));
+        }
+        Ok(())
+    }
 }
 
-fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Renderer, String> {
+/// The camera and scene of a request (the backdrop photo decoded once per
+/// path).
+fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Result<(LensCamera, Scene), String> {
     let view = &request.view;
     let settings = CameraSettings {
         focus_distance_m: Some(view.focus_m),
@@ -251,27 +540,42 @@ fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Rendere
             backdrop(&camera, image, *distance_m)
         }
     };
-    let mut render = RenderSettings::for_film(view.render_width.max(16), &camera);
-    render.dispersion = view.dispersion;
+    Ok((camera, scene))
+}
+
+/// The CPU renderer of a request (tests).
+#[cfg(test)]
+fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Renderer, String> {
+    let (camera, scene) = camera_and_scene(request, textures)?;
+    let mut render = RenderSettings::for_film(request.view.render_width.max(16), &camera);
+    render.dispersion = request.view.dispersion;
     Ok(Renderer::new(camera, scene, render))
 }
 
-fn publish(
-    frame: &Mutex<Option<Arc<Frame>>>,
-    request: &RenderRequest,
-    renderer: &Renderer,
-    seconds: f64,
-    picker: &Arc<DepthPicker>,
-) {
-    let mut next = Frame::of(renderer, request.revision, request.view.exposure_ev, seconds);
-    next.picker = Some(Arc::clone(picker));
-    next.requested_at = request.sent_at;
-    if let Ok(mut f) = frame.lock() {
-        *f = Some(Arc::new(next));
-    }
-}
-
 impl Frame {
+    /// A frame with no pixels yet.
+    fn empty(revision: u64, device: String) -> Self {
+        Self {
+            revision,
+            spp: 0,
+            samples_per_second: 0.0,
+            width: 0,
+            height: 0,
+            rgba: Vec::new(),
+            linear: LinearImage {
+                width: 0,
+                height: 0,
+                pixels: Vec::new(),
+            },
+            texture: None,
+            device,
+            notice: None,
+            error: None,
+            picker: None,
+            requested_at: Instant::now(),
+        }
+    }
+
     /// The display-ready frame of `renderer`'s current image for
     /// `revision`, exposed with `exposure_ev` (None: auto); `seconds` is
     /// the last pass's time (for samples/s). No picker.
@@ -293,16 +597,14 @@ impl Frame {
             .collect();
         let samples = (image.width * image.height) as f64;
         Self {
-            revision,
             spp: renderer.samples_per_pixel(),
             samples_per_second: samples / seconds.max(1e-9),
             width: image.width,
             height: image.height,
             rgba,
             linear: image.scaled(scale),
-            error: None,
-            picker: None,
-            requested_at: Instant::now(),
+            device: format!("CPU: {} threads", rayon::current_num_threads()),
+            ..Self::empty(revision, String::new())
         }
     }
 }
@@ -322,6 +624,7 @@ mod tests {
                 ..ViewSettings::default()
             },
             sent_at: Instant::now(),
+            size_px: None,
         }
     }
 

@@ -31,6 +31,9 @@ pub struct ViewportAction {
     pub export_dialog: bool,
     /// Pick a backdrop photo through an open dialog.
     pub pick_backdrop: bool,
+    /// The image's size in physical pixels (HiDPI aware), which a GPU
+    /// render matches.
+    pub size_px: Option<[usize; 2]>,
 }
 
 /// Viewport state kept between frames.
@@ -38,6 +41,10 @@ pub struct ViewportAction {
 pub struct Viewport {
     texture: Option<TextureHandle>,
     shown: Option<(u64, u32)>,
+    /// eframe's wgpu state, to draw GPU frames from their texture.
+    render_state: Option<eframe::egui_wgpu::RenderState>,
+    /// The GPU texture registered with egui: (frame texture id, egui id).
+    native: Option<(u64, egui::TextureId)>,
     /// Where Export writes.
     pub export_path: String,
     /// The last export's result.
@@ -54,6 +61,13 @@ impl Viewport {
         }
     }
 
+    /// A viewport that draws GPU frames from eframe's device.
+    #[must_use]
+    pub fn with_gpu(mut self, render_state: eframe::egui_wgpu::RenderState) -> Self {
+        self.render_state = Some(render_state);
+        self
+    }
+
     /// Draws the controls and the image.
     pub fn ui(&mut self, ui: &mut Ui, view: &ViewSettings, film: FilmSize, frame: Option<&Frame>) -> ViewportAction {
         let mut action = ViewportAction::default();
@@ -62,10 +76,19 @@ impl Viewport {
         ui.horizontal_wrapped(|ui| {
             action.pick_backdrop = scene_controls(ui, &mut next);
             action.film = film_controls(ui, film);
-            let label = ui.label("width px");
-            ui.add(egui::DragValue::new(&mut next.render_width).range(32..=4096).speed(4.0))
-                .labelled_by(label.id);
+            // The GPU renders at the viewport's own pixel size.
+            if self.render_state.is_none() || frame.is_some_and(|f| f.texture.is_none()) {
+                let label = ui.label("CPU width px");
+                ui.add(egui::DragValue::new(&mut next.render_width).range(32..=4096).speed(4.0))
+                    .labelled_by(label.id);
+            }
         });
+        if self.render_state.is_some() {
+            let w = ui.available_width() * ui.ctx().pixels_per_point();
+            let px = (w.round() as usize).clamp(16, super::render_worker::MAX_VIEWPORT_PX);
+            let h = (px as f64 * film.height_mm / film.width_mm).round() as usize;
+            action.size_px = Some([px, h.clamp(1, super::render_worker::MAX_VIEWPORT_PX)]);
+        }
         match frame {
             Some(f) if f.error.is_some() => {
                 ui.colored_label(
@@ -74,10 +97,20 @@ impl Viewport {
                 );
             }
             Some(f) if f.width > 0 => {
+                if let Some(notice) = &f.notice {
+                    ui.colored_label(egui::Color32::from_rgb(230, 170, 60), notice);
+                }
                 if let Some(focus_m) = self.image_ui(ui, f) {
                     next.focus_m = focus_m;
                 }
-                ui.label(format!("{} spp   {:.2} M samples/s", f.spp, f.samples_per_second / 1e6));
+                ui.label(format!(
+                    "{}   {}×{}   {} spp   {:.2} M samples/s",
+                    f.device,
+                    f.width,
+                    f.height,
+                    f.spp,
+                    f.samples_per_second / 1e6
+                ));
             }
             _ => {
                 ui.label("rendering…");
@@ -99,19 +132,14 @@ impl Viewport {
     /// The image; a click focuses on the scene point under the cursor
     /// (returned as the new focus distance), hovering shows that distance.
     fn image_ui(&mut self, ui: &mut Ui, f: &Frame) -> Option<f64> {
-        if self.shown != Some((f.revision, f.spp)) {
-            let image = ColorImage::from_rgba_unmultiplied([f.width, f.height], &f.rgba);
-            match &mut self.texture {
-                Some(t) => t.set(image, TextureOptions::LINEAR),
-                None => self.texture = Some(ui.ctx().load_texture("render", image, TextureOptions::LINEAR)),
-            }
-            self.shown = Some((f.revision, f.spp));
-        }
-        let t = self.texture.as_ref()?;
+        let id = match &f.texture {
+            Some(texture) => self.native_texture(texture)?,
+            None => self.cpu_texture(ui, f)?,
+        };
         let w = ui.available_width();
         let size = egui::vec2(w, w * f.height as f32 / f.width as f32);
         let response = ui.add(
-            egui::Image::new((t.id(), size))
+            egui::Image::new((id, size))
                 .alt_text("rendered frame")
                 .sense(egui::Sense::click()),
         );
@@ -133,6 +161,49 @@ impl Viewport {
         }
         let clicked = response.clicked().then(|| response.interact_pointer_pos()).flatten()?;
         picker.focus_distance_at(uv(clicked))
+    }
+}
+
+impl Viewport {
+    /// The egui texture of a CPU frame, uploaded when the frame changes.
+    fn cpu_texture(&mut self, ui: &Ui, f: &Frame) -> Option<egui::TextureId> {
+        if self.shown != Some((f.revision, f.spp)) {
+            let image = ColorImage::from_rgba_unmultiplied([f.width, f.height], &f.rgba);
+            match &mut self.texture {
+                Some(t) => t.set(image, TextureOptions::LINEAR),
+                None => self.texture = Some(ui.ctx().load_texture("render", image, TextureOptions::LINEAR)),
+            }
+            self.shown = Some((f.revision, f.spp));
+        }
+        self.texture.as_ref().map(TextureHandle::id)
+    }
+
+    /// The egui id of a GPU frame's texture, registered with egui's wgpu
+    /// renderer when the worker made a new one (no pixels are copied).
+    fn native_texture(&mut self, texture: &super::render_worker::FrameTexture) -> Option<egui::TextureId> {
+        let state = self.render_state.as_ref()?;
+        match self.native {
+            Some((shown, id)) if shown == texture.id => Some(id),
+            Some((_, id)) => {
+                state.renderer.write().update_egui_texture_from_wgpu_texture(
+                    &state.device,
+                    &texture.view,
+                    wgpu::FilterMode::Linear,
+                    id,
+                );
+                self.native = Some((texture.id, id));
+                Some(id)
+            }
+            None => {
+                let id = state.renderer.write().register_native_texture(
+                    &state.device,
+                    &texture.view,
+                    wgpu::FilterMode::Linear,
+                );
+                self.native = Some((texture.id, id));
+                Some(id)
+            }
+        }
     }
 }
 

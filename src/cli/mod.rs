@@ -82,6 +82,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let options = lensbench::app::AppOptions {
                 stats: args.stats,
                 glass_catalogs: cli.glass_catalogs,
+                ..Default::default()
             };
             lensbench::app::run_with(lens, view, options)
                 .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
@@ -96,6 +97,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let options = lensbench::app::AppOptions {
                 stats: false,
                 glass_catalogs: cli.glass_catalogs,
+                ..Default::default()
             };
             lensbench::app::run_with(lensbench::io::library::default_lens(), Default::default(), options)
                 .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
