@@ -340,6 +340,15 @@ fn direction_k(k: u32) -> vec2<f32> {
     return vec2<f32>(cos(phi), sin(phi));
 }
 
+// Radius k (mod DIRECTIONS) of the region interpolated a fraction t of
+// the way from entry ia to entry ib, read straight from the table (no
+// per-thread copy of the polygon).
+fn radius_at(ia: u32, ib: u32, t: f32, k: u32) -> f32 {
+    let j = k % DIRECTIONS;
+    let a = regions[ia].radii[j];
+    return a + (regions[ib].radii[j] - a) * t;
+}
+
 // A uniform sample of the pupil region for the film point, rotated to
 // its azimuth: (plane x, plane y, area mm^2), area 0 where no light
 // passes (ExitPupil::sample).
@@ -349,39 +358,49 @@ fn pupil_sample(film_mm: vec2<f32>, u: vec2<f32>, wavelength_um: f32) -> vec3<f3
     if (br.w == 0.0) {
         return vec3<f32>(0.0, 0.0, 0.0);
     }
-    let a = regions[u32(br.x)];
-    let b = regions[u32(br.y)];
+    let ia = u32(br.x);
+    let ib = u32(br.y);
     let t = br.z;
-    var radii: array<f32, 24>;
-    for (var k = 0u; k < DIRECTIONS; k++) {
-        radii[k] = a.radii[k] + (b.radii[k] - a.radii[k]) * t;
-    }
-    let center = vec2<f32>(a.center_mm + (b.center_mm - a.center_mm) * t, 0.0);
-    let scale = a.scale_mm + (b.scale_mm - a.scale_mm) * t;
+    let ca = regions[ia].center_mm;
+    let center = vec2<f32>(ca + (regions[ib].center_mm - ca) * t, 0.0);
+    let sa = regions[ia].scale_mm;
+    let scale = sa + (regions[ib].scale_mm - sa) * t;
+    // Sector k's area is proportional to radius k times radius k + 1.
     var total = 0.0;
-    for (var k = 0u; k < DIRECTIONS; k++) {
-        total += radii[k] * radii[(k + 1u) % DIRECTIONS];
+    var first = radius_at(ia, ib, t, 0u);
+    var prev = first;
+    for (var k = 1u; k <= DIRECTIONS; k++) {
+        let next = select(radius_at(ia, ib, t, k), first, k == DIRECTIONS);
+        total += prev * next;
+        prev = next;
     }
     let area = 0.5 * sin(TAU / f32(DIRECTIONS)) * total * scale.x * scale.y;
     // The sector holding u.x of the area, and the position across it.
     let target_area = u.x * total;
     var below = 0.0;
     var sector = DIRECTIONS - 1u;
+    var r0 = 0.0;
+    var r1 = 0.0;
+    prev = first;
     for (var k = 0u; k < DIRECTIONS; k++) {
-        let w = radii[k] * radii[(k + 1u) % DIRECTIONS];
-        if (below + w >= target_area) {
+        let next = select(radius_at(ia, ib, t, k + 1u), first, k + 1u == DIRECTIONS);
+        let w = prev * next;
+        if (below + w >= target_area || k + 1u == DIRECTIONS) {
             sector = k;
+            r0 = prev;
+            r1 = next;
             break;
         }
         below += w;
+        prev = next;
     }
-    let w = radii[sector] * radii[(sector + 1u) % DIRECTIONS];
+    let w = r0 * r1;
     var across = 0.5;
     if (w > 0.0) {
         across = clamp((target_area - below) / w, 0.0, 1.0);
     }
-    let edge_from = direction_k(sector) * radii[sector];
-    let edge_to = direction_k(sector + 1u) * radii[(sector + 1u) % DIRECTIONS];
+    let edge_from = direction_k(sector) * r0;
+    let edge_to = direction_k(sector + 1u) * r1;
     let p = center + (edge_from * (1.0 - across) + edge_to * across) * sqrt(u.y) * scale;
     var rot = vec2<f32>(1.0, 0.0);
     if (r > 0.0) {

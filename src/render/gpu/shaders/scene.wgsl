@@ -76,104 +76,83 @@ struct Hit {
     object: u32,
 }
 
-// The nearest hit of object `i` along o + t d, t in (t_min, t_max): t, or
-// NO_HIT; `n_out` gets the shape's own normal, `uv` its coordinates and
-// front whether the front side was hit.
-struct ShapeHit {
-    t: f32,
-    n: vec3<f32>,
-    uv: vec2<f32>,
-    front: bool,
-}
-
-fn intersect_object(ob: Object, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> ShapeHit {
-    var out = ShapeHit(NO_HIT, vec3<f32>(0.0), vec2<f32>(0.0), true);
+// Where the ray o + t d first meets object `ob` with t in (t_min, t_max):
+// t, or NO_HIT. Only the distance: normals and texture coordinates are
+// worked out for the nearest hit alone.
+fn hit_distance(ob: Object, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> f32 {
     if (ob.shape == SHAPE_SPHERE) {
-        let center = ob.a.xyz;
-        let radius = ob.a.w;
-        let oc = o - center;
+        let oc = o - ob.a.xyz;
         let b = dot(oc, d);
         // r^2 - |oc - b d|^2: no cancellation for small, far spheres.
         let f = oc - b * d;
-        let disc = radius * radius - dot(f, f);
+        let disc = ob.a.w * ob.a.w - dot(f, f);
         if (disc < 0.0) {
-            return out;
+            return NO_HIT;
         }
         let sq = sqrt(disc);
-        var t = -b - sq;
-        if (!(t > t_min && t < t_max)) {
-            t = -b + sq;
-            if (!(t > t_min && t < t_max)) {
-                return out;
-            }
+        let near = -b - sq;
+        if (near > t_min && near < t_max) {
+            return near;
         }
-        let n = (o + d * t - center) / radius;
-        out.t = t;
-        out.n = n;
-        out.uv = vec2<f32>(0.5 + atan2(n.x, n.z) / TAU, 0.5 + asin(clamp(n.y, -1.0, 1.0)) / PI);
-        return out;
+        let far = -b + sq;
+        return select(NO_HIT, far, far > t_min && far < t_max);
     }
-    if (ob.shape == SHAPE_PLANE) {
-        let normal = ob.b.xyz;
-        let denom = dot(normal, d);
-        if (abs(denom) < 1e-12) {
-            return out;
-        }
-        let t = dot(ob.a.xyz - o, normal) / denom;
-        if (!(t > t_min && t < t_max)) {
-            return out;
-        }
-        let p = o + d * t;
-        out.t = t;
-        out.n = normal;
-        out.uv = vec2<f32>(p.x, p.z);
-        out.front = denom < 0.0;
-        return out;
-    }
-    // Rectangle.
-    let n = ob.e.xyz;
+    // Planes and rectangles: their plane first.
+    let n = select(ob.e.xyz, ob.b.xyz, ob.shape == SHAPE_PLANE);
     let denom = dot(n, d);
     if (abs(denom) < 1e-12) {
-        return out;
+        return NO_HIT;
     }
     let t = dot(ob.a.xyz - o, n) / denom;
     if (!(t > t_min && t < t_max)) {
-        return out;
+        return NO_HIT;
     }
-    let q = o + d * t - ob.a.xyz;
-    let s = dot(q, ob.b.xyz) / ob.b.w;
-    let w = dot(q, ob.c.xyz) / ob.c.w;
-    if (abs(s) > 1.0 || abs(w) > 1.0) {
-        return out;
+    if (ob.shape == SHAPE_RECT) {
+        let q = o + d * t - ob.a.xyz;
+        if (abs(dot(q, ob.b.xyz) / ob.b.w) > 1.0 || abs(dot(q, ob.c.xyz) / ob.c.w) > 1.0) {
+            return NO_HIT;
+        }
     }
-    out.t = t;
-    out.n = n;
-    out.uv = vec2<f32>(0.5 * (s + 1.0), 0.5 * (w + 1.0));
-    out.front = denom < 0.0;
-    return out;
+    return t;
 }
 
 // The nearest hit along o + t d (d unit), t in (epsilon, t_max).
 fn scene_intersect(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Hit {
     var best = Hit(NO_HIT, vec3<f32>(0.0), vec3<f32>(0.0), vec2<f32>(0.0), true, 0u);
     let t_min = epsilon_at(o);
-    var limit = t_max;
     for (var i = 0u; i < scene.object_count; i++) {
-        let h = intersect_object(objects[i], o, d, t_min, limit);
-        if (h.t < limit) {
-            limit = h.t;
-            best.t = h.t;
-            best.normal = select(h.n, -h.n, dot(h.n, d) > 0.0);
-            best.uv = h.uv;
-            best.front = h.front;
+        let t = hit_distance(objects[i], o, d, t_min, best.t);
+        if (t < best.t) {
+            best.t = t;
             best.object = i;
         }
     }
-    best.point = o + d * best.t;
+    if (best.t >= t_max) {
+        best.t = NO_HIT;
+        return best;
+    }
+    let ob = objects[best.object];
+    let p = o + d * best.t;
+    best.point = p;
+    var n: vec3<f32>;
+    if (ob.shape == SHAPE_SPHERE) {
+        n = (p - ob.a.xyz) / ob.a.w;
+        best.uv = vec2<f32>(0.5 + atan2(n.x, n.z) / TAU, 0.5 + asin(clamp(n.y, -1.0, 1.0)) / PI);
+    } else if (ob.shape == SHAPE_PLANE) {
+        n = ob.b.xyz;
+        best.uv = vec2<f32>(p.x, p.z);
+        best.front = dot(n, d) < 0.0;
+    } else {
+        n = ob.e.xyz;
+        let q = p - ob.a.xyz;
+        best.uv = vec2<f32>(0.5 * (dot(q, ob.b.xyz) / ob.b.w + 1.0), 0.5 * (dot(q, ob.c.xyz) / ob.c.w + 1.0));
+        best.front = dot(n, d) < 0.0;
+    }
+    best.normal = select(n, -n, dot(n, d) > 0.0);
     return best;
 }
 
-// True when nothing blocks the segment from a to b.
+// True when nothing blocks the segment from a to b (any hit ends it).
 fn scene_visible(a: vec3<f32>, b: vec3<f32>) -> bool {
     let v = b - a;
     let len = length(v);
@@ -181,7 +160,14 @@ fn scene_visible(a: vec3<f32>, b: vec3<f32>) -> bool {
     if (len <= eps) {
         return true;
     }
-    return scene_intersect(a, v / len, len - eps).t >= NO_HIT;
+    let d = v / len;
+    let t_min = epsilon_at(a);
+    for (var i = 0u; i < scene.object_count; i++) {
+        if (hit_distance(objects[i], a, d, t_min, len - eps) < NO_HIT) {
+            return false;
+        }
+    }
+    return true;
 }
 
 fn texel(offset: u32, i: u32) -> vec3<f32> {
