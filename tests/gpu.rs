@@ -353,3 +353,27 @@ fn gpu_renders_are_deterministic_progressive_and_abandonable() {
     assert_eq!(r.samples_per_pixel(), 0, "a cancelled pass starts the film over");
     assert!(r.sums().unwrap().iter().all(|v| *v == DVec3::ZERO));
 }
+
+#[test]
+fn a_frame_in_tiles_is_the_frame_in_one_piece() {
+    let Some(ctx) = gpu() else { return };
+    let camera = camera(&default_lens(), 2.0);
+    let scene = default_scene(&camera);
+    let s = settings(40, &camera, 4);
+    let frame = |tile_bytes: Option<u64>| {
+        let mut calls = Vec::new();
+        let (image, _) =
+            lensbench::render::gpu::renderer::render_frame(&ctx, &camera, &scene, s, 3, tile_bytes, &mut |d, t| {
+                calls.push((d, t))
+            })
+            .unwrap();
+        (image, calls)
+    };
+    let (whole, _) = frame(None);
+    // Five rows a tile: 27 rows make six tiles, the last one short.
+    let (tiled, progress) = frame(Some(5 * 40 * 16));
+    assert_eq!(whole.pixels, tiled.pixels, "tiling changes no pixel");
+    let total = (s.width * s.height) as u64 * 3;
+    assert_eq!(progress.last(), Some(&(total, total)));
+    assert!(progress.len() > 6, "progress reported per pass and tile");
+}

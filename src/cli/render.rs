@@ -106,7 +106,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     render.dispersion = !args.no_dispersion;
     let spp = args.spp.max(1);
     let bar = progress_bar(spp);
-    let done = render_on(args.device, &camera, &scene, render, spp, &bar);
+    let job = Job {
+        camera: &camera,
+        scene: &scene,
+        settings: render,
+        spp,
+        bar: bar.as_ref(),
+    };
+    let done = render_on(args.device, &job);
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
@@ -147,18 +154,20 @@ struct Rendered {
     gpu: Option<Arc<GpuContext>>,
 }
 
-/// Renders on the chosen device; a GPU that is missing or fails falls back
-/// to the CPU path with a message on stderr.
-fn render_on(
-    choice: DeviceChoice,
-    camera: &LensCamera,
-    scene: &Scene,
+/// What to render: the shot and how many samples, and where progress goes.
+struct Job<'a> {
+    camera: &'a LensCamera,
+    scene: &'a Scene,
     settings: RenderSettings,
     spp: u32,
-    bar: &Option<indicatif::ProgressBar>,
-) -> Rendered {
+    bar: Option<&'a indicatif::ProgressBar>,
+}
+
+/// Renders on the chosen device; a GPU that is missing or fails falls back
+/// to the CPU path with a message on stderr.
+fn render_on(choice: DeviceChoice, job: &Job<'_>) -> Rendered {
     if choice != DeviceChoice::Cpu {
-        match render_gpu(choice, camera, scene, settings, spp, bar) {
+        match render_gpu(choice, job) {
             Ok(done) => return done,
             Err(e) if choice == DeviceChoice::Auto && matches!(e, GpuError::NoAdapter(_)) => {
                 eprintln!("lensbench: {e}; rendering on the CPU");
@@ -166,24 +175,17 @@ fn render_on(
             Err(e) => eprintln!("lensbench: the GPU render failed ({e}); rendering on the CPU"),
         }
     }
-    render_cpu(camera, scene, settings, spp, bar)
+    render_cpu(job)
 }
 
-fn render_gpu(
-    choice: DeviceChoice,
-    camera: &LensCamera,
-    scene: &Scene,
-    settings: RenderSettings,
-    spp: u32,
-    bar: &Option<indicatif::ProgressBar>,
-) -> Result<Rendered, GpuError> {
+fn render_gpu(choice: DeviceChoice, job: &Job<'_>) -> Result<Rendered, GpuError> {
     let ctx = Arc::new(GpuContext::new(choice)?);
     let mut progress = |done: u64, total: u64| {
-        if let Some(bar) = bar {
-            bar.set_position(done * u64::from(spp) / total.max(1));
+        if let Some(bar) = job.bar {
+            bar.set_position(done * u64::from(job.spp) / total.max(1));
         }
     };
-    let (image, timings) = render_frame(&ctx, camera, scene, settings, spp, None, &mut progress)?;
+    let (image, timings) = render_frame(&ctx, job.camera, job.scene, job.settings, job.spp, None, &mut progress)?;
     Ok(Rendered {
         image,
         device: ctx.label(),
@@ -193,15 +195,10 @@ fn render_gpu(
 }
 
 /// Renders `spp` samples per pixel in passes on the CPU.
-fn render_cpu(
-    camera: &LensCamera,
-    scene: &Scene,
-    settings: RenderSettings,
-    spp: u32,
-    bar: &Option<indicatif::ProgressBar>,
-) -> Rendered {
+fn render_cpu(job: &Job<'_>) -> Rendered {
+    let spp = job.spp;
     let start = Instant::now();
-    let mut renderer = Renderer::new(camera.clone(), scene.clone(), settings);
+    let mut renderer = Renderer::new(job.camera.clone(), job.scene.clone(), job.settings);
     let mut timings = FrameTimings {
         upload_s: start.elapsed().as_secs_f64(),
         ..FrameTimings::default()
@@ -216,7 +213,7 @@ fn render_cpu(
             timings.first_pass_s = pass_start.elapsed().as_secs_f64();
         }
         done += pass;
-        if let Some(bar) = bar {
+        if let Some(bar) = job.bar {
             bar.set_position(u64::from(done));
         }
     }
