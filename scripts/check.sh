@@ -10,11 +10,14 @@ echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 echo "== cargo test"
 cargo test
-echo "== reference check (release CLI against ../shared/reference)"
-tools=../shared/tools/check_reference.py
-if [ -f "$tools" ]; then
+echo "== reference checks (release CLI against ../shared/reference and ../shared/reference-iq)"
+tools=../shared/tools
+if [ -f "$tools/check_reference.py" ]; then
   cargo build --release
-  python3 "$tools" --lensbench target/release/lensbench
+  python3 "$tools/check_reference.py" --lensbench target/release/lensbench
+  if [ -f "$tools/check_iq.py" ]; then
+    python3 "$tools/check_iq.py" --lensbench target/release/lensbench
+  fi
 else
   echo "no $tools beside the checkout; the vendored references in tests/data were checked by cargo test"
 fi

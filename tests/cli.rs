@@ -360,3 +360,71 @@ fn render_on_each_device_says_where_it_ran_and_falls_back_to_the_cpu() {
     assert!(stderr(&bad).contains("auto, gpu or cpu"), "{}", stderr(&bad));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn quality_prints_the_documented_keys_and_null_with_a_reason_for_what_it_cannot_compute() {
+    let out = lensbench(&[
+        "quality",
+        "fisheye-10mm",
+        "--json",
+        "--fields-deg",
+        "0,60,120",
+        "--frequencies-lpmm",
+        "10,40",
+        "--pupil-grid",
+        "48",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    for key in [
+        "name",
+        "wavelength_um",
+        "fields",
+        "longitudinal_color_mm",
+        "stop_radius_mm",
+        "image_plane",
+    ] {
+        assert!(!v[key].is_null(), "{key} missing");
+    }
+    let fields = v["fields"].as_array().unwrap();
+    assert_eq!(fields.len(), 3);
+    for f in &fields[..2] {
+        for key in [
+            "tangential_focus_mm",
+            "sagittal_focus_mm",
+            "wavefront_rms_waves",
+            "wavefront_pv_waves",
+            "strehl",
+        ] {
+            assert!(f[key].as_f64().is_some(), "{key}: {f}");
+        }
+        assert_eq!(f["mtf"]["tangential"].as_array().unwrap().len(), 2);
+    }
+    // 120 degrees is past what the fisheye takes in: nulls, each with why.
+    let far = &fields[2];
+    for (key, reason) in [
+        ("strehl", "strehl_reason"),
+        ("wavefront_rms_waves", "wavefront_reason"),
+        ("mtf", "mtf_reason"),
+    ] {
+        assert!(far[key].is_null(), "{key}: {far}");
+        assert!(far[reason].as_str().is_some_and(|r| !r.is_empty()), "{reason}: {far}");
+    }
+    let table = lensbench(&["quality", "fisheye-10mm", "--fields-deg", "0,120", "--pupil-grid", "32"]);
+    assert!(table.status.success(), "{}", stderr(&table));
+    assert!(stdout(&table).contains('—'), "{}", stdout(&table));
+}
+
+#[test]
+fn analyze_keeps_the_longitudinal_colour_when_the_lateral_colour_fails() {
+    // The fisheye's full-field chief ray cannot be aimed at F and C; that
+    // must not turn its longitudinal colour (0.217 mm) into 0.
+    let out = lensbench(&["analyze", "fisheye-10mm", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let longitudinal = v["longitudinal_color_mm"].as_f64().unwrap();
+    assert!((longitudinal - 0.217).abs() < 0.002, "{longitudinal}");
+    if v["lateral_color_mm"].is_null() {
+        assert!(v["lateral_color_reason"].as_str().is_some_and(|r| !r.is_empty()));
+    }
+}

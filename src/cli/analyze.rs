@@ -47,6 +47,15 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A row whose value may be missing: "—" and the reason instead of a
+/// number.
+fn print_optional(label: &str, value: Option<f64>, reason: Option<&str>) {
+    match value {
+        Some(v) => println!("  {label:<46} {v:>14.6} mm"),
+        None => println!("  {label:<46} {:>14} ({})", "—", reason.unwrap_or("not computed")),
+    }
+}
+
 fn print_table(r: &Report) {
     println!("{}  (wavelength {} um)", r.name, r.wavelength_um);
     println!();
@@ -78,18 +87,20 @@ fn print_table(r: &Report) {
         ("Petzval sum", r.petzval_sum_per_mm, "1/mm"),
         ("half field (film diagonal)", r.half_field_deg, "deg"),
         ("on-axis RMS spot (paraxial focus)", r.rms_spot_um_on_axis, "um"),
-        ("longitudinal colour F-C", r.longitudinal_color_mm, "mm"),
     ];
     for (label, value, unit) in rows {
         println!("  {label:<46} {value:>14.6} {unit}");
     }
-    if let Some(lat) = r.lateral_color_mm {
-        println!(
-            "  {:<46} {:>14.6} mm",
-            format!("lateral colour F-C at {:.2} deg", r.seidel.field_deg),
-            lat
-        );
-    }
+    print_optional(
+        "longitudinal colour F-C",
+        r.longitudinal_color_mm,
+        r.longitudinal_color_reason.as_deref(),
+    );
+    print_optional(
+        &format!("lateral colour F-C at {:.2} deg", r.seidel.field_deg),
+        r.lateral_color_mm,
+        r.lateral_color_reason.as_deref(),
+    );
     println!();
     println!(
         "  {:>10} {:>16} {:>16} {:>16}",

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod pupil;
+mod quality;
 mod render;
 
 use std::path::Path;
@@ -43,6 +44,8 @@ pub enum Command {
     App(AppArgs),
     /// Render a frame through the real lens to PNG or EXR.
     Render(render::RenderArgs),
+    /// Image quality per field: field curves, wavefront, Strehl, MTF.
+    Quality(quality::QualityArgs),
     /// Exit-pupil bounds per film radius: area, survival, coverage.
     Pupil(pupil::PupilArgs),
     /// List the shipped lenses.
@@ -61,6 +64,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Pupil(args)) => pupil::run(&args),
+        Some(Command::Quality(args)) => quality::run(&args),
         Some(Command::App(args)) => {
             let (_, lens) = resolve_lens(args.lens.as_deref())?;
             let mut view = lensbench::app::document::ViewSettings {

@@ -43,8 +43,22 @@ pub struct LensDoc {
     /// Stop opening.
     #[serde(default, skip_serializing_if = "is_circular")]
     pub stop_shape: StopShapeDoc,
+    /// The entrance pupil the aperture was defined by (a lens imported
+    /// from Zemax): diameter and the stop semi-aperture it gave, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub entrance_pupil: Option<EntrancePupilDoc>,
     /// Surfaces from the object side to the film.
     pub surfaces: Vec<SurfaceDoc>,
+}
+
+/// An aperture defined by the entrance pupil, in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EntrancePupilDoc {
+    /// Paraxial entrance-pupil diameter, mm.
+    pub diameter_mm: f64,
+    /// The stop semi-aperture that gives it, mm.
+    pub stop_semi_aperture_mm: f64,
 }
 
 /// Sensor size in the file.
@@ -203,6 +217,10 @@ fn lens_from_doc(doc: &LensDoc, path: &Path, catalog: &GlassCatalog) -> Result<L
     };
     lens.focus_distance_m = doc.focus_distance_m;
     lens.f_stop = doc.f_stop;
+    lens.entrance_pupil = doc.entrance_pupil.map(|p| crate::optics::EntrancePupil {
+        diameter_mm: p.diameter_mm,
+        stop_semi_aperture_mm: p.stop_semi_aperture_mm,
+    });
     lens.stop_shape = match doc.stop_shape {
         StopShapeDoc::Circular => StopShape::Circular,
         StopShapeDoc::Polygon { blades, rotation_deg } => {
@@ -290,6 +308,10 @@ fn doc_from_lens(lens: &Lens) -> LensDoc {
                 rotation_deg: rotation_rad.to_degrees(),
             },
         },
+        entrance_pupil: lens.entrance_pupil.map(|p| EntrancePupilDoc {
+            diameter_mm: p.diameter_mm,
+            stop_semi_aperture_mm: p.stop_semi_aperture_mm,
+        }),
         surfaces: lens.surfaces.iter().map(doc_from_surface).collect(),
     }
 }

@@ -515,6 +515,10 @@ fn size_apertures(
             ));
         }
         lens.surfaces[stop].semi_aperture_mm = 0.5 * epd * a;
+        lens.entrance_pupil = Some(crate::optics::EntrancePupil {
+            diameter_mm: epd,
+            stop_semi_aperture_mm: lens.surfaces[stop].semi_aperture_mm,
+        });
     }
     // Automatic clear apertures.
     let epr = 0.5 * lens.surfaces[stop].semi_aperture_mm / a * 2.0;

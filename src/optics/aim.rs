@@ -31,6 +31,13 @@ pub enum ObjectPoint {
     },
 }
 
+/// True when light from infinity at `field_rad` comes from in front of
+/// the lens (less than 90 degrees off the axis; false for NaN).
+#[must_use]
+pub fn in_front(field_rad: f64) -> bool {
+    field_rad.cos() > 1e-9
+}
+
 /// Aims rays through the real stop of one traced system.
 #[derive(Clone, Debug)]
 pub struct Aimer<'a> {
@@ -119,6 +126,13 @@ impl<'a> Aimer<'a> {
     /// stop plane), starting from `guess` or the paraxial estimate.
     #[must_use]
     pub fn aim(&self, object: ObjectPoint, target: DVec2, guess: Option<DVec2>) -> Option<DVec2> {
+        // Light from infinity at 90 degrees or more never enters the lens
+        // from the front.
+        if let ObjectPoint::AtInfinity { field_rad } = object
+            && !in_front(field_rad)
+        {
+            return None;
+        }
         let start = guess.unwrap_or_else(|| self.paraxial_guess(object, target));
         newton_2d(|e| self.stop_point(object, e).map(|p| p - target), start)
     }

@@ -117,4 +117,12 @@ pub enum LensError {
         /// What went wrong.
         reason: String,
     },
+    /// A lens-wide quantity an analysis needs cannot be had.
+    #[error("{what}: {reason}")]
+    NotAnalysable {
+        /// The quantity.
+        what: &'static str,
+        /// Why not.
+        reason: String,
+    },
 }

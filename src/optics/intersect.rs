@@ -158,6 +158,40 @@ impl Shape {
         Some(base + poly)
     }
 
+    /// d²z/dr² at r^2 (the profile's second derivative); None where the
+    /// conic has no real surface.
+    #[must_use]
+    pub fn sag_second_derivative(&self, r2: f64) -> Option<f64> {
+        let arg = 1.0 - (1.0 + self.k) * self.c * self.c * r2;
+        if arg <= 0.0 && self.c != 0.0 {
+            return None;
+        }
+        let base = if self.c == 0.0 {
+            0.0
+        } else {
+            self.c / (arg * arg.sqrt())
+        };
+        // A r^(2m) has second derivative 2m (2m - 1) A r^(2m - 2).
+        let poly = self.asphere.iter().enumerate().rev().fold(0.0, |acc, (i, &a)| {
+            let m = i as f64 + 1.0;
+            acc * r2 + 2.0 * m * (2.0 * m - 1.0) * a
+        });
+        Some(base + poly)
+    }
+
+    /// The surface's principal curvatures at radius r = sqrt(`r2`) from the
+    /// axis, 1/mm: (meridional, sagittal), both `c` for a sphere. The
+    /// meridional one is the profile's, z'' / (1 + z'^2)^(3/2); the
+    /// sagittal one z' / (r sqrt(1 + z'^2)). None off the surface.
+    #[must_use]
+    pub fn principal_curvatures(&self, r2: f64) -> Option<(f64, f64)> {
+        let slope_over_r = self.slope_over_r(r2)?;
+        let z2 = self.sag_second_derivative(r2)?;
+        let slope2 = slope_over_r * slope_over_r * r2;
+        let q = (1.0 + slope2).sqrt();
+        Some((z2 / (q * q * q), slope_over_r / q))
+    }
+
     /// Unit surface normal at a point on the surface, pointing toward -z.
     #[must_use]
     #[inline(always)]

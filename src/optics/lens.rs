@@ -84,9 +84,33 @@ pub struct Lens {
     pub f_stop: Option<f64>,
     /// Design (primary) wavelength in um.
     pub design_wavelength_um: f64,
+    /// The entrance pupil the source file defined the aperture by (Zemax
+    /// ENPD or F/#), when it did: the stop was sized from it paraxially.
+    pub entrance_pupil: Option<EntrancePupil>,
+}
+
+/// An aperture given as an entrance-pupil diameter (as Zemax files give
+/// it) rather than as the stop's size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EntrancePupil {
+    /// The (paraxial) entrance-pupil diameter, mm.
+    pub diameter_mm: f64,
+    /// The stop semi-aperture that gives it paraxially, mm: while the stop
+    /// still has it, the definition holds (an edit of the stop ends it).
+    pub stop_semi_aperture_mm: f64,
 }
 
 impl Lens {
+    /// The entrance-pupil definition, while the stop still has the size
+    /// it was made from.
+    #[must_use]
+    pub fn current_entrance_pupil(&self) -> Option<EntrancePupil> {
+        let stop = &self.surfaces[self.stop_index()?];
+        self.entrance_pupil.filter(|p| {
+            (p.stop_semi_aperture_mm - stop.semi_aperture_mm).abs() <= 1e-12 * p.stop_semi_aperture_mm.max(1.0)
+        })
+    }
+
     /// A lens with default metadata around `surfaces`.
     #[must_use]
     pub fn new(name: impl Into<String>, surfaces: Vec<Surface>) -> Self {
@@ -99,6 +123,7 @@ impl Lens {
             focus_distance_m: None,
             f_stop: None,
             design_wavelength_um: D_LINE_UM,
+            entrance_pupil: None,
         }
     }
 

@@ -26,7 +26,7 @@ mod trace_batch;
 pub mod validate;
 
 pub use error::LensError;
-pub use lens::{FilmSize, Lens, StopShape};
+pub use lens::{EntrancePupil, FilmSize, Lens, StopShape};
 pub use medium::{Dispersion, Glass, Medium};
 pub use paraxial::{FirstOrder, ParaxialModel};
 pub use surface::Surface;

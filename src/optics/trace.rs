@@ -182,6 +182,19 @@ pub struct Clearance {
     pub surface: usize,
 }
 
+/// One prepared surface as analyses see it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceView {
+    /// The shape in its local frame (vertex at the origin).
+    pub shape: Shape,
+    /// Vertex position on the axis, mm.
+    pub vertex_z_mm: f64,
+    /// Index before the surface (object side).
+    pub n_before: f64,
+    /// Index after it.
+    pub n_after: f64,
+}
+
 /// A lens prepared for exact tracing at one wavelength.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceSystem {
@@ -299,6 +312,53 @@ impl TraceSystem {
         Outcome::Passed {
             ray: current,
             transmittance,
+        }
+    }
+
+    /// Traces object-to-film and also returns the optical path length from
+    /// the ray's origin to where it leaves the last surface, mm (the sum of
+    /// index times signed length along the ray over the segments); None
+    /// when it is blocked.
+    #[must_use]
+    pub fn trace_optical_path(&self, ray: Ray, options: TraceOptions) -> Option<(Ray, f64)> {
+        let mut current = ray;
+        let mut opl = 0.0;
+        for s in &self.surfaces {
+            let (next, _) = self.step(s, current, options, true).ok()?;
+            // Signed, as in any sequential trace: where the extended
+            // surfaces cross outside their apertures the next hit can lie
+            // behind the last one, and that stretch counts negative.
+            opl += s.n_before * (next.origin - current.origin).dot(current.direction);
+            current = next;
+        }
+        Some((current, opl))
+    }
+
+    /// The clear semi-aperture of surface `index` (0-based), mm.
+    #[must_use]
+    pub fn surface_semi_aperture_mm(&self, index: usize) -> f64 {
+        self.surfaces[index].semi_aperture_mm
+    }
+
+    /// The index of object space and of image space at this wavelength.
+    #[must_use]
+    pub fn end_indices(&self) -> (f64, f64) {
+        match (self.surfaces.first(), self.surfaces.last()) {
+            (Some(a), Some(b)) => (a.n_before, b.n_after),
+            _ => (1.0, 1.0),
+        }
+    }
+
+    /// The prepared surface `index` (0-based): its shape, vertex and
+    /// indices, for analyses that follow a ray surface by surface.
+    #[must_use]
+    pub fn surface_at(&self, index: usize) -> SurfaceView {
+        let s = &self.surfaces[index];
+        SurfaceView {
+            shape: s.shape,
+            vertex_z_mm: s.vertex_z_mm,
+            n_before: s.n_before,
+            n_after: s.n_after,
         }
     }
 

@@ -20,6 +20,23 @@ pub struct ChromaticAberration {
     pub lateral_mm: f64,
 }
 
+/// Paraxial BFL at F minus BFL at C, mm: the longitudinal colour, which
+/// needs no real ray (so it is there even when a chief ray is not).
+pub fn longitudinal_color_mm(lens: &Lens) -> Result<f64, LensError> {
+    let f = Analyzer::new(lens, F_LINE_UM)?;
+    let c = Analyzer::new(lens, C_LINE_UM)?;
+    Ok(f.first.bfl_mm - c.first.bfl_mm)
+}
+
+/// Real chief-ray height at F minus at C at `field_rad`, on the paraxial
+/// focal plane of `primary`, mm.
+pub fn lateral_color_mm(lens: &Lens, primary: &Analyzer, field_rad: f64) -> Result<f64, LensError> {
+    let f = Analyzer::new(lens, F_LINE_UM)?;
+    let c = Analyzer::new(lens, C_LINE_UM)?;
+    let z = primary.paraxial_focus_z_mm();
+    Ok(chief_ray(&f, field_rad, z)?.image_height_mm - chief_ray(&c, field_rad, z)?.image_height_mm)
+}
+
 /// Longitudinal colour and the lateral colour at `field_rad`, with the
 /// image plane at the paraxial focus of `primary`.
 pub fn chromatic_aberration(lens: &Lens, primary: &Analyzer, field_rad: f64) -> Result<ChromaticAberration, LensError> {

@@ -2,6 +2,8 @@
 //! on-axis spot, colour, Seidel sums and focus, as plain serialisable data.
 //! The CLI prints it; tests compare it with reference numbers.
 
+pub mod quality;
+
 use serde::Serialize;
 
 use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
@@ -133,10 +135,18 @@ pub struct Report {
     pub rms_spot_um_on_axis: f64,
     /// On-axis geometric (largest) spot radius there, um.
     pub geometric_spot_um_on_axis: f64,
-    /// Paraxial BFL(F) - BFL(C), mm.
-    pub longitudinal_color_mm: f64,
-    /// Chief-ray height at F minus C at the half field, mm.
+    /// Paraxial BFL(F) - BFL(C), mm; null (with the reason beside it) when
+    /// the lens has no paraxial focus at F or C.
+    pub longitudinal_color_mm: Option<f64>,
+    /// Why `longitudinal_color_mm` is null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub longitudinal_color_reason: Option<String>,
+    /// Chief-ray height at F minus C at the half field, mm; null (with the
+    /// reason) when a chief ray cannot be traced there.
     pub lateral_color_mm: Option<f64>,
+    /// Why `lateral_color_mm` is null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lateral_color_reason: Option<String>,
     /// Seidel sums at the half field.
     pub seidel: SeidelReport,
     /// Focus at the requested distance.
@@ -174,7 +184,8 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
         })
         .collect::<Result<Vec<_>, LensError>>()?;
     let spot = on_axis_rms_spot(&an, z_focus, SPOT_RINGS);
-    let color = analysis::chromatic_aberration(lens, &an, half_field).ok();
+    let longitudinal = analysis::longitudinal_color_mm(lens).map_err(|e| e.to_string());
+    let lateral = analysis::lateral_color_mm(lens, &an, half_field).map_err(|e| e.to_string());
     let seidel = SeidelSums::compute(lens, &an.model, fo, half_field);
     let focus = focus_with(&an, options.focus_m.or(lens.focus_distance_m))?;
     let relative_illumination = illumination(&an, focus.film_distance_mm, lens.film.half_diagonal_mm());
@@ -200,8 +211,10 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
         chief_rays,
         rms_spot_um_on_axis: spot.rms_radius_mm * 1000.0,
         geometric_spot_um_on_axis: spot.geometric_radius_mm * 1000.0,
-        longitudinal_color_mm: color.map_or(0.0, |c| c.longitudinal_mm),
-        lateral_color_mm: color.map(|c| c.lateral_mm),
+        longitudinal_color_mm: longitudinal.as_ref().ok().copied(),
+        longitudinal_color_reason: longitudinal.err(),
+        lateral_color_mm: lateral.as_ref().ok().copied(),
+        lateral_color_reason: lateral.err(),
         seidel: SeidelReport {
             field_deg: half_field.to_degrees(),
             spherical: seidel.spherical,

@@ -1,0 +1,229 @@
+//! Diffraction from the wavefront: the MTF (the modulus of the pupil
+//! function's normalised autocorrelation) and the Strehl ratio (the PSF's
+//! peak over the aberration-free peak of the same pupil).
+//!
+//! The pupil function is P = exp(-2πi W) on the unit disc, unit amplitude
+//! (no transmission or obliquity weighting). The MTF at spatial frequency f
+//! is |∬ P(Px, Py + s/2) P*(Px, Py - s/2)| / π with s = 2 f / f_c, f_c the
+//! field's cut-off from its real marginal rays (tangential: the shift along
+//! Py, frequencies along y; sagittal: along Px). It is integrated directly
+//! at the exact shift, by Gauss-Legendre over the overlap of the two discs
+//! with W interpolated from the traced grid, so it holds where an FFT's
+//! lags would have to be interpolated. The Strehl ratio is the grid's: the
+//! largest |Σ P exp(-2πi (u Px + v Py))|^2 over the image plane divided by
+//! the number of disc points squared, found on a zero-padded FFT and
+//! refined by a local search for the true peak (the largest FFT pixel can
+//! sit 30 % below it).
+
+use rustfft::FftPlanner;
+use rustfft::num_complex::Complex64;
+
+use super::wavefront::Wavefront;
+use crate::optics::quadrature::gauss_legendre_unit;
+
+/// Gauss-Legendre nodes across the overlap region, each way.
+const NODES_ACROSS: usize = 96;
+/// Nodes along it, per half.
+const NODES_ALONG: usize = 48;
+
+/// An MTF at listed frequencies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mtf {
+    /// Spatial frequencies, lp/mm on the image plane.
+    pub frequencies_lpmm: Vec<f64>,
+    /// Frequencies along y (bars along x), 0..1.
+    pub tangential: Vec<f64>,
+    /// Frequencies along x, 0..1.
+    pub sagittal: Vec<f64>,
+    /// The aberration-free MTF of the same cut-offs (tangential,
+    /// sagittal): the diffraction limit.
+    pub diffraction_limit: [Vec<f64>; 2],
+    /// The cut-offs, lp/mm (tangential, sagittal).
+    pub cutoff_lpmm: [f64; 2],
+}
+
+/// The diffraction-limited MTF of a round pupil at normalised frequency
+/// ν = f / f_c: (2/π)(acos ν - ν sqrt(1 - ν²)).
+#[must_use]
+pub fn diffraction_limited_mtf(nu: f64) -> f64 {
+    if nu >= 1.0 {
+        return 0.0;
+    }
+    let nu = nu.max(0.0);
+    2.0 / std::f64::consts::PI * (nu.acos() - nu * (1.0 - nu * nu).sqrt())
+}
+
+/// |OTF| for the shift `s` (pupil units, 0..2) along y (`along_y`) or x.
+fn otf_modulus(w: &Wavefront, s: f64, along_y: bool) -> Option<f64> {
+    if s >= 2.0 {
+        return Some(0.0);
+    }
+    let across = gauss_legendre_unit(NODES_ACROSS);
+    let along = gauss_legendre_unit(NODES_ALONG);
+    let half = 1.0 - 0.5 * s;
+    let root = half.sqrt();
+    let phase = |a: f64, b: f64| -> Option<f64> {
+        // (a, b): position across and along the shift.
+        let (x1, y1, x2, y2) = if along_y {
+            (a, b + 0.5 * s, a, b - 0.5 * s)
+        } else {
+            (b + 0.5 * s, a, b - 0.5 * s, a)
+        };
+        Some(w.at(x1, y1)? - w.at(x2, y2)?)
+    };
+    let (mut re, mut im) = (0.0, 0.0);
+    for sign in [1.0, -1.0] {
+        // b = ±(half - u²): the overlap's half-width is then u sqrt(2 - u²),
+        // smooth in u, so the rule converges fast up to the tips.
+        for &(tu, wu) in &along {
+            let u = tu * root;
+            let b = sign * (half - u * u);
+            let width = u * (2.0 - u * u).max(0.0).sqrt();
+            let jac = 2.0 * u * root * wu * 2.0 * width;
+            for &(ta, wa) in &across {
+                let a = width * (2.0 * ta - 1.0);
+                let p = -std::f64::consts::TAU * phase(a, b)?;
+                re += jac * wa * p.cos();
+                im += jac * wa * p.sin();
+            }
+        }
+    }
+    Some(re.hypot(im) / std::f64::consts::PI)
+}
+
+/// The MTF of `w` at `frequencies_lpmm`; None where W cannot be
+/// interpolated over the pupil.
+#[must_use]
+pub fn mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<Mtf> {
+    let [ft, fs] = w.cutoff_lpmm;
+    let curve = |cutoff: f64, along_y: bool| -> Option<Vec<f64>> {
+        frequencies_lpmm
+            .iter()
+            .map(|&f| otf_modulus(w, 2.0 * f / cutoff, along_y))
+            .collect()
+    };
+    let limit = |cutoff: f64| {
+        frequencies_lpmm
+            .iter()
+            .map(|&f| diffraction_limited_mtf(f / cutoff))
+            .collect()
+    };
+    Some(Mtf {
+        frequencies_lpmm: frequencies_lpmm.to_vec(),
+        tangential: curve(ft, true)?,
+        sagittal: curve(fs, false)?,
+        diffraction_limit: [limit(ft), limit(fs)],
+        cutoff_lpmm: w.cutoff_lpmm,
+    })
+}
+
+/// The pupil function on the N x N grid (zero outside the disc) and the
+/// number of disc points.
+fn pupil_function(w: &Wavefront) -> (Vec<Complex64>, usize) {
+    let n = w.grid;
+    let mut p = vec![Complex64::new(0.0, 0.0); n * n];
+    let mut count = 0;
+    for j in 0..n {
+        for k in 0..n {
+            if let Some(v) = w.in_disc(k, j) {
+                p[j * n + k] = Complex64::from_polar(1.0, -std::f64::consts::TAU * v);
+                count += 1;
+            }
+        }
+    }
+    (p, count)
+}
+
+/// The Strehl ratio of `w` (grid definition, true peak).
+#[must_use]
+pub fn strehl(w: &Wavefront) -> f64 {
+    let n = w.grid;
+    let (p, count) = pupil_function(w);
+    let m = 2 * n;
+    let psf = padded_psf(&p, n, m);
+    // Start the search from the brightest few pixels.
+    let mut order: Vec<usize> = (0..m * m).collect();
+    order.sort_unstable_by(|&a, &b| psf[b].total_cmp(&psf[a]));
+    let h = w.spacing();
+    let to_uv = |i: usize| {
+        let signed = |v: usize| if v >= m / 2 { v as f64 - m as f64 } else { v as f64 };
+        (signed(i % m) / (m as f64 * h), signed(i / m) / (m as f64 * h))
+    };
+    let coords: Vec<f64> = (0..n).map(|k| -1.0 + k as f64 * h).collect();
+    let best = order
+        .iter()
+        .take(4)
+        .map(|&i| refine_peak(&p, n, &coords, to_uv(i), 1.0 / (m as f64 * h)))
+        .fold(0.0, f64::max);
+    best / (count * count) as f64
+}
+
+/// |P|-weighted intensity |Σ P exp(-2πi (u x + v y))|^2 at (u, v).
+fn intensity(p: &[Complex64], n: usize, coords: &[f64], (u, v): (f64, f64)) -> f64 {
+    let ex: Vec<Complex64> = coords
+        .iter()
+        .map(|&x| Complex64::from_polar(1.0, -std::f64::consts::TAU * u * x))
+        .collect();
+    let mut total = Complex64::new(0.0, 0.0);
+    for (j, &y) in coords.iter().enumerate() {
+        let row = &p[j * n..(j + 1) * n];
+        let s: Complex64 = row.iter().zip(&ex).map(|(a, b)| a * b).sum();
+        total += s * Complex64::from_polar(1.0, -std::f64::consts::TAU * v * y);
+    }
+    total.norm_sqr()
+}
+
+/// A compass search for the local maximum of the intensity from `start`,
+/// steps from `step` down to 1e-4 of it.
+fn refine_peak(p: &[Complex64], n: usize, coords: &[f64], start: (f64, f64), step: f64) -> f64 {
+    let mut at = start;
+    let mut best = intensity(p, n, coords, at);
+    let mut h = step;
+    while h > 1e-4 * step {
+        let mut moved = false;
+        for (du, dv) in [(h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)] {
+            let trial = (at.0 + du, at.1 + dv);
+            let value = intensity(p, n, coords, trial);
+            if value > best {
+                (at, best, moved) = (trial, value, true);
+            }
+        }
+        if !moved {
+            h *= 0.5;
+        }
+    }
+    best
+}
+
+/// |FFT|^2 of the N x N pupil zero-padded to M x M, row-major.
+fn padded_psf(p: &[Complex64], n: usize, m: usize) -> Vec<f64> {
+    let mut grid = vec![Complex64::new(0.0, 0.0); m * m];
+    for j in 0..n {
+        grid[j * m..j * m + n].copy_from_slice(&p[j * n..(j + 1) * n]);
+    }
+    fft_2d(&mut grid, m, false);
+    grid.iter().map(Complex64::norm_sqr).collect()
+}
+
+/// In-place 2-D FFT of an M x M row-major grid (inverse without scaling).
+pub(crate) fn fft_2d(grid: &mut [Complex64], m: usize, inverse: bool) {
+    let mut planner = FftPlanner::new();
+    let fft = if inverse {
+        planner.plan_fft_inverse(m)
+    } else {
+        planner.plan_fft_forward(m)
+    };
+    for row in grid.chunks_mut(m) {
+        fft.process(row);
+    }
+    let mut column = vec![Complex64::new(0.0, 0.0); m];
+    for k in 0..m {
+        for j in 0..m {
+            column[j] = grid[j * m + k];
+        }
+        fft.process(&mut column);
+        for j in 0..m {
+            grid[j * m + k] = column[j];
+        }
+    }
+}

@@ -1,0 +1,453 @@
+//! The wavefront (optical path difference) over the real stop.
+//!
+//! Pupil coordinates (Px, Py) are the unit disc of the real aperture stop:
+//! the ray (Px, Py) of a field is the object-space ray of that field that
+//! crosses the stop at r_s (Px, Py), r_s the stop's clear semi-aperture,
+//! aimed by Newton's method. The OPD is W = [OPL(chief) - OPL(ray)] / λ in
+//! waves, the optical path running from a common incident wavefront (a
+//! plane normal to the field's direction for an object at infinity, a
+//! sphere about the object point otherwise) to the reference sphere
+//! centred on P, the real chief ray's intersection with the image plane,
+//! of radius |P - E|, E the on-axis point of the paraxial exit pupil. W is
+//! positive where a ray's path is shorter than the chief ray's. Nothing is
+//! removed but piston (for RMS and PV); no tilt, no defocus.
+//!
+//! The rays are traced without clear apertures: only the stop bounds the
+//! beam. The map is sampled on an N x N grid over [-1, 1]^2 (linspace, as
+//! an FFT sees it) plus a margin of points just outside the disc, so that
+//! W can be interpolated anywhere inside it (bicubic), and on rim points
+//! for the peak-to-valley.
+
+use glam::{DVec2, DVec3};
+
+use crate::optics::aim::{Aimer, ObjectPoint};
+use crate::optics::analysis::Analyzer;
+use crate::optics::trace::{Ray, TraceOptions};
+
+/// Grid points outside [-1, 1] on each side, for interpolation at the rim.
+const MARGIN: usize = 3;
+
+/// How densely the pupil is sampled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PupilSampling {
+    /// Grid points across the pupil diameter (N).
+    pub grid: usize,
+    /// Points on the rim, for the peak-to-valley.
+    pub rim_points: usize,
+}
+
+impl PupilSampling {
+    /// The CLI's default: the reference's finer grids agree with it to well
+    /// inside the checked tolerances.
+    pub const FINE: Self = Self {
+        grid: 256,
+        rim_points: 2048,
+    };
+    /// The viewer's, to follow edits.
+    pub const INTERACTIVE: Self = Self {
+        grid: 64,
+        rim_points: 256,
+    };
+}
+
+/// The OPD map of one field at one wavelength.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Wavefront {
+    /// Wavelength, µm (the waves are of this).
+    pub wavelength_um: f64,
+    /// Grid points across the pupil diameter.
+    pub grid: usize,
+    /// OPD in waves on the extended grid (MARGIN points beyond [-1, 1] on
+    /// every side), row-major, y rows; None where no ray was traced.
+    values: Vec<Option<f64>>,
+    /// OPD on the rim, waves, evenly in angle.
+    pub rim_waves: Vec<f64>,
+    /// Mean OPD over the disc (the piston), waves.
+    pub mean_waves: f64,
+    /// RMS about the mean over the disc, waves (uniform weight).
+    pub rms_waves: f64,
+    /// Largest minus smallest OPD over the disc and its rim, waves.
+    pub pv_waves: f64,
+    /// The real stop's radius, mm.
+    pub stop_radius_mm: f64,
+    /// The reference sphere's centre (the chief ray on the image plane),
+    /// lens frame, mm.
+    pub reference_center_mm: DVec3,
+    /// Its radius, mm.
+    pub reference_radius_mm: f64,
+    /// Diffraction cut-offs from the real marginal rays, (tangential,
+    /// sagittal), lp/mm: n' |ΔM| / λ and n' |ΔL| / λ.
+    pub cutoff_lpmm: [f64; 2],
+}
+
+/// Traces aimed pupil rays to the reference sphere.
+struct PupilTracer<'a> {
+    analyzer: &'a Analyzer,
+    aimer: Aimer<'a>,
+    object: ObjectPoint,
+    stop_radius_mm: f64,
+    wavelength_mm: f64,
+    center: DVec3,
+    radius: f64,
+    chief_opl: f64,
+}
+
+impl PupilTracer<'_> {
+    /// The ray's optical path from the common incident wavefront to the
+    /// reference sphere, and its image-space direction.
+    fn path(&self, entry: DVec2) -> Option<(f64, DVec3)> {
+        let ray = self.aimer.ray_through(self.object, entry);
+        let (out, opl) = self.analyzer.system.trace_optical_path(ray, TraceOptions::GEOMETRIC)?;
+        let (n_object, n_image) = self.analyzer.system.end_indices();
+        let start = match self.object {
+            // The aimer starts every ray on one plane z = z0: measure from
+            // the wavefront through (0, 0, z0).
+            ObjectPoint::AtInfinity { .. } => (ray.origin - DVec3::new(0.0, 0.0, ray.origin.z)).dot(ray.direction),
+            ObjectPoint::At { position_mm } => (ray.origin - position_mm).length(),
+        };
+        let tau = sphere_crossing(&out, self.center, self.radius)?;
+        Some((n_object * start + opl + n_image * tau, out.direction))
+    }
+
+    /// The entry point of pupil point `p` (unit disc), from `guess`.
+    fn aim(&self, p: DVec2, guess: Option<DVec2>) -> Option<DVec2> {
+        let target = p * self.stop_radius_mm;
+        self.aimer
+            .aim(self.object, target, guess)
+            .or_else(|| self.aimer.aim_with_continuation(self.object, target))
+    }
+
+    /// OPD in waves and image-space direction of the ray through `entry`.
+    fn opd(&self, entry: DVec2) -> Option<(f64, DVec3)> {
+        let (opl, dir) = self.path(entry)?;
+        Some(((self.chief_opl - opl) / self.wavelength_mm, dir))
+    }
+}
+
+/// Where the ray, followed back from the image side, meets the sphere
+/// (centre, radius): the distance along it from its origin (negative
+/// behind), the root on the exit pupil's side.
+fn sphere_crossing(ray: &Ray, center: DVec3, radius: f64) -> Option<f64> {
+    let oc = ray.origin - center;
+    let b = oc.dot(ray.direction);
+    let c = oc.length_squared() - radius * radius;
+    let disc = b * b - c;
+    (disc >= 0.0).then(|| -b - disc.sqrt())
+}
+
+/// A first guess for one grid point from its solved neighbours: linear
+/// extrapolation along the row, else the step seen in the previous row.
+fn guess_from(
+    prev: Option<DVec2>,
+    prev2: Option<DVec2>,
+    row_here: Option<DVec2>,
+    row_prev: Option<DVec2>,
+) -> Option<DVec2> {
+    match (prev, prev2, row_here, row_prev) {
+        (Some(a), Some(b), _, _) => Some(2.0 * a - b),
+        (Some(a), None, Some(h), Some(p)) => Some(a + h - p),
+        (Some(a), ..) => Some(a),
+        (None, _, h, _) => h,
+    }
+}
+
+impl Wavefront {
+    /// The OPD map of `object` (its chief ray must be traceable) over the
+    /// stop filled to `stop_radius_mm`, with the image plane at z =
+    /// `image_z_mm` (lens frame), or the reason why it cannot be had.
+    pub fn compute(
+        analyzer: &Analyzer,
+        object: ObjectPoint,
+        image_z_mm: f64,
+        stop_radius_mm: f64,
+        sampling: PupilSampling,
+    ) -> Result<Self, String> {
+        let aimer = analyzer.aimer();
+        let chief_entry = aimer
+            .aim_with_continuation(object, DVec2::ZERO)
+            .ok_or("the chief ray could not be aimed at the stop centre")?;
+        let chief = analyzer
+            .system
+            .trace(aimer.ray_through(object, chief_entry), TraceOptions::GEOMETRIC)
+            .ray()
+            .ok_or("the chief ray is blocked")?;
+        let center = chief
+            .at_z(image_z_mm)
+            .ok_or("the chief ray never reaches the image plane")?;
+        let pupil = DVec3::new(
+            0.0,
+            0.0,
+            analyzer.system.last_vertex_z_mm() + analyzer.first.exit_pupil_position_mm,
+        );
+        if !pupil.z.is_finite() {
+            return Err("the paraxial exit pupil is at infinity (telecentric): no reference sphere".into());
+        }
+        let mut tracer = PupilTracer {
+            analyzer,
+            aimer,
+            object,
+            stop_radius_mm,
+            wavelength_mm: analyzer.system.wavelength_um() * 1e-3,
+            center,
+            radius: (center - pupil).length(),
+            chief_opl: 0.0,
+        };
+        tracer.chief_opl = tracer
+            .path(chief_entry)
+            .ok_or("the chief ray misses the reference sphere")?
+            .0;
+        let n = sampling.grid.max(8);
+        let (values, entries) = trace_grid(&tracer, n, chief_entry)?;
+        let rim_waves = trace_rim(&tracer, n, &entries, sampling.rim_points)?;
+        let cutoff_lpmm = cutoffs(&tracer, &entries, n)?;
+        let mut w = Self {
+            wavelength_um: analyzer.system.wavelength_um(),
+            grid: n,
+            values,
+            rim_waves,
+            mean_waves: 0.0,
+            rms_waves: 0.0,
+            pv_waves: 0.0,
+            stop_radius_mm,
+            reference_center_mm: center,
+            reference_radius_mm: tracer.radius,
+            cutoff_lpmm,
+        };
+        w.statistics()?;
+        Ok(w)
+    }
+
+    /// A wavefront given by a function W(Px, Py) in waves (closed-form
+    /// checks, synthetic aberrations), with the cut-offs `cutoff_lpmm`.
+    #[must_use]
+    pub fn from_fn(
+        sampling: PupilSampling,
+        wavelength_um: f64,
+        cutoff_lpmm: [f64; 2],
+        w: impl Fn(f64, f64) -> f64,
+    ) -> Self {
+        let n = sampling.grid.max(8);
+        let side = n + 2 * MARGIN;
+        let values = (0..side * side)
+            .map(|i| Some(w(coordinate(n, i % side), coordinate(n, i / side))))
+            .collect();
+        let rim_waves = (0..sampling.rim_points)
+            .map(|k| {
+                let phi = std::f64::consts::TAU * k as f64 / sampling.rim_points as f64;
+                w(phi.cos(), phi.sin())
+            })
+            .collect();
+        let mut out = Self {
+            wavelength_um,
+            grid: n,
+            values,
+            rim_waves,
+            mean_waves: 0.0,
+            rms_waves: 0.0,
+            pv_waves: 0.0,
+            stop_radius_mm: 1.0,
+            reference_center_mm: DVec3::ZERO,
+            reference_radius_mm: f64::INFINITY,
+            cutoff_lpmm,
+        };
+        // Every point has a value, so the statistics cannot fail.
+        out.statistics().ok();
+        out
+    }
+
+    /// Points per side of the extended grid.
+    fn side(&self) -> usize {
+        self.grid + 2 * MARGIN
+    }
+
+    /// Grid spacing in pupil units.
+    #[must_use]
+    pub fn spacing(&self) -> f64 {
+        2.0 / (self.grid - 1) as f64
+    }
+
+    /// The pupil coordinate of extended-grid index i.
+    fn coordinate(&self, i: usize) -> f64 {
+        coordinate(self.grid, i)
+    }
+
+    /// The OPD at grid point (column k, row j) of the N x N grid (0-based,
+    /// from (-1, -1)), waves; None outside the traced points.
+    #[must_use]
+    pub fn at_grid(&self, k: usize, j: usize) -> Option<f64> {
+        self.values[(j + MARGIN) * self.side() + k + MARGIN]
+    }
+
+    /// The OPD at grid point (k, j) of the N x N grid when it lies inside
+    /// the disc, waves.
+    #[must_use]
+    pub fn in_disc(&self, k: usize, j: usize) -> Option<f64> {
+        let (x, y) = (self.coordinate(k + MARGIN), self.coordinate(j + MARGIN));
+        (x * x + y * y <= 1.0).then(|| self.at_grid(k, j)).flatten()
+    }
+
+    /// Mean, RMS and PV over the disc; an error when a disc point has no
+    /// ray (the beam does not fill the stop).
+    fn statistics(&mut self) -> Result<(), String> {
+        let n = self.grid;
+        let mut disc = Vec::with_capacity(n * n);
+        for j in 0..n {
+            for k in 0..n {
+                let (x, y) = (self.coordinate(k + MARGIN), self.coordinate(j + MARGIN));
+                if x * x + y * y <= 1.0 {
+                    disc.push(self.at_grid(k, j).ok_or_else(|| {
+                        format!("no ray of this field reaches the stop at pupil point ({x:.3}, {y:.3})")
+                    })?);
+                }
+            }
+        }
+        let count = disc.len() as f64;
+        self.mean_waves = disc.iter().sum::<f64>() / count;
+        self.rms_waves = (disc.iter().map(|w| (w - self.mean_waves).powi(2)).sum::<f64>() / count).sqrt();
+        let all = disc.iter().chain(&self.rim_waves);
+        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &w| {
+            (lo.min(w), hi.max(w))
+        });
+        self.pv_waves = hi - lo;
+        Ok(())
+    }
+
+    /// The OPD at pupil point (x, y) (unit disc), waves: bicubic
+    /// (Catmull-Rom) interpolation of the grid, bilinear where a neighbour
+    /// is missing.
+    #[must_use]
+    pub fn at(&self, x: f64, y: f64) -> Option<f64> {
+        let h = self.spacing();
+        let fx = (x + 1.0) / h + MARGIN as f64;
+        let fy = (y + 1.0) / h + MARGIN as f64;
+        let (i, j) = (fx.floor() as isize, fy.floor() as isize);
+        let (tx, ty) = (fx - i as f64, fy - j as f64);
+        let side = self.side() as isize;
+        let get = |a: isize, b: isize| -> Option<f64> {
+            (a >= 0 && b >= 0 && a < side && b < side)
+                .then(|| self.values[(b * side + a) as usize])
+                .flatten()
+        };
+        let row = |b: isize| -> Option<f64> {
+            let p = [get(i - 1, b)?, get(i, b)?, get(i + 1, b)?, get(i + 2, b)?];
+            Some(catmull_rom(p, tx))
+        };
+        let cubic = (|| Some(catmull_rom([row(j - 1)?, row(j)?, row(j + 1)?, row(j + 2)?], ty)))();
+        cubic.or_else(|| {
+            let (a, b, c, d) = (get(i, j)?, get(i + 1, j)?, get(i, j + 1)?, get(i + 1, j + 1)?);
+            Some((a * (1.0 - tx) + b * tx) * (1.0 - ty) + (c * (1.0 - tx) + d * tx) * ty)
+        })
+    }
+}
+
+fn catmull_rom(p: [f64; 4], t: f64) -> f64 {
+    let (a, b, c, d) = (p[0], p[1], p[2], p[3]);
+    b + 0.5 * t * (c - a + t * (2.0 * a - 5.0 * b + 4.0 * c - d + t * (3.0 * (b - c) + d - a)))
+}
+
+/// The pupil coordinate of extended-grid index i for an N-point grid.
+fn coordinate(n: usize, i: usize) -> f64 {
+    -1.0 + (i as f64 - MARGIN as f64) * 2.0 / (n - 1) as f64
+}
+
+type Grid = (Vec<Option<f64>>, Vec<Option<DVec2>>);
+
+/// Aims and traces every extended-grid point within reach of the disc,
+/// rows outward from the axis, each from its neighbours' solutions.
+fn trace_grid(tracer: &PupilTracer<'_>, n: usize, chief_entry: DVec2) -> Result<Grid, String> {
+    let side = n + 2 * MARGIN;
+    let reach = 1.0 + (MARGIN as f64 + 0.5) * 2.0 / (n - 1) as f64;
+    let mut values = vec![None; side * side];
+    let mut entries: Vec<Option<DVec2>> = vec![None; side * side];
+    let mut rows: Vec<usize> = (0..side).collect();
+    rows.sort_by(|&a, &b| coordinate(n, a).abs().total_cmp(&coordinate(n, b).abs()));
+    let centre_col = (0..side)
+        .min_by(|&a, &b| coordinate(n, a).abs().total_cmp(&coordinate(n, b).abs()))
+        .unwrap_or(0);
+    for &j in &rows {
+        let y = coordinate(n, j);
+        // The solved row next to this one, toward the axis.
+        let inner = if y > 0.0 {
+            j.checked_sub(1)
+        } else {
+            Some(j + 1).filter(|&r| r < side)
+        };
+        let inner = inner.filter(|&r| coordinate(n, r).abs() < y.abs());
+        for dir in [1isize, -1] {
+            // Right from the centre column, then left from the one before.
+            let mut k = centre_col as isize - isize::from(dir < 0);
+            while k >= 0 && (k as usize) < side {
+                let ku = k as usize;
+                let x = coordinate(n, ku);
+                if x * x + y * y > reach * reach {
+                    break;
+                }
+                let at = |kk: isize| {
+                    (kk >= 0 && (kk as usize) < side)
+                        .then(|| entries[j * side + kk as usize])
+                        .flatten()
+                };
+                let inner_at = |kk: isize| {
+                    inner.and_then(|r| {
+                        (kk >= 0 && (kk as usize) < side)
+                            .then(|| entries[r * side + kk as usize])
+                            .flatten()
+                    })
+                };
+                let guess = guess_from(at(k - dir), at(k - 2 * dir), inner_at(k), inner_at(k - dir))
+                    .or((x == 0.0 || y.abs() < 1e-12).then_some(chief_entry));
+                if let Some(entry) = tracer.aim(DVec2::new(x, y), guess.or(Some(chief_entry)))
+                    && let Some((w, _)) = tracer.opd(entry)
+                {
+                    entries[j * side + ku] = Some(entry);
+                    values[j * side + ku] = Some(w);
+                }
+                k += dir;
+            }
+        }
+    }
+    Ok((values, entries))
+}
+
+/// The nearest solved grid entry to pupil point p, for a first guess.
+fn nearest_entry(entries: &[Option<DVec2>], n: usize, p: DVec2) -> Option<DVec2> {
+    let side = n + 2 * MARGIN;
+    let h = 2.0 / (n - 1) as f64;
+    let idx = |v: f64| (((v + 1.0) / h).round() as isize + MARGIN as isize).clamp(0, side as isize - 1) as usize;
+    entries[idx(p.y) * side + idx(p.x)]
+}
+
+/// The OPD at `count` points on the rim.
+fn trace_rim(tracer: &PupilTracer<'_>, n: usize, entries: &[Option<DVec2>], count: usize) -> Result<Vec<f64>, String> {
+    (0..count)
+        .map(|k| {
+            let phi = std::f64::consts::TAU * k as f64 / count as f64;
+            let p = DVec2::new(phi.cos(), phi.sin());
+            tracer
+                .aim(p, nearest_entry(entries, n, p))
+                .and_then(|e| tracer.opd(e))
+                .map(|(w, _)| w)
+                .ok_or_else(|| {
+                    format!(
+                        "the rim ray at {:.1} deg of the pupil cannot be traced",
+                        phi.to_degrees()
+                    )
+                })
+        })
+        .collect()
+}
+
+/// The diffraction cut-offs from the real marginal rays.
+fn cutoffs(tracer: &PupilTracer<'_>, entries: &[Option<DVec2>], n: usize) -> Result<[f64; 2], String> {
+    let dir = |p: DVec2| {
+        tracer
+            .aim(p, nearest_entry(entries, n, p))
+            .and_then(|e| tracer.opd(e))
+            .map(|(_, d)| d)
+            .ok_or_else(|| format!("the marginal ray at pupil point ({}, {}) cannot be traced", p.x, p.y))
+    };
+    let n_image = tracer.analyzer.system.end_indices().1;
+    let t = (dir(DVec2::Y)?.y - dir(-DVec2::Y)?.y).abs();
+    let s = (dir(DVec2::X)?.x - dir(-DVec2::X)?.x).abs();
+    Ok([n_image * t / tracer.wavelength_mm, n_image * s / tracer.wavelength_mm])
+}

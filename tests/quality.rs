@@ -1,0 +1,327 @@
+//! Image quality against independent numbers: the references in
+//! tests/data/reference-iq (computed by an established optical-design
+//! library, cross-checked by an independent implementation) and closed
+//! forms (Airy, defocus, Coddington by parabasal rays, Petzval).
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec2;
+use lensbench::io::load_lens;
+use lensbench::optics::aim::ObjectPoint;
+use lensbench::optics::analysis::Analyzer;
+use lensbench::optics::analysis::quality::{
+    PupilSampling, QualitySpec, Wavefront, diffraction_limited_mtf, field_foci, field_quality, mtf, strehl,
+};
+use lensbench::optics::trace::{Ray, TraceOptions};
+use lensbench::optics::{Lens, Medium, Surface};
+use lensbench::report::quality::{QualityOptions, quality};
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The tolerances of shared/tools/check_iq.py: the larger of abs and rel.
+fn close(got: Option<f64>, want: f64, abs: f64, rel: f64) -> bool {
+    got.is_some_and(|g| g.is_finite() && (g - want).abs() <= abs.max(rel * want.abs()))
+}
+
+/// Every failure of the quality report of `lens` against `reference`.
+fn check_reference(reference: &Path, lens: &Path) -> Vec<String> {
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(reference).unwrap()).unwrap();
+    let fields: Vec<f64> = r["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["field_deg"].as_f64().unwrap())
+        .collect();
+    let freqs: Vec<f64> = r["fields"][0]["mtf"]["frequencies_lpmm"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_f64().unwrap())
+        .collect();
+    let options = QualityOptions {
+        wavelength_um: r["wavelength_um"].as_f64(),
+        fields_deg: Some(fields),
+        frequencies_lpmm: Some(freqs),
+        ..QualityOptions::default()
+    };
+    let report = quality(&load_lens(lens).unwrap(), &options).unwrap();
+    let got = serde_json::to_value(&report).unwrap();
+    let mut failures = Vec::new();
+    let mut check = |what: String, g: Option<f64>, w: f64, abs: f64, rel: f64| {
+        if !close(g, w, abs, rel) {
+            failures.push(format!("{what}: {g:?} vs {w}"));
+        }
+    };
+    check(
+        "longitudinal colour".into(),
+        got["longitudinal_color_mm"].as_f64(),
+        r["longitudinal_color_mm"].as_f64().unwrap(),
+        2e-4,
+        1e-3,
+    );
+    for (rf, gf) in r["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(got["fields"].as_array().unwrap())
+    {
+        let tag = format!("{} deg", rf["field_deg"]);
+        for (key, abs, rel) in [
+            ("tangential_focus_mm", 2e-3, 1e-3),
+            ("sagittal_focus_mm", 2e-3, 1e-3),
+            ("wavefront_rms_waves", 5e-3, 0.03),
+            ("wavefront_pv_waves", 5e-3, 0.03),
+            ("strehl", 0.02, 0.0),
+        ] {
+            check(
+                format!("{tag} {key}"),
+                gf[key].as_f64(),
+                rf[key].as_f64().unwrap(),
+                abs,
+                rel,
+            );
+        }
+        for part in ["tangential", "sagittal"] {
+            let want = rf["mtf"][part].as_array().unwrap();
+            let have = gf["mtf"][part].as_array().cloned().unwrap_or_default();
+            for (i, w) in want.iter().enumerate() {
+                check(
+                    format!("{tag} mtf {part} [{i}]"),
+                    have.get(i).and_then(Value::as_f64),
+                    w.as_f64().unwrap(),
+                    0.02,
+                    0.0,
+                );
+            }
+        }
+    }
+    failures
+}
+
+#[test]
+fn dgauss_matches_the_image_quality_reference() {
+    let failures = check_reference(
+        &root().join("tests/data/reference-iq/dgauss.50mm.json"),
+        &root().join("lenses/pbrt/dgauss.50mm.dat"),
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn cooke_triplet_matches_the_image_quality_reference() {
+    let failures = check_reference(
+        &root().join("tests/data/reference-iq/optiland_cooke_triplet.json"),
+        &root().join("tests/data/optiland_cooke_triplet.zmx"),
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn every_reference_beside_the_checkout_matches_too() {
+    let dir = root().join("../shared/reference-iq");
+    let Ok(entries) = std::fs::read_dir(&dir) else { return };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let Some(r) = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        else {
+            continue;
+        };
+        let (Some(name), Some(format)) = (r["name"].as_str(), r["source_format"].as_str()) else {
+            continue;
+        };
+        let lens = root().join("../shared/lenses").join(format!("{name}.{format}"));
+        if lens.exists() {
+            let failures = check_reference(&path, &lens);
+            assert!(failures.is_empty(), "{}:\n{}", path.display(), failures.join("\n"));
+        }
+    }
+}
+
+/// A single conic surface into glass with k = -1/n^2 (stigmatic for
+/// collimated light) and a back surface concentric with the focus: no
+/// aberration on axis at all.
+fn cartesian_lens(n: f64) -> Lens {
+    let r = 20.0;
+    let focus_in_glass = n * r / (n - 1.0);
+    let t = 8.0;
+    let mut front = Surface::spherical(r, t, Medium::Constant { index: n }, 4.0);
+    front.conic = -1.0 / (n * n);
+    front.is_stop = true;
+    let back = Surface::spherical(focus_in_glass - t, 0.0, Medium::Air, 6.0);
+    Lens::new("cartesian", vec![front, back])
+}
+
+fn spec(an: &Analyzer, frequencies: Vec<f64>) -> QualitySpec {
+    QualitySpec {
+        object_distance_mm: None,
+        image_z_mm: an.paraxial_focus_z_mm(),
+        frequencies_lpmm: frequencies,
+        stop_radius_mm: 4.0,
+        sampling: PupilSampling {
+            grid: 128,
+            rim_points: 512,
+        },
+    }
+}
+
+#[test]
+fn an_aberration_free_lens_is_diffraction_limited_with_the_textbook_mtf() {
+    let lens = cartesian_lens(1.5);
+    let an = Analyzer::new(&lens, 0.55).unwrap();
+    let q = field_quality(&an, 0.0, &spec(&an, vec![0.0, 50.0, 150.0, 300.0, 600.0]));
+    let w = q.wavefront.as_ref().unwrap();
+    assert!(
+        w.rms_waves < 1e-4 && w.pv_waves < 1e-3,
+        "rms {} pv {}",
+        w.rms_waves,
+        w.pv_waves
+    );
+    assert!((q.strehl.as_ref().unwrap() - 1.0).abs() < 1e-6, "{:?}", q.strehl);
+    assert_eq!(q.diffraction_limited(), Some(true));
+    let m = q.mtf.as_ref().unwrap();
+    // Cut-off 2 NA / λ from the real marginal rays.
+    let na = (4.0f64 / (an.first.efl_mm)).atan().sin();
+    assert!(
+        (m.cutoff_lpmm[0] / (2.0 * na / 0.55e-3) - 1.0).abs() < 0.01,
+        "{:?}",
+        m.cutoff_lpmm
+    );
+    for (i, f) in m.frequencies_lpmm.iter().enumerate() {
+        let want = diffraction_limited_mtf(f / m.cutoff_lpmm[0]);
+        assert!(
+            (m.tangential[i] - want).abs() < 1e-4,
+            "{f} lp/mm: {} vs {want}",
+            m.tangential[i]
+        );
+        assert!((m.sagittal[i] - m.tangential[i]).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn pure_defocus_has_the_closed_form_rms_pv_and_strehl() {
+    // W = W020 ρ²: about its mean, RMS W020 / sqrt(12); PV W020; the peak
+    // (on axis) |∫ exp(-2πi W020 ρ²) 2ρ dρ|² = sinc²(π W020).
+    let w020 = 0.25;
+    let sampling = PupilSampling {
+        grid: 256,
+        rim_points: 512,
+    };
+    let w = Wavefront::from_fn(sampling, 0.55, [1000.0, 1000.0], |x, y| w020 * (x * x + y * y));
+    assert!((w.rms_waves - w020 / 12f64.sqrt()).abs() < 2e-4, "{}", w.rms_waves);
+    // The rim holds the maximum; the grid's point nearest the centre the
+    // minimum (an even grid has none at the centre itself).
+    assert!((w.pv_waves - w020).abs() < 1e-4, "{}", w.pv_waves);
+    let a = std::f64::consts::PI * w020;
+    let want = (a.sin() / a).powi(2);
+    assert!((strehl(&w) - want).abs() < 2e-3, "{} vs {want}", strehl(&w));
+    // Tilt moves the PSF, not its peak or the MTF.
+    let tilted = Wavefront::from_fn(sampling, 0.55, [1000.0, 1000.0], |x, y| {
+        w020 * (x * x + y * y) + 7.3 * y - 2.1 * x
+    });
+    assert!((strehl(&tilted) - strehl(&w)).abs() < 1e-3);
+    let (m, mt) = (
+        mtf(&w, &[100.0, 300.0]).unwrap(),
+        mtf(&tilted, &[100.0, 300.0]).unwrap(),
+    );
+    for i in 0..2 {
+        assert!((m.tangential[i] - mt.tangential[i]).abs() < 1e-6);
+        assert!(
+            m.tangential[i] < diffraction_limited_mtf([0.1, 0.3][i]),
+            "defocus lowers the MTF"
+        );
+    }
+}
+
+/// A plano-convex singlet with its stop in front.
+fn singlet() -> Lens {
+    let mut stop = Surface::spherical(f64::INFINITY, 10.0, Medium::Air, 3.0);
+    stop.is_stop = true;
+    let front = Surface::spherical(51.68, 5.0, Medium::Constant { index: 1.5168 }, 12.0);
+    let back = Surface::spherical(f64::INFINITY, 0.0, Medium::Air, 12.0);
+    Lens::new("singlet", vec![stop, front, back])
+}
+
+/// Where two image-space rays cross (closest approach along the first), z.
+fn crossing_z(a: Ray, b: Ray) -> f64 {
+    let w = a.origin - b.origin;
+    let (aa, bb, cc) = (
+        a.direction.dot(a.direction),
+        a.direction.dot(b.direction),
+        b.direction.dot(b.direction),
+    );
+    let (d, e) = (a.direction.dot(w), b.direction.dot(w));
+    let t = (bb * e - cc * d) / (aa * cc - bb * bb);
+    (a.origin + a.direction * t).z
+}
+
+#[test]
+fn singlet_field_curves_match_parabasal_rays() {
+    // Coddington's equations against the crossing of real rays a hair off
+    // the chief ray, meridional pair for the tangential focus, sagittal
+    // pair for the sagittal one.
+    let lens = singlet();
+    let an = Analyzer::new(&lens, 0.5875618).unwrap();
+    let image_z = an.paraxial_focus_z_mm();
+    for field_deg in [5.0f64, 12.0, 20.0] {
+        let object = ObjectPoint::AtInfinity {
+            field_rad: field_deg.to_radians(),
+        };
+        let foci = field_foci(&an, object, image_z).unwrap();
+        let aimer = an.aimer();
+        let ray = |p: DVec2| {
+            let entry = aimer.aim_with_continuation(object, p).unwrap();
+            an.system
+                .trace(aimer.ray_through(object, entry), TraceOptions::GEOMETRIC)
+                .ray()
+                .unwrap()
+        };
+        // 10 µm off the chief ray at the stop: close enough that the
+        // pencil's higher orders vanish (they go as d²), far enough that
+        // the aiming's 1e-11 mm does not move the crossing.
+        let d = 0.01;
+        let t = crossing_z(ray(DVec2::new(0.0, d)), ray(DVec2::new(0.0, -d))) - image_z;
+        let s = crossing_z(ray(DVec2::new(d, 0.0)), ray(DVec2::new(-d, 0.0))) - image_z;
+        assert!(
+            (foci.tangential_mm - t).abs() < 2e-4,
+            "{field_deg} deg: T {} vs rays {t}",
+            foci.tangential_mm
+        );
+        assert!(
+            (foci.sagittal_mm - s).abs() < 2e-4,
+            "{field_deg} deg: S {} vs rays {s}",
+            foci.sagittal_mm
+        );
+    }
+}
+
+#[test]
+fn a_thin_lens_petzval_surface_follows_the_petzval_sum() {
+    // Third order: the Petzval surface lies at (3 z_s - z_t) / 2, and
+    // z_P = -h² P / 2 with P the Petzval sum (1 / (n f) for a thin lens).
+    let n = 1.5168;
+    let r = 100.0;
+    let mut front = Surface::spherical(r, 0.5, Medium::Constant { index: n }, 4.0);
+    front.is_stop = true;
+    let back = Surface::spherical(-r, 0.0, Medium::Air, 4.0);
+    let lens = Lens::new("thin", vec![front, back]);
+    let an = Analyzer::new(&lens, 0.5875618).unwrap();
+    let p = an.first.petzval_sum_per_mm;
+    for field_deg in [1.0f64, 2.0] {
+        let object = ObjectPoint::AtInfinity {
+            field_rad: field_deg.to_radians(),
+        };
+        let f = field_foci(&an, object, an.paraxial_focus_z_mm()).unwrap();
+        let h = an.first.efl_mm * field_deg.to_radians().tan();
+        let petzval = 0.5 * (3.0 * f.sagittal_mm - f.tangential_mm);
+        let want = -0.5 * h * h * p;
+        assert!(
+            (petzval / want - 1.0).abs() < 0.02,
+            "{field_deg} deg: {petzval} vs {want}"
+        );
+    }
+}
