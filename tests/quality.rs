@@ -325,3 +325,155 @@ fn a_thin_lens_petzval_surface_follows_the_petzval_sum() {
         );
     }
 }
+
+#[test]
+fn the_aberration_free_psf_is_the_airy_pattern() {
+    // A perfect pupil with a cut-off of 500 lp/mm (NA 0.1375 at 0.55 um):
+    // the PSF is mapped from stop coordinates to the image by the marginal
+    // rays' cut-off, exact for an aplanatic lens.
+    let cutoff = 500.0;
+    let w = Wavefront::from_fn(
+        PupilSampling {
+            grid: 128,
+            rim_points: 256,
+        },
+        0.55,
+        [cutoff, cutoff],
+        |_, _| 0.0,
+    );
+    let p = lensbench::optics::analysis::quality::psf(&w, 41);
+    let mid = p.size / 2;
+    assert!(
+        (p.values[mid * p.size + mid] - 1.0).abs() < 1e-6,
+        "peak {}",
+        p.values[mid * p.size + mid]
+    );
+    // Along x the image is the Airy pattern [2 J1(v) / v]², v = 2π NA x / λ.
+    let na = 0.55e-3 * cutoff / 2.0;
+    let j1 = |x: f64| {
+        // J1(x) = (1/π) ∫0^π cos(τ - x sin τ) dτ, by the midpoint rule.
+        let n = 2000;
+        (0..n)
+            .map(|i| {
+                let t = std::f64::consts::PI * (i as f64 + 0.5) / n as f64;
+                (t - x * t.sin()).cos()
+            })
+            .sum::<f64>()
+            / n as f64
+    };
+    for k in 1..p.size / 2 {
+        let x_mm = k as f64 * p.pixel_um[0] * 1e-3;
+        let v = std::f64::consts::TAU * na * x_mm / 0.55e-3;
+        let airy = (2.0 * j1(v) / v).powi(2);
+        let got = p.values[mid * p.size + mid + k];
+        assert!((got - airy).abs() < 3e-3, "{k} px ({x_mm} mm): {got} vs Airy {airy}");
+    }
+    // 1.22 λ N with N = 1 / (2 NA).
+    let want = 1.22 * 0.55 / (2.0 * na);
+    assert!((p.airy_radius_um / want - 1.0).abs() < 0.01);
+    // 83.8 % of the energy lies inside the first dark ring.
+    let ee = p.encircled_energy.iter().find(|e| e[0] >= p.airy_radius_um).unwrap()[1];
+    assert!((ee - 0.838).abs() < 0.02, "encircled energy at the first zero: {ee}");
+}
+
+#[test]
+fn refocusing_the_wavefront_matches_tracing_at_the_moved_plane() {
+    let lens = singlet();
+    let an = Analyzer::new(&lens, 0.5875618).unwrap();
+    let z = an.paraxial_focus_z_mm();
+    let object = ObjectPoint::AtInfinity {
+        field_rad: 8f64.to_radians(),
+    };
+    let sampling = PupilSampling {
+        grid: 64,
+        rim_points: 256,
+    };
+    let here = Wavefront::compute(&an, object, z, 3.0, sampling).unwrap();
+    for shift in [-0.4, 0.3] {
+        let traced = Wavefront::compute(&an, object, z + shift, 3.0, sampling).unwrap();
+        let moved = here.refocused(shift).unwrap();
+        assert!(
+            (moved.rms_waves / traced.rms_waves - 1.0).abs() < 0.01,
+            "{shift}: {} vs {}",
+            moved.rms_waves,
+            traced.rms_waves
+        );
+        let (a, b) = (
+            mtf(&moved, &[20.0, 60.0]).unwrap(),
+            mtf(&traced, &[20.0, 60.0]).unwrap(),
+        );
+        for i in 0..2 {
+            assert!((a.tangential[i] - b.tangential[i]).abs() < 0.01);
+            assert!((a.sagittal[i] - b.sagittal[i]).abs() < 0.01);
+        }
+    }
+    // Through focus, the tangential MTF peaks near the tangential focus.
+    let foci = field_foci(&an, object, z).unwrap();
+    let shifts: Vec<f64> = (-60..=20).map(|i| f64::from(i) * 0.1).collect();
+    let curve = lensbench::optics::analysis::quality::through_focus(&here, 20.0, &shifts).unwrap();
+    let best = curve.iter().max_by(|a, b| a[1].total_cmp(&b[1])).unwrap()[0];
+    assert!(
+        (best - foci.tangential_mm).abs() < 0.3,
+        "best T {best} vs focus {}",
+        foci.tangential_mm
+    );
+}
+
+#[test]
+fn the_geometric_mtf_approaches_the_diffraction_mtf_where_aberrations_dominate() {
+    // The double Gauss at 22 degrees: 19 waves RMS; at low frequency the
+    // spot's Fourier transform and the pupil autocorrelation agree.
+    let lens = load_lens(&root().join("lenses/pbrt/dgauss.50mm.dat")).unwrap();
+    let an = Analyzer::new(&lens, 0.5875618).unwrap();
+    let q = field_quality(
+        &an,
+        22f64.to_radians(),
+        &QualitySpec {
+            stop_radius_mm: 8.55,
+            ..spec(&an, vec![10.0, 20.0])
+        },
+    );
+    let w = q.wavefront.as_ref().unwrap();
+    let geo = lensbench::optics::analysis::quality::geometric_mtf(w, &[10.0, 20.0]).unwrap();
+    let m = q.mtf.as_ref().unwrap();
+    for i in 0..2 {
+        assert!(
+            (geo[0][i] - m.tangential[i]).abs() < 0.04,
+            "T: {} vs {}",
+            geo[0][i],
+            m.tangential[i]
+        );
+        assert!(
+            (geo[1][i] - m.sagittal[i]).abs() < 0.04,
+            "S: {} vs {}",
+            geo[1][i],
+            m.sagittal[i]
+        );
+    }
+}
+
+#[test]
+fn chromatic_focal_shift_is_the_paraxial_focus_against_wavelength() {
+    let lens = lensbench::io::library::find_shipped("achromat-100mm")
+        .unwrap()
+        .load()
+        .unwrap();
+    let shift =
+        lensbench::optics::analysis::chromatic_focal_shift(&lens, 0.5875618, &[0.4861327, 0.5875618, 0.6562725]);
+    assert_eq!(shift.len(), 3);
+    assert!(shift[1][1].abs() < 1e-12);
+    let lc = lensbench::optics::analysis::longitudinal_color_mm(&lens).unwrap();
+    assert!((shift[0][1] - shift[2][1] - lc).abs() < 1e-12);
+    // An achromat brings F and C far closer together than a singlet of the
+    // same power and crown glass does.
+    // Per unit focal length: the achromat is 100 mm, the BK7 singlet 50.
+    let bk7 = lensbench::io::library::find_shipped("singlet-50mm")
+        .unwrap()
+        .load()
+        .unwrap();
+    let singlet_lc = lensbench::optics::analysis::longitudinal_color_mm(&bk7).unwrap();
+    assert!(
+        lc.abs() / 100.0 * 5.0 < singlet_lc.abs() / 50.0,
+        "achromat {lc} vs singlet {singlet_lc}"
+    );
+}

@@ -50,3 +50,20 @@ pub fn chromatic_aberration(lens: &Lens, primary: &Analyzer, field_rad: f64) -> 
         lateral_mm,
     })
 }
+
+/// Chromatic focal shift: the paraxial back focal distance at each of
+/// `wavelengths_um` minus that at `reference_um`, mm (+ farther from the
+/// lens). Wavelengths where the lens has no paraxial focus are left out.
+#[must_use]
+pub fn chromatic_focal_shift(lens: &Lens, reference_um: f64, wavelengths_um: &[f64]) -> Vec<[f64; 2]> {
+    let Ok(reference) = Analyzer::new(lens, reference_um) else {
+        return Vec::new();
+    };
+    wavelengths_um
+        .iter()
+        .filter_map(|&l| {
+            let at = Analyzer::new(lens, l).ok()?;
+            Some([l, at.first.bfl_mm - reference.first.bfl_mm])
+        })
+        .collect()
+}

@@ -20,7 +20,9 @@ use super::paraxial::{FirstOrder, ParaxialModel};
 use super::trace::TraceSystem;
 
 pub use chief::{ChiefRay, DistortionMapping, chief_ray, distortion_curve, max_field_rad};
-pub use color::{ChromaticAberration, chromatic_aberration, lateral_color_mm, longitudinal_color_mm};
+pub use color::{
+    ChromaticAberration, chromatic_aberration, chromatic_focal_shift, lateral_color_mm, longitudinal_color_mm,
+};
 pub use fan::{FanAxis, FanPoint, RayFan, chief_of, ray_fan, widest_unvignetted_field_rad};
 pub use spot::{SpotDiagram, on_axis_rms_spot, spot_diagram, spot_diagram_of};
 

@@ -13,11 +13,15 @@
 
 pub mod foci;
 pub mod otf;
+pub mod psf;
 pub mod wavefront;
+pub mod zernike;
 
 pub use foci::{FieldFoci, field_foci};
-pub use otf::{Mtf, diffraction_limited_mtf, mtf, strehl};
+pub use otf::{Mtf, diffraction_limited_mtf, geometric_mtf, mtf, strehl, through_focus};
+pub use psf::{Psf, psf};
 pub use wavefront::{PupilSampling, Wavefront};
+pub use zernike::{ZernikeFit, fit as zernike_fit};
 
 use super::{Analyzer, object_point};
 use crate::optics::Lens;

@@ -117,6 +117,51 @@ pub fn mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<Mtf> {
     })
 }
 
+/// The geometric MTF from the spot: |mean of exp(2πi f y)| over the grid's
+/// rays (uniform in the pupil), y their image-plane intercepts
+/// (tangential: along y; sagittal: along x), at `frequencies_lpmm`: the
+/// ray-optics approximation, fast and valid when aberrations dominate
+/// diffraction. None for a synthetic wavefront.
+#[must_use]
+pub fn geometric_mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<[Vec<f64>; 2]> {
+    let n = w.grid;
+    let points: Vec<[f64; 2]> = (0..n * n)
+        .filter_map(|i| w.image_ray(i % n, i / n))
+        .map(|r| r.offset_mm.to_array())
+        .collect();
+    if points.is_empty() {
+        return None;
+    }
+    let curve = |axis: usize| {
+        frequencies_lpmm
+            .iter()
+            .map(|&f| {
+                let (re, im) = points.iter().fold((0.0, 0.0), |(re, im), p| {
+                    let a = std::f64::consts::TAU * f * p[axis];
+                    (re + a.cos(), im + a.sin())
+                });
+                re.hypot(im) / points.len() as f64
+            })
+            .collect()
+    };
+    Some([curve(1), curve(0)])
+}
+
+/// The MTF at one frequency through focus: (image-plane shift mm, +
+/// beyond; tangential; sagittal) for each shift. None for a synthetic
+/// wavefront or where the pupil cannot be integrated.
+#[must_use]
+pub fn through_focus(w: &Wavefront, frequency_lpmm: f64, shifts_mm: &[f64]) -> Option<Vec<[f64; 3]>> {
+    shifts_mm
+        .iter()
+        .map(|&dz| {
+            let moved = w.refocused(dz)?;
+            let m = mtf(&moved, &[frequency_lpmm])?;
+            Some([dz, m.tangential[0], m.sagittal[0]])
+        })
+        .collect()
+}
+
 /// The pupil function on the N x N grid (zero outside the disc) and the
 /// number of disc points.
 fn pupil_function(w: &Wavefront) -> (Vec<Complex64>, usize) {

@@ -60,6 +60,13 @@ pub struct Wavefront {
     /// OPD in waves on the extended grid (MARGIN points beyond [-1, 1] on
     /// every side), row-major, y rows; None where no ray was traced.
     values: Vec<Option<f64>>,
+    /// Per grid point: where the ray meets the image plane relative to the
+    /// chief ray (mm), and its image-space z direction cosine.
+    rays: Vec<Option<ImageRay>>,
+    /// The chief ray's image-space direction.
+    chief_dir: DVec3,
+    /// Image-space index.
+    image_index: f64,
     /// OPD on the rim, waves, evenly in angle.
     pub rim_waves: Vec<f64>,
     /// Mean OPD over the disc (the piston), waves.
@@ -78,6 +85,16 @@ pub struct Wavefront {
     /// Diffraction cut-offs from the real marginal rays, (tangential,
     /// sagittal), lp/mm: n' |ΔM| / λ and n' |ΔL| / λ.
     pub cutoff_lpmm: [f64; 2],
+}
+
+/// Where a pupil ray lands: on the image plane relative to the chief ray
+/// (mm), and its image-space z direction cosine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImageRay {
+    /// Image-plane intercept minus the chief ray's, mm.
+    pub offset_mm: DVec2,
+    /// Unit direction in image space.
+    pub direction: DVec3,
 }
 
 /// Traces aimed pupil rays to the reference sphere.
@@ -121,6 +138,27 @@ impl PupilTracer<'_> {
     fn opd(&self, entry: DVec2) -> Option<(f64, DVec3)> {
         let (opl, dir) = self.path(entry)?;
         Some(((self.chief_opl - opl) / self.wavelength_mm, dir))
+    }
+
+    /// OPD and where the ray meets the image plane.
+    fn opd_and_image(&self, entry: DVec2) -> Option<(f64, ImageRay)> {
+        let ray = self.aimer.ray_through(self.object, entry);
+        let (out, opl) = self.analyzer.system.trace_optical_path(ray, TraceOptions::GEOMETRIC)?;
+        let (n_object, n_image) = self.analyzer.system.end_indices();
+        let start = match self.object {
+            ObjectPoint::AtInfinity { .. } => (ray.origin - DVec3::new(0.0, 0.0, ray.origin.z)).dot(ray.direction),
+            ObjectPoint::At { position_mm } => (ray.origin - position_mm).length(),
+        };
+        let tau = sphere_crossing(&out, self.center, self.radius)?;
+        let w = (self.chief_opl - (n_object * start + opl + n_image * tau)) / self.wavelength_mm;
+        let hit = out.at_z(self.center.z)?;
+        Some((
+            w,
+            ImageRay {
+                offset_mm: DVec2::new(hit.x - self.center.x, hit.y - self.center.y),
+                direction: out.direction,
+            },
+        ))
     }
 }
 
@@ -197,13 +235,16 @@ impl Wavefront {
             .ok_or("the chief ray misses the reference sphere")?
             .0;
         let n = sampling.grid.max(8);
-        let (values, entries) = trace_grid(&tracer, n, chief_entry)?;
+        let (values, rays, entries) = trace_grid(&tracer, n, chief_entry)?;
         let rim_waves = trace_rim(&tracer, n, &entries, sampling.rim_points)?;
         let cutoff_lpmm = cutoffs(&tracer, &entries, n)?;
         let mut w = Self {
             wavelength_um: analyzer.system.wavelength_um(),
             grid: n,
             values,
+            rays,
+            chief_dir: chief.direction,
+            image_index: analyzer.system.end_indices().1,
             rim_waves,
             mean_waves: 0.0,
             rms_waves: 0.0,
@@ -241,6 +282,9 @@ impl Wavefront {
             wavelength_um,
             grid: n,
             values,
+            rays: vec![None; side * side],
+            chief_dir: DVec3::Z,
+            image_index: 1.0,
             rim_waves,
             mean_waves: 0.0,
             rms_waves: 0.0,
@@ -253,6 +297,41 @@ impl Wavefront {
         // Every point has a value, so the statistics cannot fail.
         out.statistics().ok();
         out
+    }
+
+    /// Where the ray of grid point (k, j) (N x N grid) meets the image
+    /// plane, when it lies inside the disc.
+    #[must_use]
+    pub fn image_ray(&self, k: usize, j: usize) -> Option<ImageRay> {
+        let (x, y) = (self.coordinate(k + MARGIN), self.coordinate(j + MARGIN));
+        (x * x + y * y <= 1.0)
+            .then(|| self.rays[(j + MARGIN) * self.side() + k + MARGIN])
+            .flatten()
+    }
+
+    /// The same wavefront referred to an image plane `shift_mm` further
+    /// along the axis (+ away from the lens): the reference point moves
+    /// along the chief ray by s = shift / u_z,chief, and each ray's OPD
+    /// changes by n' s (1 - u · u_chief) / λ to first order in the shift.
+    /// None for a synthetic wavefront (no rays).
+    #[must_use]
+    pub fn refocused(&self, shift_mm: f64) -> Option<Self> {
+        if self.rays.iter().all(Option::is_none) {
+            return None;
+        }
+        let along = shift_mm / self.chief_dir.z;
+        let k = self.image_index * along / (self.wavelength_um * 1e-3);
+        let mut out = self.clone();
+        for (v, r) in out.values.iter_mut().zip(&self.rays) {
+            *v = match (*v, r) {
+                (Some(w), Some(r)) => Some(w + k * (1.0 - r.direction.dot(self.chief_dir))),
+                _ => None,
+            };
+        }
+        // The rim keeps its values: RMS and PV of a refocused map are not
+        // what it is for (the MTF is).
+        out.statistics().ok()?;
+        Some(out)
     }
 
     /// Points per side of the extended grid.
@@ -350,7 +429,7 @@ fn coordinate(n: usize, i: usize) -> f64 {
     -1.0 + (i as f64 - MARGIN as f64) * 2.0 / (n - 1) as f64
 }
 
-type Grid = (Vec<Option<f64>>, Vec<Option<DVec2>>);
+type Grid = (Vec<Option<f64>>, Vec<Option<ImageRay>>, Vec<Option<DVec2>>);
 
 /// Aims and traces every extended-grid point within reach of the disc,
 /// rows outward from the axis, each from its neighbours' solutions.
@@ -358,6 +437,7 @@ fn trace_grid(tracer: &PupilTracer<'_>, n: usize, chief_entry: DVec2) -> Result<
     let side = n + 2 * MARGIN;
     let reach = 1.0 + (MARGIN as f64 + 0.5) * 2.0 / (n - 1) as f64;
     let mut values = vec![None; side * side];
+    let mut rays = vec![None; side * side];
     let mut entries: Vec<Option<DVec2>> = vec![None; side * side];
     let mut rows: Vec<usize> = (0..side).collect();
     rows.sort_by(|&a, &b| coordinate(n, a).abs().total_cmp(&coordinate(n, b).abs()));
@@ -397,16 +477,17 @@ fn trace_grid(tracer: &PupilTracer<'_>, n: usize, chief_entry: DVec2) -> Result<
                 let guess = guess_from(at(k - dir), at(k - 2 * dir), inner_at(k), inner_at(k - dir))
                     .or((x == 0.0 || y.abs() < 1e-12).then_some(chief_entry));
                 if let Some(entry) = tracer.aim(DVec2::new(x, y), guess.or(Some(chief_entry)))
-                    && let Some((w, _)) = tracer.opd(entry)
+                    && let Some((w, image)) = tracer.opd_and_image(entry)
                 {
                     entries[j * side + ku] = Some(entry);
                     values[j * side + ku] = Some(w);
+                    rays[j * side + ku] = Some(image);
                 }
                 k += dir;
             }
         }
     }
-    Ok((values, entries))
+    Ok((values, rays, entries))
 }
 
 /// The nearest solved grid entry to pupil point p, for a first guess.
