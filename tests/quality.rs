@@ -436,19 +436,13 @@ fn the_geometric_mtf_approaches_the_diffraction_mtf_where_aberrations_dominate()
     let w = q.wavefront.as_ref().unwrap();
     let geo = lensbench::optics::analysis::quality::geometric_mtf(w, &[10.0, 20.0]).unwrap();
     let m = q.mtf.as_ref().unwrap();
-    for i in 0..2 {
-        assert!(
-            (geo[0][i] - m.tangential[i]).abs() < 0.04,
-            "T: {} vs {}",
-            geo[0][i],
-            m.tangential[i]
-        );
-        assert!(
-            (geo[1][i] - m.sagittal[i]).abs() < 0.04,
-            "S: {} vs {}",
-            geo[1][i],
-            m.sagittal[i]
-        );
+    for (part, (g, d)) in [(&geo[0], &m.tangential), (&geo[1], &m.sagittal)]
+        .into_iter()
+        .enumerate()
+    {
+        for (a, b) in g.iter().zip(d) {
+            assert!((a - b).abs() < 0.04, "{}: {a} vs {b}", ["T", "S"][part]);
+        }
     }
 }
 
