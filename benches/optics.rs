@@ -99,5 +99,69 @@ fn pupil_recompute(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, trace_throughput, recompute_after_edit, pupil_recompute);
+/// Image quality of three fields of the pbrt double Gauss (0, 15.4 and 22
+/// degrees) at 128 pupil points across: the wavefront (every pupil ray
+/// aimed at the real stop and traced to the reference sphere) and the MTF
+/// at the reference's twelve frequencies, by FFT on a 256 grid (as the
+/// anchor computes it) and by the direct autocorrelation integral the CLI
+/// uses; one core, and the FFT set on both cores (fields in parallel).
+/// The anchor: optiland's FFT MTF of three fields at 128 rays across and a
+/// 256 grid, 0.27-0.4 s warm on this VM.
+fn quality_three_fields(c: &mut Criterion) {
+    use lensbench::optics::aim::ObjectPoint;
+    use lensbench::optics::analysis::quality::{PupilSampling, Wavefront, mtf, mtf_fft, pupil_stop_radius, strehl};
+    use rayon::prelude::*;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let lens = lensbench::io::load_lens(&root.join("lenses/pbrt/dgauss.50mm.dat")).expect("the shipped file loads");
+    let an = Analyzer::new(&lens, 0.5875618).expect("valid");
+    let (stop_radius_mm, _) = pupil_stop_radius(&lens, &an).expect("a stop");
+    let frequencies = [
+        10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 80.0, 100.0, 120.0, 150.0, 200.0, 250.0,
+    ];
+    let sampling = PupilSampling {
+        grid: 128,
+        rim_points: 512,
+        mtf_nodes: 96,
+    };
+    let fields = [0.0f64, 15.4, 22.0];
+    let wavefront = |f: f64| {
+        let object = ObjectPoint::AtInfinity {
+            field_rad: f.to_radians(),
+        };
+        Wavefront::compute(&an, object, an.paraxial_focus_z_mm(), stop_radius_mm, sampling).expect("traceable")
+    };
+    let mut group = c.benchmark_group("quality");
+    group.sample_size(10);
+    group.bench_function("dgauss_three_fields_fft_mtf_grid_128_one_core", |b| {
+        b.iter(|| {
+            for &f in &fields {
+                black_box(mtf_fft(&wavefront(f), &frequencies));
+            }
+        });
+    });
+    group.bench_function("dgauss_three_fields_fft_mtf_grid_128_both_cores", |b| {
+        b.iter(|| {
+            fields.par_iter().for_each(|&f| {
+                black_box(mtf_fft(&wavefront(f), &frequencies));
+            });
+        });
+    });
+    group.bench_function("dgauss_three_fields_direct_mtf_and_strehl_grid_128_one_core", |b| {
+        b.iter(|| {
+            for &f in &fields {
+                let w = wavefront(f);
+                black_box((mtf(&w, &frequencies), strehl(&w)));
+            }
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    trace_throughput,
+    recompute_after_edit,
+    pupil_recompute,
+    quality_three_fields
+);
 criterion_main!(benches);

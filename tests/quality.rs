@@ -165,6 +165,7 @@ fn spec(an: &Analyzer, frequencies: Vec<f64>) -> QualitySpec {
         sampling: PupilSampling {
             grid: 128,
             rim_points: 512,
+            mtf_nodes: 96,
         },
     }
 }
@@ -210,6 +211,7 @@ fn pure_defocus_has_the_closed_form_rms_pv_and_strehl() {
     let sampling = PupilSampling {
         grid: 256,
         rim_points: 512,
+        mtf_nodes: 96,
     };
     let w = Wavefront::from_fn(sampling, 0.55, [1000.0, 1000.0], |x, y| w020 * (x * x + y * y));
     assert!((w.rms_waves - w020 / 12f64.sqrt()).abs() < 2e-4, "{}", w.rms_waves);
@@ -336,6 +338,7 @@ fn the_aberration_free_psf_is_the_airy_pattern() {
         PupilSampling {
             grid: 128,
             rim_points: 256,
+            mtf_nodes: 96,
         },
         0.55,
         [cutoff, cutoff],
@@ -387,6 +390,7 @@ fn refocusing_the_wavefront_matches_tracing_at_the_moved_plane() {
     let sampling = PupilSampling {
         grid: 64,
         rim_points: 256,
+        mtf_nodes: 96,
     };
     let here = Wavefront::compute(&an, object, z, 3.0, sampling).unwrap();
     for shift in [-0.4, 0.3] {
@@ -470,4 +474,37 @@ fn chromatic_focal_shift_is_the_paraxial_focus_against_wavelength() {
         lc.abs() / 100.0 * 5.0 < singlet_lc.abs() / 50.0,
         "achromat {lc} vs singlet {singlet_lc}"
     );
+}
+
+#[test]
+fn the_fft_mtf_agrees_with_the_direct_integral() {
+    let lens = load_lens(&root().join("lenses/pbrt/dgauss.50mm.dat")).unwrap();
+    let an = Analyzer::new(&lens, 0.5875618).unwrap();
+    let frequencies = [10.0, 30.0, 60.0, 120.0, 250.0];
+    for field in [0.0f64, 15.4, 22.0] {
+        let object = ObjectPoint::AtInfinity {
+            field_rad: field.to_radians(),
+        };
+        let sampling = PupilSampling {
+            grid: 128,
+            rim_points: 256,
+            mtf_nodes: 96,
+        };
+        let w = Wavefront::compute(&an, object, an.paraxial_focus_z_mm(), 8.55, sampling).unwrap();
+        let (direct, fft) = (
+            mtf(&w, &frequencies).unwrap(),
+            lensbench::optics::analysis::quality::mtf_fft(&w, &frequencies),
+        );
+        for (a, b) in direct
+            .tangential
+            .iter()
+            .chain(&direct.sagittal)
+            .zip(fft.tangential.iter().chain(&fft.sagittal))
+        {
+            // Off axis the PSF outgrows the FFT's field of view and its lags
+            // wobble (which is why the CLI integrates at the exact shift):
+            // the two agree within the references' MTF tolerance.
+            assert!((a - b).abs() < 0.02, "{field} deg: direct {a} vs FFT {b}");
+        }
+    }
 }

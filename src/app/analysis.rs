@@ -71,6 +71,10 @@ pub struct Analysis {
     pub spots: Vec<(Vec<[f64; 2]>, f64)>,
     /// Relative illumination and vignetting (empty until `complete`).
     pub illumination: Vec<IlluminationPoint>,
+    /// Image quality (None until `complete`; the reason when it failed).
+    pub quality: Option<Arc<Result<super::quality::ViewerQuality, String>>>,
+    /// The full field of the fans, radians.
+    pub half_field_rad: f64,
     /// False for the quick first answer (everything but the illumination
     /// curve, which costs as much as the rest together).
     pub complete: bool,
@@ -104,10 +108,26 @@ impl Prepared {
         Ok(Self { lens, an })
     }
 
-    /// Adds the illumination curve to a quick analysis.
+    /// Adds the illumination curve and the image quality to a quick
+    /// analysis (the two side by side).
     fn complete(&self, mut quick: Analysis) -> Analysis {
         let corner = self.lens.film.half_diagonal_mm();
-        quick.illumination = illumination_curve(&self.an, quick.focus.film_distance_mm, corner, 16, 16);
+        let fields = quick.fields_deg.map(f64::to_radians);
+        let (illumination, quality) = rayon::join(
+            || illumination_curve(&self.an, quick.focus.film_distance_mm, corner, 16, 16),
+            || {
+                super::quality::compute(
+                    &self.lens,
+                    &self.an,
+                    &fields,
+                    quick.half_field_rad,
+                    quick.focus.object_distance_mm,
+                    quick.film_z_mm,
+                )
+            },
+        );
+        quick.illumination = illumination;
+        quick.quality = Some(Arc::new(quality));
         quick.complete = true;
         quick
     }
@@ -194,6 +214,8 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         distortion,
         spots,
         illumination: Vec::new(),
+        quality: None,
+        half_field_rad: half,
         complete: false,
         rays,
         film_z_mm,

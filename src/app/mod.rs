@@ -11,6 +11,7 @@ pub mod document;
 pub mod files;
 pub mod picker;
 pub mod plots;
+pub mod quality;
 pub mod render_worker;
 pub mod stats;
 pub mod table;

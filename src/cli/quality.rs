@@ -59,6 +59,7 @@ pub fn run(args: &QualityArgs) -> anyhow::Result<()> {
         sampling: PupilSampling {
             grid,
             rim_points: (8 * grid).max(256),
+            mtf_nodes: 96,
         },
     };
     let report = quality(&lens, &options).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;

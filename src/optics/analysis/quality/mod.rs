@@ -11,6 +11,7 @@
 //! spatial frequencies along y (the meridional direction), sagittal along
 //! x; foci as axial distances from the image plane, positive beyond it.
 
+mod aiming;
 pub mod foci;
 pub mod otf;
 pub mod psf;
@@ -18,7 +19,7 @@ pub mod wavefront;
 pub mod zernike;
 
 pub use foci::{FieldFoci, field_foci};
-pub use otf::{Mtf, diffraction_limited_mtf, geometric_mtf, mtf, strehl, through_focus};
+pub use otf::{Mtf, diffraction_limited_mtf, geometric_mtf, mtf, mtf_fft, strehl, through_focus};
 pub use psf::{Psf, psf};
 pub use wavefront::{PupilSampling, Wavefront};
 pub use zernike::{ZernikeFit, fit as zernike_fit};

@@ -8,7 +8,8 @@
 //! field's cut-off from its real marginal rays (tangential: the shift along
 //! Py, frequencies along y; sagittal: along Px). It is integrated directly
 //! at the exact shift, by Gauss-Legendre over the overlap of the two discs
-//! with W interpolated from the traced grid, so it holds where an FFT's
+//! (`PupilSampling::mtf_nodes` across) with W interpolated from the traced
+//! grid, so it holds where an FFT's
 //! lags would have to be interpolated. The Strehl ratio is the grid's: the
 //! largest |Σ P exp(-2πi (u Px + v Py))|^2 over the image plane divided by
 //! the number of disc points squared, found on a zero-padded FFT and
@@ -20,11 +21,6 @@ use rustfft::num_complex::Complex64;
 
 use super::wavefront::Wavefront;
 use crate::optics::quadrature::gauss_legendre_unit;
-
-/// Gauss-Legendre nodes across the overlap region, each way.
-const NODES_ACROSS: usize = 96;
-/// Nodes along it, per half.
-const NODES_ALONG: usize = 48;
 
 /// An MTF at listed frequencies.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,8 +54,8 @@ fn otf_modulus(w: &Wavefront, s: f64, along_y: bool) -> Option<f64> {
     if s >= 2.0 {
         return Some(0.0);
     }
-    let across = gauss_legendre_unit(NODES_ACROSS);
-    let along = gauss_legendre_unit(NODES_ALONG);
+    let across = gauss_legendre_unit(w.mtf_nodes);
+    let along = gauss_legendre_unit(w.mtf_nodes.div_ceil(2));
     let half = 1.0 - 0.5 * s;
     let root = half.sqrt();
     let phase = |a: f64, b: f64| -> Option<f64> {
@@ -115,6 +111,65 @@ pub fn mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<Mtf> {
         diffraction_limit: [limit(ft), limit(fs)],
         cutoff_lpmm: w.cutoff_lpmm,
     })
+}
+
+/// The MTF by FFT, as the common tools compute it: the pupil function on
+/// the N x N grid zero-padded to 2N, |FFT|², the inverse FFT (the
+/// autocorrelation at whole-grid lags), lag k at f = k f_c / (N - 1),
+/// linearly interpolated to `frequencies_lpmm`. Faster than [`mtf`] and
+/// as good where the PSF fits the FFT's field of view ((N - 1) λ / 2NA);
+/// [`mtf`] integrates at the exact shift instead.
+#[must_use]
+pub fn mtf_fft(w: &Wavefront, frequencies_lpmm: &[f64]) -> Mtf {
+    let n = w.grid;
+    let m = 2 * n;
+    let (p, count) = pupil_function(w);
+    let mut grid = vec![Complex64::new(0.0, 0.0); m * m];
+    for j in 0..n {
+        grid[j * m..j * m + n].copy_from_slice(&p[j * n..(j + 1) * n]);
+    }
+    fft_2d(&mut grid, m, false);
+    for c in &mut grid {
+        *c = Complex64::new(c.norm_sqr(), 0.0);
+    }
+    fft_2d(&mut grid, m, true);
+    // A(0) = the number of disc points squared times the FFT's M² (the
+    // unnormalised inverse): dividing by it normalises MTF(0) to 1.
+    let zero = grid[0].norm().max(f64::MIN_POSITIVE);
+    debug_assert!(count > 0 || zero <= f64::MIN_POSITIVE);
+    // Lags along y are rows (j), along x columns (k).
+    let lag = |k: usize, along_y: bool| -> f64 {
+        if k >= n {
+            return 0.0;
+        }
+        let i = if along_y { k * m } else { k };
+        grid[i].norm() / zero
+    };
+    let curve = |cutoff: f64, along_y: bool| -> Vec<f64> {
+        frequencies_lpmm
+            .iter()
+            .map(|&f| {
+                let x = f / cutoff * (n - 1) as f64;
+                let k = x.floor() as usize;
+                let t = x - k as f64;
+                lag(k, along_y) * (1.0 - t) + lag(k + 1, along_y) * t
+            })
+            .collect()
+    };
+    let [ft, fs] = w.cutoff_lpmm;
+    let limit = |cutoff: f64| {
+        frequencies_lpmm
+            .iter()
+            .map(|&f| diffraction_limited_mtf(f / cutoff))
+            .collect()
+    };
+    Mtf {
+        frequencies_lpmm: frequencies_lpmm.to_vec(),
+        tangential: curve(ft, true),
+        sagittal: curve(fs, false),
+        diffraction_limit: [limit(ft), limit(fs)],
+        cutoff_lpmm: w.cutoff_lpmm,
+    }
 }
 
 /// The geometric MTF from the spot: |mean of exp(2πi f y)| over the grid's
@@ -197,7 +252,7 @@ pub fn strehl(w: &Wavefront) -> f64 {
     let coords: Vec<f64> = (0..n).map(|k| -1.0 + k as f64 * h).collect();
     let best = order
         .iter()
-        .take(4)
+        .take(3)
         .map(|&i| refine_peak(&p, n, &coords, to_uv(i), 1.0 / (m as f64 * h)))
         .fold(0.0, f64::max);
     best / (count * count) as f64
@@ -219,12 +274,13 @@ fn intensity(p: &[Complex64], n: usize, coords: &[f64], (u, v): (f64, f64)) -> f
 }
 
 /// A compass search for the local maximum of the intensity from `start`,
-/// steps from `step` down to 1e-4 of it.
+/// steps from `step` down to 1/128 of it (near the peak the intensity is
+/// quadratic, so the peak value is then good to about 1e-4).
 fn refine_peak(p: &[Complex64], n: usize, coords: &[f64], start: (f64, f64), step: f64) -> f64 {
     let mut at = start;
     let mut best = intensity(p, n, coords, at);
     let mut h = step;
-    while h > 1e-4 * step {
+    while h > step / 128.0 {
         let mut moved = false;
         for (du, dv) in [(h, 0.0), (-h, 0.0), (0.0, h), (0.0, -h)] {
             let trial = (at.0 + du, at.1 + dv);

@@ -20,6 +20,7 @@
 
 use glam::{DVec2, DVec3};
 
+use super::aiming::{EntryGrid, from_map};
 use crate::optics::aim::{Aimer, ObjectPoint};
 use crate::optics::analysis::Analyzer;
 use crate::optics::trace::{Ray, TraceOptions};
@@ -34,6 +35,9 @@ pub struct PupilSampling {
     pub grid: usize,
     /// Points on the rim, for the peak-to-valley.
     pub rim_points: usize,
+    /// Gauss-Legendre nodes across the MTF's overlap region (half as many
+    /// along each half of it).
+    pub mtf_nodes: usize,
 }
 
 impl PupilSampling {
@@ -42,11 +46,13 @@ impl PupilSampling {
     pub const FINE: Self = Self {
         grid: 256,
         rim_points: 2048,
+        mtf_nodes: 96,
     };
     /// The viewer's, to follow edits.
     pub const INTERACTIVE: Self = Self {
         grid: 64,
         rim_points: 256,
+        mtf_nodes: 40,
     };
 }
 
@@ -57,6 +63,8 @@ pub struct Wavefront {
     pub wavelength_um: f64,
     /// Grid points across the pupil diameter.
     pub grid: usize,
+    /// Gauss-Legendre nodes across for the MTF integral.
+    pub mtf_nodes: usize,
     /// OPD in waves on the extended grid (MARGIN points beyond [-1, 1] on
     /// every side), row-major, y rows; None where no ray was traced.
     values: Vec<Option<f64>>,
@@ -126,6 +134,23 @@ impl PupilTracer<'_> {
         Some((n_object * start + opl + n_image * tau, out.direction))
     }
 
+    /// True when the object point lies in the meridional (y-z) plane, so
+    /// the beam is symmetric about it.
+    fn meridional(&self) -> bool {
+        match self.object {
+            ObjectPoint::AtInfinity { .. } => true,
+            ObjectPoint::At { position_mm } => position_mm.x == 0.0,
+        }
+    }
+
+    /// The pupil point (unit disc) the ray through `entry` reaches at the
+    /// stop.
+    fn stop_point(&self, entry: DVec2) -> Option<DVec2> {
+        self.aimer
+            .stop_point(self.object, entry)
+            .map(|q| q / self.stop_radius_mm)
+    }
+
     /// The entry point of pupil point `p` (unit disc), from `guess`.
     fn aim(&self, p: DVec2, guess: Option<DVec2>) -> Option<DVec2> {
         let target = p * self.stop_radius_mm;
@@ -171,22 +196,6 @@ fn sphere_crossing(ray: &Ray, center: DVec3, radius: f64) -> Option<f64> {
     let c = oc.length_squared() - radius * radius;
     let disc = b * b - c;
     (disc >= 0.0).then(|| -b - disc.sqrt())
-}
-
-/// A first guess for one grid point from its solved neighbours: linear
-/// extrapolation along the row, else the step seen in the previous row.
-fn guess_from(
-    prev: Option<DVec2>,
-    prev2: Option<DVec2>,
-    row_here: Option<DVec2>,
-    row_prev: Option<DVec2>,
-) -> Option<DVec2> {
-    match (prev, prev2, row_here, row_prev) {
-        (Some(a), Some(b), _, _) => Some(2.0 * a - b),
-        (Some(a), None, Some(h), Some(p)) => Some(a + h - p),
-        (Some(a), ..) => Some(a),
-        (None, _, h, _) => h,
-    }
 }
 
 impl Wavefront {
@@ -241,6 +250,7 @@ impl Wavefront {
         let mut w = Self {
             wavelength_um: analyzer.system.wavelength_um(),
             grid: n,
+            mtf_nodes: sampling.mtf_nodes.max(8),
             values,
             rays,
             chief_dir: chief.direction,
@@ -281,6 +291,7 @@ impl Wavefront {
         let mut out = Self {
             wavelength_um,
             grid: n,
+            mtf_nodes: sampling.mtf_nodes.max(8),
             values,
             rays: vec![None; side * side],
             chief_dir: DVec3::Z,
@@ -431,59 +442,56 @@ fn coordinate(n: usize, i: usize) -> f64 {
 
 type Grid = (Vec<Option<f64>>, Vec<Option<ImageRay>>, Vec<Option<DVec2>>);
 
-/// Aims and traces every extended-grid point within reach of the disc,
-/// rows outward from the axis, each from its neighbours' solutions.
+/// Coarse aiming grid points across (see [`super::aiming`]).
+const COARSE: usize = 25;
+/// How close a map-aimed ray must come to its pupil point (pupil units):
+/// W moves by dW/dP times the miss, under 1e-4 waves even at a 40-wave
+/// tilt.
+const MAP_TOLERANCE: f64 = 1e-7;
+
+/// Aims and traces every extended-grid point within reach of the disc:
+/// a coarse map of entries solved by Newton, then each point from the map
+/// (full Newton where the map cannot serve).
 fn trace_grid(tracer: &PupilTracer<'_>, n: usize, chief_entry: DVec2) -> Result<Grid, String> {
     let side = n + 2 * MARGIN;
     let reach = 1.0 + (MARGIN as f64 + 0.5) * 2.0 / (n - 1) as f64;
+    let aim = |p: DVec2, guess: Option<DVec2>| tracer.aim(p, guess);
+    // The map reaches two of its cells past the fine grid, so every fine
+    // point has its 4 x 4 neighbours.
+    let h = 2.0 * reach / (COARSE - 5) as f64;
+    let lo = -reach - 2.0 * h;
+    // A field in the meridional plane: the ray of (-x, y) is the mirror
+    // image of the ray of (x, y), so half the pupil is aimed and traced.
+    let mirror = tracer.meridional();
+    let map = EntryGrid::solve(COARSE, lo, h, reach + 2.9 * h, chief_entry, mirror, &aim);
+    let stop = |e: DVec2| tracer.stop_point(e);
+    let step = 2.0 / (n - 1) as f64;
+    let fine = EntryGrid::solve(side, coordinate(n, 0), step, reach, chief_entry, mirror, &|p, guess| {
+        from_map(&map, p, &stop, MAP_TOLERANCE).or_else(|| aim(p, guess))
+    });
     let mut values = vec![None; side * side];
     let mut rays = vec![None; side * side];
-    let mut entries: Vec<Option<DVec2>> = vec![None; side * side];
-    let mut rows: Vec<usize> = (0..side).collect();
-    rows.sort_by(|&a, &b| coordinate(n, a).abs().total_cmp(&coordinate(n, b).abs()));
-    let centre_col = (0..side)
-        .min_by(|&a, &b| coordinate(n, a).abs().total_cmp(&coordinate(n, b).abs()))
-        .unwrap_or(0);
-    for &j in &rows {
-        let y = coordinate(n, j);
-        // The solved row next to this one, toward the axis.
-        let inner = if y > 0.0 {
-            j.checked_sub(1)
-        } else {
-            Some(j + 1).filter(|&r| r < side)
-        };
-        let inner = inner.filter(|&r| coordinate(n, r).abs() < y.abs());
-        for dir in [1isize, -1] {
-            // Right from the centre column, then left from the one before.
-            let mut k = centre_col as isize - isize::from(dir < 0);
-            while k >= 0 && (k as usize) < side {
-                let ku = k as usize;
-                let x = coordinate(n, ku);
-                if x * x + y * y > reach * reach {
-                    break;
+    let mut entries = vec![None; side * side];
+    for j in 0..side {
+        for k in 0..side {
+            let Some(entry) = fine.get(k, j) else { continue };
+            if mirror && coordinate(n, k) < -1e-12 {
+                continue;
+            }
+            if let Some((w, image)) = tracer.opd_and_image(entry) {
+                entries[j * side + k] = Some(entry);
+                values[j * side + k] = Some(w);
+                rays[j * side + k] = Some(image);
+                // The grid is symmetric about x = 0: index side - 1 - k.
+                let m = j * side + side - 1 - k;
+                if mirror && coordinate(n, k) > 1e-12 {
+                    entries[m] = Some(DVec2::new(-entry.x, entry.y));
+                    values[m] = Some(w);
+                    rays[m] = Some(ImageRay {
+                        offset_mm: DVec2::new(-image.offset_mm.x, image.offset_mm.y),
+                        direction: DVec3::new(-image.direction.x, image.direction.y, image.direction.z),
+                    });
                 }
-                let at = |kk: isize| {
-                    (kk >= 0 && (kk as usize) < side)
-                        .then(|| entries[j * side + kk as usize])
-                        .flatten()
-                };
-                let inner_at = |kk: isize| {
-                    inner.and_then(|r| {
-                        (kk >= 0 && (kk as usize) < side)
-                            .then(|| entries[r * side + kk as usize])
-                            .flatten()
-                    })
-                };
-                let guess = guess_from(at(k - dir), at(k - 2 * dir), inner_at(k), inner_at(k - dir))
-                    .or((x == 0.0 || y.abs() < 1e-12).then_some(chief_entry));
-                if let Some(entry) = tracer.aim(DVec2::new(x, y), guess.or(Some(chief_entry)))
-                    && let Some((w, image)) = tracer.opd_and_image(entry)
-                {
-                    entries[j * side + ku] = Some(entry);
-                    values[j * side + ku] = Some(w);
-                    rays[j * side + ku] = Some(image);
-                }
-                k += dir;
             }
         }
     }

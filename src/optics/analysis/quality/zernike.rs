@@ -227,6 +227,7 @@ mod tests {
         let sampling = PupilSampling {
             grid: 64,
             rim_points: 64,
+            mtf_nodes: 96,
         };
         let w = Wavefront::from_fn(sampling, 0.55, [100.0, 100.0], |x, y| {
             0.7 * fringe(4, x, y) - 0.3 * fringe(8, x, y) + 0.12 * fringe(9, x, y) + 2.0 * fringe(3, x, y)
