@@ -157,11 +157,46 @@ fn quality_three_fields(c: &mut Criterion) {
     group.finish();
 }
 
+/// The viewer's image-quality set for the double Gauss (three fields:
+/// MTF curves, PSF, wavefront and Zernike fit, through-focus MTF; field
+/// curves, MTF against field, chromatic focal shift), as the analysis
+/// worker computes it after an edit, on both cores.
+fn viewer_quality_set(c: &mut Criterion) {
+    use lensbench::app::analysis::{ComputeRequest, compute};
+    use lensbench::app::document::ViewSettings;
+    let lens = lensbench::io::library::default_lens();
+    let request = ComputeRequest {
+        revision: 1,
+        lens: lens.clone(),
+        view: ViewSettings::default(),
+    };
+    let a = compute(&request).expect("the default lens analyses");
+    let working = lensbench::optics::aperture::working_lens(&lens).expect("valid");
+    let an = Analyzer::new(&working, working.design_wavelength_um).expect("valid");
+    let fields = a.fields_deg.map(f64::to_radians);
+    let mut group = c.benchmark_group("viewer");
+    group.sample_size(10);
+    group.bench_function("quality_set_dgauss_three_fields_both_cores", |b| {
+        b.iter(|| {
+            black_box(lensbench::app::quality::compute(
+                &working,
+                &an,
+                &fields,
+                a.half_field_rad,
+                a.focus.object_distance_mm,
+                a.film_z_mm,
+            ))
+        });
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
     trace_throughput,
     recompute_after_edit,
     pupil_recompute,
-    quality_three_fields
+    quality_three_fields,
+    viewer_quality_set
 );
 criterion_main!(benches);

@@ -8,7 +8,7 @@ use egui_kittest::kittest::Queryable;
 use lensbench::app::LensbenchApp;
 use lensbench::app::analysis::{ComputeRequest, compute};
 use lensbench::app::document::ViewSettings;
-use lensbench::app::plots::{Tab, analysis_ui};
+use lensbench::app::plots::Tab;
 use lensbench::app::{cross_section, table};
 use lensbench::io::library::default_lens;
 
@@ -69,13 +69,21 @@ fn analysis_panel_snapshots() {
         (Tab::Distortion, "distortion"),
         (Tab::Illumination, "illumination"),
         (Tab::FirstOrder, "first_order"),
+        (Tab::Mtf, "mtf"),
+        (Tab::Psf, "psf"),
+        (Tab::Wavefront, "wavefront"),
+        (Tab::FieldCurves, "field_curves"),
+        (Tab::ColourFocus, "colour_focus"),
+        (Tab::ThroughFocus, "through_focus"),
     ] {
         let a = analysis.clone();
         let mut t = tab;
+        // The quality tabs keep their images in the view between frames.
+        let mut view = lensbench::app::quality_plots::QualityView::default();
         let mut harness = Harness::builder()
             .with_size([480.0, 420.0])
             .wgpu()
-            .build_ui(move |ui| analysis_ui(ui, &mut t, Some(&a)));
+            .build_ui(move |ui| lensbench::app::plots::analysis_ui_with(ui, &mut t, Some(&a), &mut view));
         harness.run();
         results.add(harness.try_snapshot(format!("analysis_{name}")));
     }
@@ -639,4 +647,28 @@ fn the_gpu_viewport_renders_at_the_panels_pixel_size_exports_and_hands_odd_lense
     wait(&mut harness, |a| {
         a.frame().is_some_and(|f| f.device.starts_with("GPU") && f.spp >= 1)
     });
+}
+
+#[test]
+fn the_mtf_tab_says_whether_each_field_is_diffraction_limited() {
+    let mut harness = app();
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.quality.is_some()));
+    harness.get_by_label("MTF").click();
+    harness.run_steps(2);
+    let verdicts = harness.query_all_by_label_contains("diffraction-limited").count();
+    assert_eq!(verdicts, 3, "one verdict per field");
+    // Stopped down to f/16 the double Gauss is diffraction-limited on axis.
+    let mut view = harness.state().document().state().view.clone();
+    view.f_stop = Some(16.0);
+    let revision = harness.state().document().revision();
+    harness.state_mut().edit_view(view);
+    wait(&mut harness, |a| {
+        a.analysis()
+            .is_some_and(|x| x.revision > revision && x.quality.is_some())
+    });
+    harness.run_steps(2);
+    assert!(
+        harness.query_all_by_label_contains(", diffraction-limited").count() >= 1,
+        "the axis is diffraction-limited at f/16"
+    );
 }

@@ -12,6 +12,7 @@ pub mod files;
 pub mod picker;
 pub mod plots;
 pub mod quality;
+pub mod quality_plots;
 pub mod render_worker;
 pub mod stats;
 pub mod table;
@@ -120,6 +121,8 @@ pub struct LensbenchApp {
     picker: Option<MaterialPicker>,
     /// How the drawing colours its rays.
     ray_colour: cross_section::RayColour,
+    /// The image-quality tabs' options and images.
+    quality_view: quality_plots::QualityView,
     stats: Stats,
     show_stats: bool,
     /// The newest frame revision already counted as shown.
@@ -200,6 +203,7 @@ impl LensbenchApp {
             catalog,
             picker: None,
             ray_colour: cross_section::RayColour::ByField,
+            quality_view: quality_plots::QualityView::default(),
             stats: Stats::default(),
             show_stats: options.stats,
             shown_revision: 0,
@@ -279,6 +283,11 @@ impl LensbenchApp {
     /// benchmark); an invalid lens is refused with the reason.
     pub fn edit_lens(&mut self, lens: Lens) -> Result<(), crate::optics::LensError> {
         self.doc.edit_lens(lens)
+    }
+
+    /// Applies a view edit as the controls would (scripts and tests).
+    pub fn edit_view(&mut self, view: document::ViewSettings) {
+        self.doc.edit_view(view);
     }
 
     /// Loads a lens as the document.
@@ -415,7 +424,7 @@ impl eframe::App for LensbenchApp {
                 if let Ok(first) = self.first_order() {
                     ui.label(format!("EFL {:.3} mm   f/{:.2}", first.efl_mm, first.f_number));
                 }
-                plots::analysis_ui(ui, &mut self.tab, self.analysis.as_ref());
+                plots::analysis_ui_with(ui, &mut self.tab, self.analysis.as_ref(), &mut self.quality_view);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_panel(ui));
         self.picker_window(ui);

@@ -8,6 +8,7 @@ use egui_plot::{Legend, Line, Plot};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
 
 use super::analysis::Analysis;
+use super::quality_plots::{self, QualityView};
 
 /// The tabs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -23,6 +24,18 @@ pub enum Tab {
     Illumination,
     /// First-order data.
     FirstOrder,
+    /// Diffraction MTF.
+    Mtf,
+    /// Point spread function.
+    Psf,
+    /// Wavefront and Zernike terms.
+    Wavefront,
+    /// Field curves beside distortion.
+    FieldCurves,
+    /// Chromatic focal shift.
+    ColourFocus,
+    /// MTF through focus.
+    ThroughFocus,
 }
 
 fn wavelength_colour(um: f64) -> Color32 {
@@ -35,14 +48,25 @@ fn wavelength_colour(um: f64) -> Color32 {
     }
 }
 
-/// Draws the panel.
+/// Draws the panel (image-quality images uncached).
 pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
-    ui.horizontal(|ui| {
+    analysis_ui_with(ui, tab, analysis, &mut QualityView::default());
+}
+
+/// Draws the panel with the quality tabs' options and cached images.
+pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>, view: &mut QualityView) {
+    ui.horizontal_wrapped(|ui| {
         ui.selectable_value(tab, Tab::Fans, "Ray fans");
         ui.selectable_value(tab, Tab::Spots, "Spots");
         ui.selectable_value(tab, Tab::Distortion, "Distortion");
         ui.selectable_value(tab, Tab::Illumination, "Illumination");
         ui.selectable_value(tab, Tab::FirstOrder, "First order");
+        ui.selectable_value(tab, Tab::Mtf, "MTF");
+        ui.selectable_value(tab, Tab::Psf, "PSF");
+        ui.selectable_value(tab, Tab::Wavefront, "Wavefront");
+        ui.selectable_value(tab, Tab::FieldCurves, "Field curves");
+        ui.selectable_value(tab, Tab::ColourFocus, "Colour focus");
+        ui.selectable_value(tab, Tab::ThroughFocus, "Through focus");
     });
     let Some(a) = analysis else {
         ui.label("computing…");
@@ -89,12 +113,18 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
         }
         Tab::FirstOrder => first_order_ui(ui, a),
         Tab::Spots => spots_ui(ui, a),
+        Tab::Mtf => quality_plots::mtf_ui(ui, a),
+        Tab::Psf => quality_plots::psf_ui(ui, a, view),
+        Tab::Wavefront => quality_plots::wavefront_ui(ui, a, view),
+        Tab::FieldCurves => quality_plots::field_curves_ui(ui, a),
+        Tab::ColourFocus => quality_plots::colour_focus_ui(ui, a),
+        Tab::ThroughFocus => quality_plots::through_focus_ui(ui, a),
     }
 }
 
 /// Grid steps of 1, 2 or 5 times a power of ten, about three to a plot,
 /// so small plots still carry numbers on their axes.
-fn readable_spacer() -> Box<dyn Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark>> {
+pub(super) fn readable_spacer() -> Box<dyn Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark>> {
     egui_plot::uniform_grid_spacer(|input| {
         let range = (input.bounds.1 - input.bounds.0).abs().max(1e-12);
         let raw = range / 3.0;

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use crate::optics::Lens;
 use crate::optics::analysis::quality::{
-    FieldFoci, FieldQuality, Psf, PupilSampling, QualitySpec, ZernikeFit, field_foci, field_quality, psf,
+    FieldFoci, FieldQuality, Psf, PupilSampling, QualitySpec, ZernikeFit, field_foci, field_quality, mtf_fft, psf,
     pupil_stop_radius, through_focus, zernike_fit,
 };
 use crate::optics::analysis::{Analyzer, chromatic_focal_shift, object_point};
@@ -23,9 +23,11 @@ pub const THROUGH_FOCUS_LPMM: f64 = 30.0;
 const MTF_POINTS: usize = 32;
 /// Fields of the field curves and of the MTF against field.
 const FIELD_STEPS: usize = 12;
-const MTF_FIELD_STEPS: usize = 6;
-/// PSF window, pixels a side.
-const PSF_SIZE: usize = 63;
+const MTF_FIELD_STEPS: usize = 4;
+/// The MTF curves' top frequency, lp/mm, when the cut-off is higher.
+const MTF_TOP_LPMM: f64 = 250.0;
+/// PSF window, pixels a side: at least this, and wide enough for the spot.
+const PSF_MIN_SIZE: usize = 63;
 
 /// One field's image quality with its plots' data.
 #[derive(Clone, Debug)]
@@ -34,6 +36,10 @@ pub struct FieldPlots {
     pub quality: FieldQuality,
     /// The PSF window.
     pub psf: Result<Psf, String>,
+    /// True when the geometric spot is wider than the FFT's field at this
+    /// sampling, so the PSF shown is aliased (the numbers of the MTF and
+    /// Strehl tabs are not).
+    pub psf_aliased: bool,
     /// The Zernike fit of the wavefront.
     pub zernike: Result<ZernikeFit, String>,
     /// (shift mm, T, S) at [`THROUGH_FOCUS_LPMM`].
@@ -75,10 +81,25 @@ pub fn compute(
         stop_radius_mm,
         sampling: PupilSampling::INTERACTIVE,
     };
-    // The curves run to the largest cut-off (the axis's, about 2 NA / λ).
-    let top = 1.02 / (an.system.wavelength_um() * 1e-3 * an.first.f_number.max(0.1));
+    // The curves run to the cut-off (about 1 / (λ N)) or to 250 lp/mm,
+    // what photographs are judged by, whichever is lower.
+    let cutoff = 1.0 / (an.system.wavelength_um() * 1e-3 * an.first.f_number.max(0.1));
+    let top = cutoff.min(MTF_TOP_LPMM);
     spec.frequencies_lpmm = (0..=MTF_POINTS).map(|i| top * i as f64 / MTF_POINTS as f64).collect();
-    let fields = fields_rad.par_iter().map(|&f| field_plots(an, f, &spec)).collect();
+    // Through focus over a common range: four diffraction depths of focus
+    // (4 λ N²) or half again the farthest field focus, the larger.
+    let foci: Vec<f64> = fields_rad
+        .iter()
+        .filter_map(|&f| field_foci(an, object_point(an, f, object_distance_mm), image_z_mm).ok())
+        .flat_map(|f| [f.tangential_mm.abs(), f.sagittal_mm.abs()])
+        .collect();
+    let n = an.first.f_number.max(0.1);
+    let range = (4.0 * an.system.wavelength_um() * 1e-3 * n * n).max(1.5 * foci.iter().copied().fold(0.0, f64::max));
+    let shifts: Vec<f64> = (-12..=12).map(|i| range * f64::from(i) / 12.0).collect();
+    let fields = fields_rad
+        .par_iter()
+        .map(|&f| field_plots(an, f, &spec, &shifts))
+        .collect();
     let field_curves = (0..=FIELD_STEPS)
         .into_par_iter()
         .map(|i| {
@@ -91,8 +112,8 @@ pub fn compute(
         .collect();
     let coarse = QualitySpec {
         sampling: PupilSampling {
-            grid: 32,
-            rim_points: 64,
+            grid: 24,
+            rim_points: 48,
             mtf_nodes: 24,
         },
         frequencies_lpmm: FIELD_FREQUENCIES_LPMM.to_vec(),
@@ -120,28 +141,52 @@ pub fn compute(
     })
 }
 
-fn field_plots(an: &Analyzer, field_rad: f64, spec: &QualitySpec) -> FieldPlots {
-    let quality = field_quality(an, field_rad, spec);
+fn field_plots(an: &Analyzer, field_rad: f64, spec: &QualitySpec, shifts: &[f64]) -> FieldPlots {
+    // The curves by FFT (every frequency at once); the direct integral
+    // serves the few frequencies of the through-focus curve.
+    let mut quality = field_quality(
+        an,
+        field_rad,
+        &QualitySpec {
+            frequencies_lpmm: Vec::new(),
+            ..spec.clone()
+        },
+    );
+    if let Ok(w) = &quality.wavefront {
+        quality.mtf = Ok(mtf_fft(w, &spec.frequencies_lpmm));
+    }
+    let aliased = quality.wavefront.as_ref().is_ok_and(|w| psf_window(w).1);
     let (psf, zernike, through) = match &quality.wavefront {
-        Ok(w) => {
-            // Through focus over ±4 λ N², four depths of focus.
-            // The image-space f-number from the cut-off: f_c = 1 / (λ N).
-            let n = 1.0 / (w.cutoff_lpmm[0].max(1.0) * w.wavelength_um * 1e-3);
-            let depth = 4.0 * w.wavelength_um * 1e-3 * n * n;
-            let shifts: Vec<f64> = (-20..=20).map(|i| depth * f64::from(i) / 20.0).collect();
-            (
-                Ok(psf(w, PSF_SIZE)),
-                zernike_fit(w).ok_or_else(|| "too few pupil points for a 37-term fit".to_owned()),
-                through_focus(w, THROUGH_FOCUS_LPMM, &shifts)
-                    .ok_or_else(|| "the refocused pupil could not be integrated".to_owned()),
-            )
-        }
+        Ok(w) => (
+            Ok(psf(w, psf_window(w).0)),
+            zernike_fit(w).ok_or_else(|| "too few pupil points for a 37-term fit".to_owned()),
+            // One low frequency: a coarser integration rule holds.
+            through_focus(&w.clone().with_mtf_nodes(24), THROUGH_FOCUS_LPMM, shifts)
+                .ok_or_else(|| "the refocused pupil could not be integrated".to_owned()),
+        ),
         Err(e) => (Err(e.clone()), Err(e.clone()), Err(e.clone())),
     };
     FieldPlots {
         quality,
         psf,
+        psf_aliased: aliased,
         zernike,
         through_focus: through,
     }
+}
+
+/// A PSF window wide enough for the geometric spot (five RMS radii a side)
+/// and for three Airy rings, in FFT pixels; true when that is wider than
+/// the FFT's whole field.
+fn psf_window(w: &crate::optics::analysis::quality::Wavefront) -> (usize, bool) {
+    let n = w.grid;
+    let offsets: Vec<f64> = (0..n * n)
+        .filter_map(|i| w.image_ray(i % n, i / n))
+        .map(|r| r.offset_mm.length_squared())
+        .collect();
+    let rms_mm = (offsets.iter().sum::<f64>() / offsets.len().max(1) as f64).sqrt();
+    // One FFT pixel is 2 / (M h f_c) mm with M = 4N (see optics::psf).
+    let pixel_mm = 2.0 / (4.0 * n as f64 * w.spacing() * w.cutoff_lpmm[0].max(1.0));
+    let size = (10.0 * rms_mm / pixel_mm).ceil() as usize;
+    (size.clamp(PSF_MIN_SIZE, 4 * n - 1), size > 4 * n - 1)
 }

@@ -345,6 +345,13 @@ impl Wavefront {
         Some(out)
     }
 
+    /// The same wavefront integrated for the MTF with `nodes` across.
+    #[must_use]
+    pub fn with_mtf_nodes(mut self, nodes: usize) -> Self {
+        self.mtf_nodes = nodes.max(8);
+        self
+    }
+
     /// Points per side of the extended grid.
     fn side(&self) -> usize {
         self.grid + 2 * MARGIN
@@ -442,8 +449,12 @@ fn coordinate(n: usize, i: usize) -> f64 {
 
 type Grid = (Vec<Option<f64>>, Vec<Option<ImageRay>>, Vec<Option<DVec2>>);
 
-/// Coarse aiming grid points across (see [`super::aiming`]).
-const COARSE: usize = 25;
+/// Coarse aiming grid points across for an N-point pupil grid (see
+/// [`super::aiming`]): denser maps need fewer corrections per fine ray,
+/// but each of their points costs a full Newton solve.
+fn coarse_points(n: usize) -> usize {
+    (n / 5 + 3).clamp(9, 25)
+}
 /// How close a map-aimed ray must come to its pupil point (pupil units):
 /// W moves by dW/dP times the miss, under 1e-4 waves even at a 40-wave
 /// tilt.
@@ -458,12 +469,13 @@ fn trace_grid(tracer: &PupilTracer<'_>, n: usize, chief_entry: DVec2) -> Result<
     let aim = |p: DVec2, guess: Option<DVec2>| tracer.aim(p, guess);
     // The map reaches two of its cells past the fine grid, so every fine
     // point has its 4 x 4 neighbours.
-    let h = 2.0 * reach / (COARSE - 5) as f64;
+    let coarse = coarse_points(n);
+    let h = 2.0 * reach / (coarse - 5) as f64;
     let lo = -reach - 2.0 * h;
     // A field in the meridional plane: the ray of (-x, y) is the mirror
     // image of the ray of (x, y), so half the pupil is aimed and traced.
     let mirror = tracer.meridional();
-    let map = EntryGrid::solve(COARSE, lo, h, reach + 2.9 * h, chief_entry, mirror, &aim);
+    let map = EntryGrid::solve(coarse, lo, h, reach + 2.9 * h, chief_entry, mirror, &aim);
     let stop = |e: DVec2| tracer.stop_point(e);
     let step = 2.0 / (n - 1) as f64;
     let fine = EntryGrid::solve(side, coordinate(n, 0), step, reach, chief_entry, mirror, &|p, guess| {

@@ -100,6 +100,44 @@ pub fn fringe(j: usize, x: f64, y: f64) -> f64 {
     radial(n, m, rho) * angular
 }
 
+/// Every term at one point at once, from shared powers of ρ and angles
+/// (the fit evaluates 37 terms at thousands of points).
+fn all_terms(x: f64, y: f64, out: &mut [f64; TERMS]) {
+    static RADIAL: std::sync::LazyLock<Vec<Vec<(usize, f64)>>> = std::sync::LazyLock::new(|| {
+        FRINGE
+            .iter()
+            .map(|&(n, m, _)| {
+                (0..=(n - m) / 2)
+                    .map(|k| {
+                        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                        let c = sign * factorial(n - k)
+                            / (factorial(k) * factorial((n + m) / 2 - k) * factorial((n - m) / 2 - k));
+                        ((n - 2 * k) as usize, c)
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    let rho = x.hypot(y);
+    let mut powers = [1.0; 13];
+    for k in 1..13 {
+        powers[k] = powers[k - 1] * rho;
+    }
+    let theta = y.atan2(x);
+    let (mut cos, mut sin) = ([1.0; 6], [0.0; 6]);
+    for m in 1..6 {
+        (sin[m], cos[m]) = (m as f64 * theta).sin_cos();
+    }
+    for (j, &(_, m, part)) in FRINGE.iter().enumerate() {
+        let r: f64 = RADIAL[j].iter().map(|&(p, c)| c * powers[p]).sum();
+        out[j] = r * match part {
+            1 => cos[m as usize],
+            2 => sin[m as usize],
+            _ => 1.0,
+        };
+    }
+}
+
 /// A Zernike fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ZernikeFit {
@@ -144,9 +182,7 @@ pub fn fit(w: &Wavefront) -> Option<ZernikeFit> {
     let mut atb = vec![0.0; TERMS];
     let mut row = [0.0; TERMS];
     for (x, y, v) in disc_points(w) {
-        for (j, r) in row.iter_mut().enumerate() {
-            *r = fringe(j + 1, x, y);
-        }
+        all_terms(x, y, &mut row);
         for a in 0..TERMS {
             atb[a] += row[a] * v;
             for b in 0..=a {
@@ -157,7 +193,8 @@ pub fn fit(w: &Wavefront) -> Option<ZernikeFit> {
     let coefficients = cholesky_solve(&mut ata, &mut atb)?;
     let (mut sum, mut count) = (0.0, 0usize);
     for (x, y, v) in disc_points(w) {
-        let f: f64 = (0..TERMS).map(|j| coefficients[j] * fringe(j + 1, x, y)).sum();
+        all_terms(x, y, &mut row);
+        let f: f64 = coefficients.iter().zip(&row).map(|(c, z)| c * z).sum();
         sum += (v - f).powi(2);
         count += 1;
     }
