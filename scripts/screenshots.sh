@@ -44,3 +44,5 @@ shot app-fisheye 30 - fisheye-10mm
 shot app-bokeh 40 - dgauss-50mm --f-stop 2.8 --focus-m 0.7
 # The material picker of surface 1 (its material button in the table).
 shot app-picker 20 273,362 dgauss-50mm
+# The MTF tab (its button on the analysis panel's first tab row).
+shot app-mtf 30 1411,55 dgauss-50mm --f-stop 5.6
