@@ -151,9 +151,11 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
     // coverage when that is nearer (a circular fisheye).
     let half = widest_unvignetted_field_rad(an, max_field_rad(an, lens.film.half_diagonal_mm()), object);
     let fields = [0.0, 0.7 * half, half];
-    let primary: Vec<f64> = fields
+    // The design wavelength's chief ray is every colour's reference; where
+    // it fails each fan falls back to its own chief ray.
+    let primary: Vec<Option<f64>> = fields
         .iter()
-        .map(|&f| chief_of(an, f, object, image_z_mm).map_or(0.0, |(_, h)| h))
+        .map(|&f| chief_of(an, f, object, image_z_mm).ok().map(|(_, h)| h))
         .collect();
     let mut fans = Vec::new();
     for wavelength in [F_LINE_UM, lens.design_wavelength_um, C_LINE_UM] {
@@ -167,7 +169,7 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
                 axis,
                 rays: 31,
                 image_z_mm,
-                reference_mm: Some(DVec2::new(0.0, primary[k])),
+                reference_mm: primary[k].map(|h| DVec2::new(0.0, h)),
                 clip: true,
             };
             if let (Ok(t), Ok(s)) = (

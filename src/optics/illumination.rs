@@ -98,8 +98,9 @@ pub fn relative_illumination(
         .map(|i| {
             let r = max_radius_mm * i as f64 / steps as f64;
             let e = irradiance(system, pupil, r, n, fresnel);
-            let unvignetted_fraction =
-                stop_only.map(|stop_pupil| unvignetted_fraction(system, stop_pupil, r, n).unwrap_or(0.0));
+            // None where no light gets through the stop at all: a share of
+            // nothing is no number.
+            let unvignetted_fraction = stop_only.and_then(|stop_pupil| unvignetted_fraction(system, stop_pupil, r, n));
             IlluminationPoint {
                 image_height_mm: r,
                 relative: if on_axis > 0.0 { e / on_axis } else { 0.0 },
