@@ -377,3 +377,27 @@ fn a_frame_in_tiles_is_the_frame_in_one_piece() {
     assert_eq!(progress.last(), Some(&(total, total)));
     assert!(progress.len() > 6, "progress reported per pass and tile");
 }
+
+#[test]
+fn a_new_scene_of_the_same_photo_keeps_its_texels_on_the_gpu() {
+    use lensbench::render::gpu::scene_data::GpuScene;
+    let Some(ctx) = gpu() else { return };
+    let image = photo();
+    let near = camera(&default_lens(), 1.5);
+    let far = camera(&default_lens(), 3.0);
+    let first = GpuScene::new(&ctx, &backdrop(&near, Arc::clone(&image), 1.4)).unwrap();
+    // A refocus reframes the card but shows the same decoded photo.
+    let second = GpuScene::reusing(&ctx, &backdrop(&far, Arc::clone(&image), 2.9), Some(&first)).unwrap();
+    assert!(second.shares_texels_with(&first));
+    let other = GpuScene::reusing(&ctx, &backdrop(&far, photo(), 2.9), Some(&second)).unwrap();
+    assert!(!other.shares_texels_with(&second), "another photo is uploaded");
+    // And the reused texels render what fresh ones do.
+    let s = settings(32, &far, 2);
+    let render = |scene: GpuScene| {
+        let mut r = GpuRenderer::with_scene(Arc::clone(&ctx), &far, Arc::new(scene), s).unwrap();
+        r.render_pass(2).unwrap();
+        r.sums().unwrap()
+    };
+    let fresh = GpuScene::new(&ctx, &backdrop(&far, Arc::clone(&image), 2.9)).unwrap();
+    assert_eq!(render(second), render(fresh));
+}

@@ -15,6 +15,7 @@ use crate::optics::Lens;
 use crate::render::camera::{CameraSettings, LensCamera};
 use crate::render::film::{Exposure, LinearImage, srgb_encode, tone_map};
 use crate::render::gpu::display::GpuDisplay;
+use crate::render::gpu::scene_data::GpuScene;
 use crate::render::gpu::{GpuContext, GpuError, GpuRenderer};
 use crate::render::pick::DepthPicker;
 use crate::render::renderer::{RenderSettings, Renderer};
@@ -147,6 +148,7 @@ impl RenderWorker {
                     pool: render_pool(),
                     textures: None,
                     next_texture: 1,
+                    last_scene: None,
                 };
                 worker.run(&wake);
             })
@@ -290,6 +292,8 @@ struct Worker {
     pool: Option<rayon::ThreadPool>,
     textures: TextureCache,
     next_texture: u64,
+    /// The last uploaded scene, whose texels a new one may reuse.
+    last_scene: Option<Arc<GpuScene>>,
 }
 
 impl Worker {
@@ -458,7 +462,11 @@ impl Worker {
             None => RenderSettings::for_film(request.view.render_width.max(16), camera),
         };
         render.dispersion = request.view.dispersion;
-        let renderer = GpuRenderer::new(Arc::clone(ctx), camera, scene, render)?;
+        // The photo's texels stay on the GPU from one request to the next.
+        let previous = self.last_scene.take();
+        let scene = Arc::new(GpuScene::reusing(ctx, scene, previous.as_deref())?);
+        self.last_scene = Some(Arc::clone(&scene));
+        let renderer = GpuRenderer::with_scene(Arc::clone(ctx), camera, scene, render)?;
         let display = GpuDisplay::new(&renderer)?;
         let texture = FrameTexture {
             id: self.next_texture,

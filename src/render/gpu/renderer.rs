@@ -78,8 +78,19 @@ impl GpuRenderer {
         scene: &Scene,
         settings: RenderSettings,
     ) -> Result<Self, GpuError> {
-        let lens = Arc::new(GpuLens::new(&ctx, camera)?);
         let scene = Arc::new(GpuScene::new(&ctx, scene)?);
+        Self::with_scene(ctx, camera, scene, settings)
+    }
+
+    /// A renderer of the whole image over an uploaded scene (uploads the
+    /// lens).
+    pub fn with_scene(
+        ctx: Arc<GpuContext>,
+        camera: &LensCamera,
+        scene: Arc<GpuScene>,
+        settings: RenderSettings,
+    ) -> Result<Self, GpuError> {
+        let lens = Arc::new(GpuLens::new(&ctx, camera)?);
         let tile = Tile {
             x0: 0,
             y0: 0,
@@ -147,6 +158,12 @@ impl GpuRenderer {
     #[must_use]
     pub fn samples_per_pixel(&self) -> u32 {
         self.spp
+    }
+
+    /// The uploaded scene (to reuse its texels for the next one).
+    #[must_use]
+    pub fn scene(&self) -> &Arc<GpuScene> {
+        &self.scene
     }
 
     /// The film's XYZ sums on the GPU (one vec4 per pixel of the tile).

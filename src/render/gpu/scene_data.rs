@@ -27,6 +27,8 @@ pub struct SceneData {
     pub texels: Vec<f32>,
     /// Indices of the emitters light sampling aims at.
     pub lights: Vec<u32>,
+    /// The images whose texels `texels` holds, in order.
+    pub images: Vec<Arc<ImageTexture>>,
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -136,6 +138,7 @@ impl SceneData {
                 let offset = *images.entry(Arc::as_ptr(image)).or_insert_with(|| {
                     let offset = self.texels.len() as u32;
                     self.texels.extend(image.pixels.iter().flatten());
+                    self.images.push(Arc::clone(image));
                     offset
                 });
                 GpuTexture {
@@ -153,26 +156,40 @@ impl SceneData {
     }
 }
 
-/// The scene uploaded: the bind group of group 1.
+/// The scene uploaded: the bind group of group 1, and the texels with the
+/// images they came from, so a new scene of the same photos (a lens edit
+/// reframes the backdrop card) reuses them instead of uploading them again.
 #[derive(Debug)]
 pub struct GpuScene {
     /// Group 1 of the render program.
     pub bind_group: wgpu::BindGroup,
+    texels: wgpu::Buffer,
+    images: Vec<Arc<ImageTexture>>,
 }
 
 impl GpuScene {
     /// Uploads `scene`.
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        Self::reusing(ctx, scene, None)
+    }
+
+    /// Uploads `scene`, taking the texels of `previous` when it was made
+    /// from the same images (the same shared decoded photos).
+    pub fn reusing(ctx: &GpuContext, scene: &Scene, previous: Option<&Self>) -> Result<Self, GpuError> {
         let data = SceneData::new(scene, ctx.max_binding_bytes())?;
         if data.texels.len() >= u32::MAX as usize {
             return Err(GpuError::Unsupported("more than 2^32 texel values".into()));
         }
+        let same_images = |p: &&Self| {
+            p.images.len() == data.images.len() && p.images.iter().zip(&data.images).all(|(a, b)| Arc::ptr_eq(a, b))
+        };
+        let reused = previous.filter(same_images).map(|p| p.texels.clone());
         let pipelines = ctx.pipelines()?;
         ctx.scoped(|| {
             let header = uniform(ctx, "scene header", &data.header, false);
             let objects = storage(ctx, "objects", &data.objects);
             let textures = storage(ctx, "textures", &data.textures);
-            let texels = storage(ctx, "texels", &data.texels);
+            let texels = reused.unwrap_or_else(|| storage(ctx, "texels", &data.texels));
             let lights = storage(ctx, "lights", &data.lights);
             Self {
                 bind_group: bind_group(
@@ -181,7 +198,15 @@ impl GpuScene {
                     &pipelines.scene_layout,
                     &[&header, &objects, &textures, &texels, &lights],
                 ),
+                texels,
+                images: data.images,
             }
         })
+    }
+
+    /// True when this scene's texels are `other`'s buffer (reused).
+    #[must_use]
+    pub fn shares_texels_with(&self, other: &Self) -> bool {
+        self.texels == other.texels
     }
 }
