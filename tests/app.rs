@@ -603,7 +603,7 @@ fn gpu_app() -> Option<Harness<'static, LensbenchApp>> {
 }
 
 #[test]
-fn the_gpu_viewport_renders_at_the_panels_pixel_size_exports_and_hands_odd_lenses_to_the_cpu() {
+fn the_gpu_viewport_renders_at_the_panels_pixel_size_and_exports() {
     let Some(mut harness) = gpu_app() else { return };
     wait(&mut harness, |a| a.frame().is_some_and(|f| f.spp >= 1));
     let frame = harness.state().frame().unwrap();
@@ -630,23 +630,6 @@ fn the_gpu_viewport_renders_at_the_panels_pixel_size_exports_and_hands_odd_lense
     assert_eq!((img.width, img.height), (frame.width, frame.height));
     assert!(img.pixels.iter().any(|p| p[1] > 0.0), "not black");
     std::fs::remove_dir_all(&dir).ok();
-    // A stop of more blades than the GPU path takes renders on the CPU,
-    // saying why; the next lens goes back to the GPU.
-    let mut lens = default_lens();
-    lens.stop_shape = lensbench::optics::StopShape::Polygon {
-        blades: 100,
-        rotation_rad: 0.0,
-    };
-    harness.state_mut().edit_lens(lens).unwrap();
-    wait(&mut harness, |a| {
-        a.frame().is_some_and(|f| f.device.starts_with("CPU") && f.spp >= 1)
-    });
-    let notice = harness.state().frame().unwrap().notice.clone().unwrap_or_default();
-    assert!(notice.contains("blades"), "{notice}");
-    harness.state_mut().edit_lens(default_lens()).unwrap();
-    wait(&mut harness, |a| {
-        a.frame().is_some_and(|f| f.device.starts_with("GPU") && f.spp >= 1)
-    });
 }
 
 #[test]

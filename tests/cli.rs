@@ -216,6 +216,33 @@ fn render_writes_png_and_exr_frames_and_reports_stats() {
 }
 
 #[test]
+fn absurd_render_sizes_are_refused_at_once_naming_the_setting() {
+    let dir = temp_dir("render-absurd");
+    let out_png = dir.join("f.png");
+    let out_png = out_png.to_str().unwrap();
+    let refusals: [(&[&str], &str); 4] = [
+        (&["--width", "1000000"], "width 1000000 pixels"),
+        (&["--width", "64", "--height", "0"], "height 0 pixels"),
+        (&["--spp", "0"], "0 samples per pixel"),
+        (&["--spp", "4294967295"], "4294967295 samples per pixel"),
+    ];
+    for (extra, said) in refusals {
+        let mut args = vec!["render", "--device", "cpu", "--out", out_png];
+        args.extend_from_slice(extra);
+        let out = lensbench(&args);
+        assert!(!out.status.success(), "{extra:?} was accepted");
+        assert!(stderr(&out).contains(said), "{extra:?}: {}", stderr(&out));
+        assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+    }
+    // A missing folder is found before the render, not after it.
+    let missing = dir.join("gone").join("f.png");
+    let out = lensbench(&["render", "--spp", "100000", "--out", missing.to_str().unwrap()]);
+    assert!(stderr(&out).contains("does not exist"), "{}", stderr(&out));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "nothing written");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn render_refuses_bad_output_and_scenes_without_leaving_files() {
     let dir = temp_dir("render-bad");
     let missing = dir.join("no-such-folder").join("frame.png");
@@ -427,4 +454,65 @@ fn analyze_keeps_the_longitudinal_colour_when_the_lateral_colour_fails() {
     if v["lateral_color_mm"].is_null() {
         assert!(v["lateral_color_reason"].as_str().is_some_and(|r| !r.is_empty()));
     }
+}
+
+#[test]
+fn impossible_lens_settings_are_refused_naming_the_setting() {
+    // Each used to panic or abort: a zero film width (capacity overflow in
+    // the film), four billion blades (64 GB of blade edges), and more.
+    let dir = temp_dir("bad-settings");
+    type Change = fn(&mut lensbench::optics::Lens);
+    let cases: [(&str, Change, &str); 7] = [
+        ("film0", |l| l.film.width_mm = 0.0, "film width_mm"),
+        ("film-huge", |l| l.film.height_mm = 5e6, "film height_mm"),
+        (
+            "blades",
+            |l| {
+                l.stop_shape = lensbench::optics::StopShape::Polygon {
+                    blades: 4_000_000_000,
+                    rotation_rad: 0.0,
+                }
+            },
+            "blades",
+        ),
+        ("fstop", |l| l.f_stop = Some(-2.0), "f_stop"),
+        ("focus", |l| l.focus_distance_m = Some(0.0), "focus_distance_m"),
+        ("wavelength", |l| l.design_wavelength_um = 1.5, "design_wavelength_um"),
+        (
+            "index",
+            |l| l.surfaces[0].medium = lensbench::optics::Medium::Constant { index: 0.7 },
+            "index",
+        ),
+    ];
+    for (name, change, field) in cases {
+        let mut lens = lensbench::io::library::default_lens();
+        change(&mut lens);
+        let path = dir.join(format!("{name}.ron"));
+        std::fs::write(&path, lensbench::io::ron_lens::write_ron_lens(&lens)).unwrap();
+        for command in [
+            vec!["analyze", path.to_str().unwrap()],
+            vec![
+                "render",
+                "--lens",
+                path.to_str().unwrap(),
+                "--width",
+                "16",
+                "--spp",
+                "1",
+                "--out",
+                dir.join("x.png").to_str().unwrap(),
+            ],
+        ] {
+            let out = lensbench(&command);
+            let text = stderr(&out);
+            assert_eq!(out.status.code(), Some(1), "{name} {command:?}: {text}");
+            assert!(
+                text.contains(field) && text.contains(&format!("{name}.ron")),
+                "{name}: {text}"
+            );
+            assert!(!text.contains("panicked"), "{name}: {text}");
+        }
+    }
+    assert!(!dir.join("x.png").exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -14,6 +14,7 @@ use lensbench::render::camera::{CameraSettings, LensCamera};
 use lensbench::render::film::{Exposure, LinearImage};
 use lensbench::render::gpu::renderer::{FrameTimings, render_frame};
 use lensbench::render::gpu::{DeviceChoice, GpuContext, GpuError};
+use lensbench::render::limits;
 use lensbench::render::renderer::{RenderSettings, Renderer};
 use lensbench::render::scene::Scene;
 use lensbench::render::scenes::{backdrop, default_scene, flat_field};
@@ -78,6 +79,13 @@ pub struct RenderArgs {
 /// Runs `render`.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     FrameFormat::from_path(&args.out)?;
+    // What can be refused is refused before anything is loaded or drawn.
+    check_output_folder(&args.out)?;
+    limits::check_side("width", args.width)?;
+    if let Some(height) = args.height {
+        limits::check_side("height", height)?;
+    }
+    limits::check_spp(args.spp)?;
     let (source, lens) = resolve_lens(args.lens.as_deref())?;
     let focus = args.focus_m.or(lens.focus_distance_m).or(Some(2.0));
     let settings = CameraSettings {
@@ -100,11 +108,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         (None, file) if file.ends_with(".ron") => load_scene(std::path::Path::new(file))?,
         (None, other) => anyhow::bail!("unknown scene {other:?} (a .ron scene file, or built-in: default, flat-field)"),
     };
-    let mut render = RenderSettings::for_film(args.width.max(1), &camera);
-    render.height = args.height.unwrap_or(render.height).max(1);
+    let mut render = RenderSettings::for_film(args.width, &camera);
+    render.height = args.height.unwrap_or(render.height);
+    limits::check(render.width, render.height, args.spp, available_memory_bytes())?;
     render.seed = args.seed;
     render.dispersion = !args.no_dispersion;
-    let spp = args.spp.max(1);
+    let spp = args.spp;
     let bar = progress_bar(spp);
     let job = Job {
         camera: &camera,
@@ -152,6 +161,43 @@ struct Rendered {
     timings: FrameTimings,
     /// The GPU it ran on, for the stats.
     gpu: Option<Arc<GpuContext>>,
+}
+
+/// Refuses an output whose folder is missing, not a folder, or not
+/// writable (found out now, not after the render).
+fn check_output_folder(out: &std::path::Path) -> anyhow::Result<()> {
+    let folder = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    anyhow::ensure!(
+        folder.is_dir(),
+        "{}: the folder {} does not exist",
+        out.display(),
+        folder.display()
+    );
+    let probe = folder.join(format!(".lensbench-write-test-{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{}: the folder {} is not writable: {e}",
+                out.display(),
+                folder.display()
+            )
+        })?;
+    std::fs::remove_file(&probe).ok();
+    Ok(())
+}
+
+/// Memory the system can give now (Linux: MemAvailable), bytes.
+fn available_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 /// What to render: the shot and how many samples, and where progress goes.

@@ -36,7 +36,9 @@ pub enum LensError {
         semi_aperture_mm: f64,
     },
     /// A medium has an index below 1 (or none) somewhere in the visible.
-    #[error("surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um} um, below 1")]
+    #[error(
+        "surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um:.4} um (it must be finite and at least 1 across 0.36-0.83 um)"
+    )]
     IndexBelowOne {
         /// Surface number.
         surface: usize,
@@ -116,6 +118,17 @@ pub enum LensError {
         field_deg: f64,
         /// What went wrong.
         reason: String,
+    },
+    /// A lens-wide setting (film, stop shape, focus, f-stop, wavelength)
+    /// is out of range.
+    #[error("{field} {value}: {reason}")]
+    BadSetting {
+        /// The setting.
+        field: &'static str,
+        /// Its value as given.
+        value: String,
+        /// The range it must lie in.
+        reason: &'static str,
     },
     /// A lens-wide quantity an analysis needs cannot be had.
     #[error("{what}: {reason}")]

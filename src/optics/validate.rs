@@ -6,8 +6,17 @@ use super::lens::Lens;
 use super::medium::VISIBLE_RANGE_UM;
 use super::surface::Surface;
 
-/// Wavelengths at which media are checked to have an index of at least 1.
-const CHECK_WAVELENGTHS_UM: [f64; 5] = [VISIBLE_RANGE_UM.0, 0.4861327, 0.5875618, 0.6562725, VISIBLE_RANGE_UM.1];
+/// Steps across the visible range (0.36-0.83 um) at which every medium
+/// must have a finite index of at least 1: fine enough (5 nm) that a
+/// dispersion formula's pole inside the band cannot hide between them.
+const INDEX_CHECK_STEPS: usize = 94;
+/// The most surfaces a lens may have.
+pub const MAX_SURFACES: usize = 256;
+/// The largest film side, mm (a 1 m plate is already no camera's).
+pub const MAX_FILM_MM: f64 = 1000.0;
+/// Blade counts of a polygonal stop: a real iris has 5 to about 20; the
+/// GPU renderer takes up to 64.
+pub const BLADES: std::ops::RangeInclusive<u32> = 3..=64;
 /// Heights sampled per surface pair when looking for crossings.
 const CROSSING_SAMPLES: usize = 48;
 /// Surfaces may touch (edge contact) within this tolerance, in mm.
@@ -18,12 +27,89 @@ pub fn validate(lens: &Lens) -> Result<(), LensError> {
     if lens.surfaces.is_empty() {
         return Err(LensError::Empty);
     }
+    check_settings(lens)?;
     check_stop(lens)?;
     for (i, s) in lens.surfaces.iter().enumerate() {
         check_surface(i + 1, s)?;
     }
     check_media(lens)?;
     check_crossings(lens)
+}
+
+/// The lens-wide settings: film, stop shape, focus, f-stop, wavelength,
+/// surface count, entrance pupil.
+fn check_settings(lens: &Lens) -> Result<(), LensError> {
+    let bad = |field: &'static str, value: f64, reason: &'static str| {
+        Err(LensError::BadSetting {
+            field,
+            value: format!("{value}"),
+            reason,
+        })
+    };
+    if lens.surfaces.len() > MAX_SURFACES {
+        return Err(LensError::BadSetting {
+            field: "surfaces",
+            value: lens.surfaces.len().to_string(),
+            reason: "a lens may have at most 256 surfaces",
+        });
+    }
+    for (field, v) in [
+        ("film width_mm", lens.film.width_mm),
+        ("film height_mm", lens.film.height_mm),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= MAX_FILM_MM) {
+            return bad(field, v, "a film side must be finite, above 0 and at most 1000 mm");
+        }
+    }
+    if let super::lens::StopShape::Polygon { blades, rotation_rad } = lens.stop_shape {
+        if !BLADES.contains(&blades) {
+            return Err(LensError::BadSetting {
+                field: "stop_shape blades",
+                value: blades.to_string(),
+                reason: "an iris has 3 to 64 blades",
+            });
+        }
+        if !rotation_rad.is_finite() {
+            return bad(
+                "stop_shape rotation",
+                rotation_rad,
+                "the rotation must be a finite angle",
+            );
+        }
+    }
+    if let Some(d) = lens.focus_distance_m
+        && (d <= 0.0 || d.is_nan())
+    {
+        return bad(
+            "focus_distance_m",
+            d,
+            "the focus distance must be above 0 (or infinity)",
+        );
+    }
+    if let Some(n) = lens.f_stop
+        && !(n.is_finite() && n > 0.0)
+    {
+        return bad("f_stop", n, "the f-number must be finite and above 0");
+    }
+    let (lo, hi) = VISIBLE_RANGE_UM;
+    let w = lens.design_wavelength_um;
+    if !(w >= lo && w <= hi) {
+        return bad(
+            "design_wavelength_um",
+            w,
+            "the design wavelength must lie in 0.36-0.83 um",
+        );
+    }
+    if let Some(p) = lens.entrance_pupil
+        && !(p.diameter_mm.is_finite() && p.diameter_mm > 0.0 && p.stop_semi_aperture_mm.is_finite())
+    {
+        return bad(
+            "entrance_pupil diameter_mm",
+            p.diameter_mm,
+            "the entrance pupil must be finite and above 0",
+        );
+    }
+    Ok(())
 }
 
 fn check_stop(lens: &Lens) -> Result<(), LensError> {
@@ -96,10 +182,12 @@ fn conic_limit_mm(s: &Surface) -> Option<f64> {
 }
 
 fn check_media(lens: &Lens) -> Result<(), LensError> {
+    let (lo, hi) = VISIBLE_RANGE_UM;
     for (i, s) in lens.surfaces.iter().enumerate() {
-        for wavelength_um in CHECK_WAVELENGTHS_UM {
+        for k in 0..=INDEX_CHECK_STEPS {
+            let wavelength_um = lo + (hi - lo) * k as f64 / INDEX_CHECK_STEPS as f64;
             let index = s.medium.index_at(wavelength_um);
-            if index.is_nan() || index < 1.0 {
+            if !index.is_finite() || index < 1.0 {
                 return Err(LensError::IndexBelowOne {
                     surface: i + 1,
                     medium: s.medium.label(),

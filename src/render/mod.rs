@@ -5,6 +5,7 @@ pub mod camera;
 pub mod film;
 pub mod gpu;
 pub mod integrator;
+pub mod limits;
 pub mod pick;
 pub mod renderer;
 pub mod sampling;
