@@ -436,7 +436,7 @@ fn save_writes_the_opened_ron_file_and_remembers_it() {
     let dir = std::env::temp_dir().join(format!("lensbench-app-save-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("mine.ron");
-    std::fs::write(&path, lensbench::io::ron_lens::write_ron_lens(&default_lens())).unwrap();
+    std::fs::write(&path, lensbench::io::ron_lens::write_ron_lens(&default_lens()).unwrap()).unwrap();
     let mut harness = app();
     harness.state_mut().open_path(&path);
     harness.run_steps(2);

@@ -488,7 +488,7 @@ fn impossible_lens_settings_are_refused_naming_the_setting() {
         let mut lens = lensbench::io::library::default_lens();
         change(&mut lens);
         let path = dir.join(format!("{name}.ron"));
-        std::fs::write(&path, lensbench::io::ron_lens::write_ron_lens(&lens)).unwrap();
+        std::fs::write(&path, lensbench::io::ron_lens::write_ron_lens(&lens).unwrap()).unwrap();
         for command in [
             vec!["analyze", path.to_str().unwrap()],
             vec![

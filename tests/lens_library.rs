@@ -10,10 +10,10 @@ use std::path::Path;
 fn every_shipped_lens_loads_and_round_trips() {
     for shipped in &SHIPPED {
         let lens = shipped.load().unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
-        let text = write_ron_lens(&lens);
+        let text = write_ron_lens(&lens).unwrap();
         let again = parse_ron_lens(&text, Path::new("again.ron")).unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
         assert_eq!(again, lens, "{} does not round-trip", shipped.id);
-        assert_eq!(write_ron_lens(&again), text);
+        assert_eq!(write_ron_lens(&again).unwrap(), text);
     }
 }
 

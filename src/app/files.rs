@@ -8,7 +8,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::io::GlassCatalog;
-use crate::io::image_io::write_atomically;
+use crate::io::atomic::write_atomically;
 use crate::io::ron_lens::write_ron_lens;
 use crate::optics::Lens;
 
@@ -67,7 +67,9 @@ pub fn saves_in_place(path: &Path) -> bool {
 /// Writes `lens` as RON to `path` atomically (a failed write leaves the
 /// old file as it was).
 pub fn save_lens(lens: &Lens, path: &Path) -> Result<(), String> {
-    write_atomically(path, write_ron_lens(lens).as_bytes()).map_err(|e| e.to_string())
+    let text =
+        write_ron_lens(lens).map_err(|e| format!("{}: the lens could not be written as RON: {e}", path.display()))?;
+    write_atomically(path, text.as_bytes()).map_err(|e| e.to_string())
 }
 
 /// The open dialog for lens files.

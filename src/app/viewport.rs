@@ -85,9 +85,9 @@ impl Viewport {
         });
         if self.render_state.is_some() {
             let w = ui.available_width() * ui.ctx().pixels_per_point();
-            let px = (w.round() as usize).clamp(16, super::render_worker::MAX_VIEWPORT_PX);
-            let h = (px as f64 * film.height_mm / film.width_mm).round() as usize;
-            action.size_px = Some([px, h.clamp(1, super::render_worker::MAX_VIEWPORT_PX)]);
+            // Never more than the GPU (and egui) can hold as one texture.
+            let max_side = ui.ctx().input(|i| i.max_texture_side);
+            action.size_px = Some(viewport_px(w, film.height_mm / film.width_mm, max_side));
         }
         match frame {
             Some(f) if f.error.is_some() => {
@@ -301,4 +301,36 @@ fn film_controls(ui: &mut Ui, film: FilmSize) -> Option<FilmSize> {
             }
         });
     chosen
+}
+
+/// The viewport's render size for a panel `width_px` wide and a film of
+/// `aspect` (height over width): at most `max_side` (and
+/// `MAX_VIEWPORT_PX`) a side, shrunk as a whole so the film's shape holds.
+pub fn viewport_px(width_px: f32, aspect: f64, max_side: usize) -> [usize; 2] {
+    let max_side = max_side.clamp(16, super::render_worker::MAX_VIEWPORT_PX) as f64;
+    let aspect = if aspect.is_finite() && aspect > 0.0 {
+        aspect
+    } else {
+        1.0
+    };
+    let mut w = f64::from(width_px).max(16.0).min(max_side);
+    if w * aspect > max_side {
+        w = max_side / aspect;
+    }
+    let h = (w * aspect).round().clamp(1.0, max_side);
+    [(w.round() as usize).max(16), h as usize]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::viewport_px;
+
+    #[test]
+    fn the_viewport_never_asks_for_a_texture_the_gpu_cannot_hold() {
+        assert_eq!(viewport_px(960.0, 2.0 / 3.0, 8192), [960, 640]);
+        assert_eq!(viewport_px(12000.0, 2.0 / 3.0, 8192), [8192, 5461]);
+        // A tall film on a small limit keeps its shape.
+        assert_eq!(viewport_px(3000.0, 2.0, 2048), [1024, 2048]);
+        assert_eq!(viewport_px(f32::NAN, 1.0, 2048), [16, 16]);
+    }
 }

@@ -49,6 +49,15 @@ pub enum FileError {
         /// The file.
         path: PathBuf,
     },
+    /// The file breaks a rule on what is read (a path outside the scene's
+    /// folder, a device instead of a file, an image too large).
+    #[error("{path}: {reason}")]
+    Refused {
+        /// The file (as named where it was referred to).
+        path: PathBuf,
+        /// The rule it breaks.
+        reason: String,
+    },
     /// A glass named in a lens file is in no catalog.
     #[error("{path}: surface {surface}: glass {glass:?} is not in {where_}")]
     UnknownGlass {
@@ -64,6 +73,14 @@ pub enum FileError {
 }
 
 impl FileError {
+    /// `path` refused for `reason`.
+    pub fn refused(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
+        Self::Refused {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+
     /// A parse error at `line` of `path`.
     pub fn parse(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {
         Self::Parse {

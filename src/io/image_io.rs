@@ -1,11 +1,12 @@
 //! Frames out (PNG, EXR) and textures in (PNG, JPEG, EXR).
 //!
-//! Frames are written atomically: to a temporary file beside the target,
+//! Frames are written atomically (see `io::atomic`): to a temporary file beside the target,
 //! then renamed over it, so a failed write (a full disk, a missing folder)
 //! leaves no partial file and the old one, if any, untouched.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use super::atomic::write_atomically;
 
 use super::error::FileError;
 use crate::render::film::{LinearImage, srgb_encode, tone_map};
@@ -74,54 +75,88 @@ pub fn write_frame(path: &Path, image: &LinearImage, exposure: f64) -> Result<()
     write_atomically(path, &bytes)
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over
-/// `path`; on any failure the temporary file is removed.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
+/// The largest texture file read, bytes.
+pub const MAX_TEXTURE_FILE_BYTES: u64 = 512 << 20;
+/// The longest texture side, pixels.
+pub const MAX_TEXTURE_SIDE_PX: u32 = 16384;
+/// The most texels in one texture (64 Mpx: a 45 Mpx photo fits; each
+/// texel is three f32 in memory, so 768 MiB at most).
+pub const MAX_TEXTURE_PIXELS: u64 = 64 << 20;
+
+/// Reads a PNG, JPEG or EXR file as a linear-RGB texture (8-bit images are
+/// sRGB-decoded). Only a regular file (a symlink to one counts) of at most
+/// [`MAX_TEXTURE_FILE_BYTES`] is read, and its size in pixels is checked
+/// before it is decoded.
+pub fn load_texture(path: &Path) -> Result<ImageTexture, FileError> {
     let io = |source| FileError::Io {
         path: path.to_owned(),
         source,
     };
-    let temp = temp_path(path);
-    let result = (|| {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temp, path)
-    })();
-    if result.is_err() {
-        std::fs::remove_file(&temp).ok();
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(FileError::refused(path, "only a regular file is read as an image"));
     }
-    result.map_err(io)
-}
-
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or_else(|| "frame".into(), |n| n.to_string_lossy().into_owned());
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
-/// Reads a PNG, JPEG or EXR file as a linear-RGB texture (8-bit images are
-/// sRGB-decoded).
-pub fn load_texture(path: &Path) -> Result<ImageTexture, FileError> {
-    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    if meta.len() > MAX_TEXTURE_FILE_BYTES {
+        return Err(FileError::refused(
+            path,
+            format!(
+                "the file is {} MiB; an image may be at most {} MiB",
+                meta.len() >> 20,
+                MAX_TEXTURE_FILE_BYTES >> 20
+            ),
+        ));
+    }
+    // Read at most one byte past the limit: the file may grow after the
+    // check above.
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(std::fs::File::open(path).map_err(io)?, MAX_TEXTURE_FILE_BYTES + 1),
+        &mut bytes,
+    )
+    .map_err(io)?;
+    if bytes.len() as u64 > MAX_TEXTURE_FILE_BYTES {
+        return Err(FileError::refused(
+            path,
+            "the file grew past the image size limit while read",
+        ));
+    }
     decode_texture(&bytes, path)
 }
 
 /// Decodes image bytes; `path` names them in errors and picks nothing: the
-/// format is sniffed from the content.
+/// format is sniffed from the content. The size in the header is checked
+/// against [`MAX_TEXTURE_SIDE_PX`] and [`MAX_TEXTURE_PIXELS`] before any
+/// pixel is decoded; non-finite texels (an EXR can hold them) are refused
+/// and negative ones (from colour transforms) clipped to 0.
 pub fn decode_texture(bytes: &[u8], path: &Path) -> Result<ImageTexture, FileError> {
-    let img =
-        image::load_from_memory(bytes).map_err(|e| FileError::parse(path, 0, format!("not a readable image: {e}")))?;
+    let unreadable = |e: image::ImageError| FileError::parse(path, 0, format!("not a readable image: {e}"));
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| unreadable(image::ImageError::IoError(e)))
+    };
+    let (w, h) = reader()?.into_dimensions().map_err(unreadable)?;
+    check_texture_size(path, w, h)?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_TEXTURE_SIDE_PX);
+    limits.max_image_height = Some(MAX_TEXTURE_SIDE_PX);
+    limits.max_alloc = Some(MAX_TEXTURE_PIXELS * 16);
+    let mut decoder = reader()?;
+    decoder.limits(limits);
+    let img = decoder.decode().map_err(unreadable)?;
     let linear = matches!(
         img,
         image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
     );
     let rgb = img.to_rgb32f();
-    let decode = |v: f32| if linear { v } else { srgb_decode(v) };
+    let bad = rgb.pixels().filter(|p| p.0.iter().any(|v| !v.is_finite())).count();
+    if bad > 0 {
+        return Err(FileError::refused(
+            path,
+            format!("{bad} pixels are not finite numbers (NaN or infinity)"),
+        ));
+    }
+    let decode = |v: f32| if linear { v.max(0.0) } else { srgb_decode(v) };
     Ok(ImageTexture {
         width: rgb.width() as usize,
         height: rgb.height() as usize,
@@ -130,6 +165,20 @@ pub fn decode_texture(bytes: &[u8], path: &Path) -> Result<ImageTexture, FileErr
             .map(|p| [decode(p[0]), decode(p[1]), decode(p[2])])
             .collect(),
     })
+}
+
+fn check_texture_size(path: &Path, w: u32, h: u32) -> Result<(), FileError> {
+    let side_ok = (1..=MAX_TEXTURE_SIDE_PX).contains(&w) && (1..=MAX_TEXTURE_SIDE_PX).contains(&h);
+    if !side_ok || u64::from(w) * u64::from(h) > MAX_TEXTURE_PIXELS {
+        return Err(FileError::refused(
+            path,
+            format!(
+                "the image is {w} x {h} pixels; an image may be at most {MAX_TEXTURE_SIDE_PX} a side and {} Mpx",
+                MAX_TEXTURE_PIXELS >> 20
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn srgb_decode(v: f32) -> f32 {
@@ -195,5 +244,37 @@ mod tests {
                 .to_string()
                 .contains("x.png")
         );
+    }
+
+    fn png_bytes(w: u32, h: u32) -> Vec<u8> {
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        image::GrayImage::new(w, h)
+            .write_to(&mut bytes, image::ImageFormat::Png)
+            .unwrap();
+        bytes.into_inner()
+    }
+
+    #[test]
+    fn textures_too_large_or_not_finite_are_refused_before_use() {
+        let err = decode_texture(&png_bytes(MAX_TEXTURE_SIDE_PX + 1, 1), Path::new("wide.png")).unwrap_err();
+        assert!(matches!(err, FileError::Refused { .. }), "{err}");
+        assert!(
+            err.to_string().contains("wide.png: the image is 16385 x 1 pixels"),
+            "{err}"
+        );
+        let err = check_texture_size(Path::new("big.png"), 16384, 4097).unwrap_err();
+        assert!(err.to_string().contains("64 Mpx"), "{err}");
+        assert!(
+            check_texture_size(Path::new("ok.png"), 8256, 5504).is_ok(),
+            "a 45 Mpx photo"
+        );
+        assert!(decode_texture(&png_bytes(3, 2), Path::new("small.png")).is_ok());
+        let mut nan = image::Rgb32FImage::new(2, 2);
+        nan.put_pixel(1, 0, image::Rgb([f32::NAN, 0.0, 0.0]));
+        nan.put_pixel(0, 1, image::Rgb([-0.5, 1.0, f32::INFINITY]));
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        nan.write_to(&mut bytes, image::ImageFormat::OpenExr).unwrap();
+        let err = decode_texture(bytes.get_ref(), Path::new("nan.exr")).unwrap_err();
+        assert!(err.to_string().contains("2 pixels are not finite"), "{err}");
     }
 }

@@ -2,6 +2,7 @@
 //! `.dat`), glass catalogs, and the embedded lens library.
 
 pub mod agf;
+pub mod atomic;
 pub mod catalog;
 pub mod dat;
 pub mod error;
@@ -85,7 +86,8 @@ pub fn lens_text_for(lens: &Lens, path: &Path) -> Result<String, FileError> {
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("ron") => Ok(ron_lens::write_ron_lens(lens)),
+        Some("ron") => ron_lens::write_ron_lens(lens)
+            .map_err(|e| FileError::parse(path, 0, format!("the lens could not be written as RON: {e}"))),
         Some("zmx") => Ok(zmx::write_zmx(lens)),
         Some("dat") => dat::write_dat(lens, lens.design_wavelength_um).map_err(|m| FileError::parse(path, 0, m)),
         _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
@@ -96,7 +98,7 @@ pub fn lens_text_for(lens: &Lens, path: &Path) -> Result<String, FileError> {
 /// a failed write leaves any old file as it was.
 pub fn save_lens(lens: &Lens, path: &Path) -> Result<(), FileError> {
     let text = lens_text_for(lens, path)?;
-    image_io::write_atomically(path, text.as_bytes())
+    atomic::write_atomically(path, text.as_bytes())
 }
 
 #[cfg(test)]

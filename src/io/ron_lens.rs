@@ -192,13 +192,14 @@ pub fn parse_ron_lens_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Res
 }
 
 /// Writes `lens` as RON text.
-#[must_use]
-pub fn write_ron_lens(lens: &Lens) -> String {
+///
+/// # Errors
+/// The serializer's error, should it fail: never an empty text, which
+/// saved over a file would lose it.
+pub fn write_ron_lens(lens: &Lens) -> Result<String, ron::Error> {
     let pretty = ron::ser::PrettyConfig::new().depth_limit(3).struct_names(false);
     let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    options
-        .to_string_pretty(&doc_from_lens(lens), pretty)
-        .unwrap_or_default()
+    options.to_string_pretty(&doc_from_lens(lens), pretty)
 }
 
 fn lens_from_doc(doc: &LensDoc, path: &Path, catalog: &GlassCatalog) -> Result<Lens, FileError> {
@@ -381,9 +382,9 @@ mod tests {
         );
         lens.surfaces[2].asphere = [0.0; ASPHERE_TERMS];
         lens.surfaces[0].radius_mm = 29.475;
-        let text = write_ron_lens(&lens);
+        let text = write_ron_lens(&lens).unwrap();
         let again = parse_ron_lens(&text, Path::new("l.ron")).unwrap();
-        assert_eq!(write_ron_lens(&again), text);
+        assert_eq!(write_ron_lens(&again).unwrap(), text);
         assert_eq!(again.surfaces, lens.surfaces);
         assert_eq!(again.focus_distance_m, lens.focus_distance_m);
     }

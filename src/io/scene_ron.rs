@@ -1,6 +1,9 @@
 //! Scene files (RON, version 1): shapes, materials, textures, environment,
 //! in metres in the camera's space (+z forward, +y up, +x right, the first
-//! lens vertex at the origin). Image paths are relative to the scene file.
+//! lens vertex at the origin). Image paths are relative to the scene file
+//! and must stay inside its folder; every number is checked (finite,
+//! colours not negative, sizes positive) so a scene cannot put NaN in a
+//! frame.
 //!
 //! ```ron
 //! (
@@ -92,7 +95,13 @@ pub fn load_scene(path: &Path) -> Result<Scene, FileError> {
     parse_scene(&text, path)
 }
 
-/// Parses scene text; `path` names it in errors and anchors image paths.
+/// The most objects a scene file may hold.
+pub const MAX_SCENE_OBJECTS: usize = 100_000;
+/// The farthest coordinate, and the largest size, in a scene, metres.
+pub const MAX_SCENE_EXTENT_M: f64 = 1e6;
+
+/// Parses scene text; `path` names it in errors and anchors image paths,
+/// which must stay inside the scene file's folder.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
     let doc: SceneDoc =
         ron::from_str(text).map_err(|e| FileError::parse(path, e.span.start.line, e.code.to_string()))?;
@@ -106,61 +115,26 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
             ),
         ));
     }
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let texture = |t: TextureDoc| -> Result<Texture, FileError> {
-        Ok(match t {
-            TextureDoc::Constant(c) => Texture::Constant(v3(c)),
-            TextureDoc::Checker { a, b, squares } => Texture::Checker {
-                a: v3(a),
-                b: v3(b),
-                squares,
-            },
-            TextureDoc::Chart => Texture::Chart,
-            TextureDoc::Image(p) => Texture::Image(Arc::new(load_texture(&dir.join(p))?)),
-        })
-    };
+    if doc.objects.len() > MAX_SCENE_OBJECTS {
+        return Err(FileError::parse(
+            path,
+            0,
+            format!(
+                "{} objects; a scene may hold at most {MAX_SCENE_OBJECTS}",
+                doc.objects.len()
+            ),
+        ));
+    }
+    let reader = SceneReader { path };
     let mut objects = Vec::with_capacity(doc.objects.len());
     for (i, o) in doc.objects.into_iter().enumerate() {
-        let bad = |what: &str| FileError::parse(path, 0, format!("object {}: {what}", i + 1));
-        let shape = match o.shape {
-            ShapeDoc::Sphere { center, radius } if radius > 0.0 && radius.is_finite() => Shape::Sphere {
-                center: v3(center),
-                radius,
-            },
-            ShapeDoc::Sphere { .. } => return Err(bad("a sphere's radius must be a positive number")),
-            ShapeDoc::Plane { point, normal } if v3(normal).length() > 0.0 => Shape::Plane {
-                point: v3(point),
-                normal: v3(normal).normalize(),
-            },
-            ShapeDoc::Plane { .. } => return Err(bad("a plane's normal must not be zero")),
-            ShapeDoc::Rect { center, u, v } if v3(u).cross(v3(v)).length() > 0.0 => Shape::Rect {
-                center: v3(center),
-                u: v3(u),
-                v: v3(v),
-            },
-            ShapeDoc::Rect { .. } => return Err(bad("a rectangle's u and v must span an area")),
-        };
-        let material = match o.material {
-            MaterialDoc::Diffuse(t) => Material::Diffuse(texture(t)?),
-            MaterialDoc::Emissive { texture: t, strength } => Material::Emissive {
-                texture: texture(t)?,
-                strength,
-            },
-            MaterialDoc::Mirror(tint) => Material::Mirror(v3(tint)),
-        };
-        objects.push(Object { shape, material });
+        let what = format!("object {}", i + 1);
+        objects.push(Object {
+            shape: reader.shape(o.shape, &what)?,
+            material: reader.material(o.material, &what)?,
+        });
     }
-    let environment = match doc.environment {
-        EnvironmentDoc::Constant(c) => Environment::Constant(v3(c)),
-        EnvironmentDoc::Gradient { horizon, zenith } => Environment::Gradient {
-            horizon: v3(horizon),
-            zenith: v3(zenith),
-        },
-        EnvironmentDoc::Image { path: p, strength } => Environment::Image {
-            texture: Texture::Image(Arc::new(load_texture(&dir.join(p))?)),
-            strength,
-        },
-    };
+    let environment = reader.environment(doc.environment)?;
     let name = if doc.name.is_empty() {
         path.file_stem()
             .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
@@ -172,6 +146,167 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
         objects,
         environment,
     })
+}
+
+/// Turns the parsed document into a scene, checking every number.
+struct SceneReader<'a> {
+    /// The scene file.
+    path: &'a Path,
+}
+
+impl SceneReader<'_> {
+    fn bad(&self, what: &str, reason: &str) -> FileError {
+        FileError::parse(self.path, 0, format!("{what}: {reason}"))
+    }
+
+    /// A point or vector: finite and within [`MAX_SCENE_EXTENT_M`].
+    fn point(&self, v: V3, what: &str) -> Result<DVec3, FileError> {
+        let p = v3(v);
+        if !p.is_finite() || p.abs().max_element() > MAX_SCENE_EXTENT_M {
+            return Err(self.bad(
+                what,
+                &format!("coordinates must be finite and within {MAX_SCENE_EXTENT_M} m"),
+            ));
+        }
+        Ok(p)
+    }
+
+    /// A colour or tint: finite and not negative.
+    fn colour(&self, v: V3, what: &str) -> Result<DVec3, FileError> {
+        let c = v3(v);
+        if !c.is_finite() || c.min_element() < 0.0 {
+            return Err(self.bad(what, "colour components must be finite and not negative"));
+        }
+        Ok(c)
+    }
+
+    /// A light strength: finite and not negative.
+    fn strength(&self, s: f64, what: &str) -> Result<f64, FileError> {
+        if !(s.is_finite() && s >= 0.0) {
+            return Err(self.bad(what, "the strength must be a finite number, 0 or more"));
+        }
+        Ok(s)
+    }
+
+    fn shape(&self, shape: ShapeDoc, what: &str) -> Result<Shape, FileError> {
+        Ok(match shape {
+            ShapeDoc::Sphere { center, radius } => {
+                if !(radius > 0.0 && radius <= MAX_SCENE_EXTENT_M) {
+                    return Err(self.bad(what, "a sphere's radius must be a positive number"));
+                }
+                Shape::Sphere {
+                    center: self.point(center, what)?,
+                    radius,
+                }
+            }
+            ShapeDoc::Plane { point, normal } => {
+                let normal = self.point(normal, what)?;
+                if normal.length() == 0.0 {
+                    return Err(self.bad(what, "a plane's normal must not be zero"));
+                }
+                Shape::Plane {
+                    point: self.point(point, what)?,
+                    normal: normal.normalize(),
+                }
+            }
+            ShapeDoc::Rect { center, u, v } => {
+                let (u, v) = (self.point(u, what)?, self.point(v, what)?);
+                if u.cross(v).length() == 0.0 {
+                    return Err(self.bad(what, "a rectangle's u and v must span an area"));
+                }
+                Shape::Rect {
+                    center: self.point(center, what)?,
+                    u,
+                    v,
+                }
+            }
+        })
+    }
+
+    fn material(&self, material: MaterialDoc, what: &str) -> Result<Material, FileError> {
+        Ok(match material {
+            MaterialDoc::Diffuse(t) => Material::Diffuse(self.texture(t, what)?),
+            MaterialDoc::Emissive { texture, strength } => Material::Emissive {
+                texture: self.texture(texture, what)?,
+                strength: self.strength(strength, what)?,
+            },
+            MaterialDoc::Mirror(tint) => Material::Mirror(self.colour(tint, what)?),
+        })
+    }
+
+    fn texture(&self, texture: TextureDoc, what: &str) -> Result<Texture, FileError> {
+        Ok(match texture {
+            TextureDoc::Constant(c) => Texture::Constant(self.colour(c, what)?),
+            TextureDoc::Checker { a, b, squares } => {
+                if !(squares > 0.0 && squares <= 1e4) {
+                    return Err(self.bad(what, "a checker's squares must be above 0 and at most 10000"));
+                }
+                Texture::Checker {
+                    a: self.colour(a, what)?,
+                    b: self.colour(b, what)?,
+                    squares,
+                }
+            }
+            TextureDoc::Chart => Texture::Chart,
+            TextureDoc::Image(p) => Texture::Image(Arc::new(load_texture(&self.image_path(&p)?)?)),
+        })
+    }
+
+    fn environment(&self, environment: EnvironmentDoc) -> Result<Environment, FileError> {
+        let what = "environment";
+        Ok(match environment {
+            EnvironmentDoc::Constant(c) => Environment::Constant(self.colour(c, what)?),
+            EnvironmentDoc::Gradient { horizon, zenith } => Environment::Gradient {
+                horizon: self.colour(horizon, what)?,
+                zenith: self.colour(zenith, what)?,
+            },
+            EnvironmentDoc::Image { path: p, strength } => Environment::Image {
+                texture: Texture::Image(Arc::new(load_texture(&self.image_path(&p)?)?)),
+                strength: self.strength(strength, what)?,
+            },
+        })
+    }
+
+    /// An image named in the scene: relative to the scene file's folder and
+    /// inside it (no absolute path, no `..`, no symbolic link leading out),
+    /// because a scene file may come from anyone and must not make the
+    /// program read other files.
+    fn image_path(&self, name: &str) -> Result<std::path::PathBuf, FileError> {
+        use std::path::Component;
+        let refuse = |reason: &str| FileError::refused(self.path, format!("image {name:?}: {reason}"));
+        let relative = Path::new(name);
+        if name.is_empty() {
+            return Err(refuse("the path is empty"));
+        }
+        if relative.is_absolute() || relative.has_root() {
+            return Err(refuse("an image path must be relative to the scene file's folder"));
+        }
+        if relative
+            .components()
+            .any(|c| matches!(c, Component::ParentDir | Component::Prefix(_)))
+        {
+            return Err(refuse(
+                "an image path must stay inside the scene file's folder (no \"..\")",
+            ));
+        }
+        let dir = match self.path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let joined = dir.join(relative);
+        let io = |p: &Path| {
+            let p = p.to_owned();
+            move |source| FileError::Io { path: p, source }
+        };
+        let inside = joined.canonicalize().map_err(io(&joined))?;
+        let folder = dir.canonicalize().map_err(io(dir))?;
+        if !inside.starts_with(&folder) {
+            return Err(refuse(
+                "the path leads outside the scene file's folder (a symbolic link)",
+            ));
+        }
+        Ok(joined)
+    }
 }
 
 #[cfg(test)]
@@ -214,5 +349,91 @@ mod tests {
         );
         check(&SCENE.replace("Chart", "Image(\"missing.png\")"), "missing.png");
         check("(version: 1,\n environment: Sky)", "s.ron:2:");
+    }
+
+    fn scene_with_image(image: &str) -> String {
+        SCENE.replace("Chart", &format!("Image({image:?})"))
+    }
+
+    /// A folder with a scene beside a small PNG, and a PNG outside it.
+    fn folder(tag: &str) -> std::path::PathBuf {
+        let root = std::env::temp_dir().join(format!("lensbench-scene-{tag}-{}", std::process::id()));
+        std::fs::remove_dir_all(&root).ok();
+        std::fs::create_dir_all(root.join("scene/tex")).unwrap();
+        let png = image::RgbImage::from_pixel(4, 2, image::Rgb([200, 100, 50]));
+        png.save(root.join("scene/tex/ok.png")).unwrap();
+        png.save(root.join("outside.png")).unwrap();
+        root
+    }
+
+    #[test]
+    fn images_must_stay_inside_the_scene_folder() {
+        let root = folder("paths");
+        let scene = root.join("scene/s.ron");
+        let load = |image: &str| parse_scene(&scene_with_image(image), &scene);
+        let s = load("tex/ok.png").expect("an image beside the scene loads");
+        assert!(matches!(&s.objects[1].material, Material::Diffuse(Texture::Image(t)) if t.width == 4));
+        let refused = |image: &str, why: &str| {
+            let err = load(image).unwrap_err();
+            assert!(matches!(err, FileError::Refused { .. }), "{image}: {err}");
+            let text = err.to_string();
+            assert!(text.contains(&format!("{image:?}")) && text.contains(why), "{text}");
+            assert!(text.contains("s.ron"), "{text}");
+        };
+        refused("../outside.png", "no \"..\"");
+        refused("tex/../../outside.png", "no \"..\"");
+        refused(root.join("outside.png").to_str().unwrap(), "relative");
+        refused("", "empty");
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink(root.join("outside.png"), root.join("scene/link.png")).unwrap();
+            refused("link.png", "outside the scene file's folder");
+            std::os::unix::fs::symlink("/dev/zero", root.join("scene/zero.png")).unwrap();
+            refused("zero.png", "outside the scene file's folder");
+            let fifo = root.join("scene/pipe.png");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if made.is_ok_and(|s| s.success()) {
+                // Opening a FIFO would block for ever; it is refused unread.
+                let err = load("pipe.png").unwrap_err();
+                assert!(matches!(err, FileError::Refused { .. }), "{err}");
+                assert!(err.to_string().contains("pipe.png: only a regular file"), "{err}");
+            }
+        }
+        std::fs::remove_dir_all(&root).ok();
+    }
+
+    #[test]
+    fn numbers_that_would_put_nan_in_a_frame_are_refused() {
+        let check = |from: &str, to: &str, expected: &str| {
+            let text = SCENE.replace(from, to);
+            assert_ne!(text, SCENE, "{from} is in the scene");
+            let err = parse_scene(&text, Path::new("s.ron")).unwrap_err().to_string();
+            assert!(err.contains(expected), "{err:?} should contain {expected:?}");
+        };
+        check(
+            "center: (0.0, 0.0, 3.0)",
+            "center: (NaN, 0.0, 3.0)",
+            "object 1: coordinates",
+        );
+        check(
+            "center: (0.0, 0.0, 3.0)",
+            "center: (0.0, 0.0, 1e300)",
+            "object 1: coordinates",
+        );
+        check("(0.8, 0.2, 0.1)", "(0.8, -0.2, 0.1)", "object 1: colour");
+        check("Mirror((0.9, 0.9, 0.9))", "Mirror((inf, 0.9, 0.9))", "object 3: colour");
+        check("strength: 50.0", "strength: -5.0", "object 4: the strength");
+        check("strength: 50.0", "strength: NaN", "object 4: the strength");
+        check("radius: 0.5", "radius: NaN", "object 1: a sphere's radius");
+        check(
+            "horizon: (0.9, 0.9, 0.95)",
+            "horizon: (0.9, NaN, 0.95)",
+            "environment: colour",
+        );
+        check(
+            "u: (2.0, 0.0, 0.0)",
+            "u: (0.0, 3.0, 0.0)",
+            "object 2: a rectangle's u and v",
+        );
     }
 }
