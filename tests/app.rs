@@ -270,6 +270,144 @@ fn opening_a_file_over_unsaved_changes_asks_first() {
     assert!(harness.query_by_label_contains("no-such-lens.ron").is_some());
 }
 
+#[test]
+fn a_panic_in_either_worker_is_shown_and_the_next_edit_recovers() {
+    let mut harness = app();
+    wait(&mut harness, |a| {
+        a.analysis().is_some() && a.frame().is_some_and(|f| f.spp > 0 && f.error.is_none())
+    });
+    // The render is refining: its next pass panics.
+    harness.state().inject_worker_panics(0, 1);
+    wait(&mut harness, |a| a.frame().is_some_and(|f| f.error.is_some()));
+    let error = harness.state().frame().unwrap().error.clone().unwrap();
+    assert!(error.starts_with("render failed: injected fault"), "{error}");
+    assert!(
+        harness.query_by_label_contains("render failed").is_some(),
+        "shown in the viewport"
+    );
+    // The next edit's analysis panics; the render comes back.
+    harness.state().inject_worker_panics(1, 0);
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| {
+        a.analysis_error().is_some()
+            && a.frame()
+                .is_some_and(|f| f.revision == revision && f.spp > 0 && f.error.is_none())
+    });
+    let error = harness.state().analysis_error().unwrap().to_owned();
+    assert!(error.starts_with("analysis failed: injected fault"), "{error}");
+    assert!(
+        harness.query_by_label_contains("analysis failed").is_some(),
+        "shown in the panel"
+    );
+    assert!(harness.state().document().dirty(), "the edit is kept");
+    // And the edit after that is analysed again.
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| {
+        a.analysis_error().is_none() && a.analysis().is_some_and(|x| x.revision == revision)
+    });
+    assert!(harness.query_by_label_contains("analysis failed").is_none());
+}
+
+#[test]
+fn the_lens_menu_asks_before_discarding_and_undo_stays_in_the_document() {
+    let dir = std::env::temp_dir().join(format!("lensbench-app-undo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b) = (dir.join("a.ron"), dir.join("b.ron"));
+    let mut lens_b = default_lens();
+    lens_b.name = "Lens B".into();
+    lens_b.surfaces[0].radius_mm = 31.0;
+    std::fs::write(&a, lensbench::io::ron_lens::write_ron_lens(&default_lens()).unwrap()).unwrap();
+    std::fs::write(&b, lensbench::io::ron_lens::write_ron_lens(&lens_b).unwrap()).unwrap();
+    let mut harness = app();
+    harness.state_mut().open_path(&a);
+    harness.state_mut().open_path(&b);
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.name, "Lens B");
+    // Undo in B does not bring A back, so Save cannot write A over B.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.name, "Lens B");
+    harness.state_mut().save();
+    harness.run_steps(1);
+    let saved = lensbench::io::load_lens(&b).unwrap();
+    assert_eq!(saved.name, "Lens B");
+    assert_eq!(saved.surfaces[0].radius_mm, 31.0);
+    // With unsaved changes the Lens menu asks first.
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    assert!(harness.state().document().dirty());
+    harness.get_by_label("Lens").click();
+    harness.run_steps(3);
+    harness.get_by_label_contains("tessar-100mm").click();
+    harness.run_steps(2);
+    // The menu closes first, then the question opens.
+    harness.run_steps(3);
+    assert!(harness.query_by_label_contains("unsaved changes").is_some(), "it asks");
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().document().state().lens.name,
+        "Lens B",
+        "cancel keeps it"
+    );
+    assert!(harness.state().document().dirty(), "and its changes");
+    harness.get_by_label("Lens").click();
+    harness.run_steps(3);
+    harness.get_by_label_contains("tessar-100mm").click();
+    harness.run_steps(5);
+    harness.get_by_label("Discard").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().lens.name, "Tessar 100mm");
+    assert!(!harness.state().document().dirty());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn quitting_with_unsaved_changes_asks_and_cancel_keeps_the_window() {
+    let close = |harness: &mut Harness<'_, LensbenchApp>| {
+        harness
+            .input_mut()
+            .viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .events
+            .push(egui::ViewportEvent::Close);
+        harness.step();
+        harness.output().viewport_output[&egui::ViewportId::ROOT]
+            .commands
+            .clone()
+    };
+    let mut harness = app();
+    harness.run_steps(2);
+    // Nothing to lose: the window closes.
+    let commands = close(&mut harness);
+    assert!(!commands.contains(&egui::ViewportCommand::CancelClose), "{commands:?}");
+    harness.run_steps(2);
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    let commands = close(&mut harness);
+    assert!(commands.contains(&egui::ViewportCommand::CancelClose), "{commands:?}");
+    harness.run_steps(2);
+    assert!(harness.query_by_label_contains("unsaved changes").is_some(), "it asks");
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+    assert!(harness.query_by_label_contains("unsaved changes").is_none());
+    assert!(harness.state().document().dirty(), "the changes are kept");
+    // Asked again, Discard closes.
+    close(&mut harness);
+    harness.run_steps(2);
+    harness.get_by_label("Discard").click();
+    harness.step();
+    let commands = harness.output().viewport_output[&egui::ViewportId::ROOT]
+        .commands
+        .clone();
+    assert!(commands.contains(&egui::ViewportCommand::Close), "{commands:?}");
+}
+
 /// Types `text` into the `nth` numeric cell of the table (row by row:
 /// radius, thickness, semi-aperture, conic) and presses Enter.
 fn type_into_cell(harness: &mut Harness<'_, LensbenchApp>, nth: usize, text: &str) {

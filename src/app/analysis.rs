@@ -21,6 +21,7 @@ use crate::optics::trace::{Outcome, Ray, TraceOptions, TraceSystem};
 use crate::optics::{FirstOrder, Lens, LensError};
 
 use super::document::ViewSettings;
+use super::faults::{FaultInjector, caught};
 
 /// A request: the newest document state.
 #[derive(Clone, Debug)]
@@ -289,10 +290,24 @@ fn drawn_ray(system: &TraceSystem, ray: Ray, film_z_mm: f64, field: usize, wavel
 }
 
 /// The worker thread: takes requests, drops all but the newest, computes,
-/// sends results and pokes the UI.
+/// sends results and pokes the UI. A panic while computing is caught and
+/// sent as that request's error ("analysis failed: ..."); the thread goes
+/// on with the next request.
 pub struct AnalysisWorker {
     requests: Sender<ComputeRequest>,
     results: Receiver<(u64, Result<Analysis, String>)>,
+    faults: FaultInjector,
+}
+
+/// A computation's outcome, a caught panic folded into its error.
+fn guarded<T>(faults: &FaultInjector, work: impl FnOnce() -> Result<T, LensError>) -> Result<T, String> {
+    match caught(|| {
+        faults.check("analysis");
+        work()
+    }) {
+        Ok(result) => result.map_err(|e| e.to_string()),
+        Err(panic) => Err(format!("analysis failed: {panic}")),
+    }
 }
 
 impl AnalysisWorker {
@@ -308,6 +323,8 @@ impl AnalysisWorker {
     pub fn start_with_gate(gate: Option<Arc<AtomicU64>>, wake: impl Fn() + Send + 'static) -> Self {
         let (requests, inbox) = channel::<ComputeRequest>();
         let (outbox, results) = channel();
+        let faults = FaultInjector::default();
+        let injected = faults.clone();
         std::thread::Builder::new()
             .name("analysis".into())
             .spawn(move || {
@@ -317,14 +334,14 @@ impl AnalysisWorker {
                     while let Ok(newer) = inbox.try_recv() {
                         request = newer;
                     }
-                    let quick = Prepared::new(&request).and_then(|p| Ok((p.quick(&request)?, p)));
+                    let quick = guarded(&injected, || {
+                        Prepared::new(&request).and_then(|p| Ok((p.quick(&request)?, p)))
+                    });
                     if let Some(g) = &gate {
                         g.fetch_max(request.revision, Ordering::SeqCst);
                     }
-                    let send = |result: Result<Analysis, LensError>| {
-                        let ok = outbox
-                            .send((request.revision, result.map_err(|e| e.to_string())))
-                            .is_ok();
+                    let send = |result: Result<Analysis, String>| {
+                        let ok = outbox.send((request.revision, result)).is_ok();
                         wake();
                         ok
                     };
@@ -346,7 +363,8 @@ impl AnalysisWorker {
                         Ok(newer) => next = Some(newer),
                         Err(std::sync::mpsc::TryRecvError::Disconnected) => break,
                         Err(std::sync::mpsc::TryRecvError::Empty) => {
-                            if !send(Ok(prepared.complete(quick))) {
+                            let complete = guarded(&injected, || Ok(prepared.complete(quick)));
+                            if !send(complete) {
                                 break;
                             }
                             next = inbox.recv().ok();
@@ -355,7 +373,18 @@ impl AnalysisWorker {
                 }
             })
             .ok();
-        Self { requests, results }
+        Self {
+            requests,
+            results,
+            faults,
+        }
+    }
+
+    /// Makes the worker's next `count` computations panic (for tests of
+    /// the recovery).
+    #[doc(hidden)]
+    pub fn inject_panics(&self, count: u32) {
+        self.faults.panic_next(count);
     }
 
     /// Queues a request.

@@ -66,7 +66,9 @@ pub struct Document {
     undo: Vec<State>,
     redo: Vec<State>,
     revision: u64,
-    saved_revision: u64,
+    /// The state as last loaded or saved: the document is dirty when it
+    /// differs (undoing back to it makes it clean again).
+    saved: State,
     /// The gesture (a drag) the newest undo step belongs to: further edits
     /// of the same gesture replace the state instead of adding steps.
     gesture: Option<u64>,
@@ -76,15 +78,16 @@ impl Document {
     /// A document around a valid lens.
     #[must_use]
     pub fn new(lens: Lens) -> Self {
+        let current = State {
+            lens,
+            view: ViewSettings::default(),
+        };
         Self {
-            current: State {
-                lens,
-                view: ViewSettings::default(),
-            },
+            saved: current.clone(),
+            current,
             undo: Vec::new(),
             redo: Vec::new(),
             revision: 1,
-            saved_revision: 1,
             gesture: None,
         }
     }
@@ -104,12 +107,12 @@ impl Document {
     /// True when there are changes since the last load or save.
     #[must_use]
     pub fn dirty(&self) -> bool {
-        self.revision != self.saved_revision
+        self.current != self.saved
     }
 
     /// Marks the current revision as saved.
     pub fn mark_saved(&mut self) {
-        self.saved_revision = self.revision;
+        self.saved = self.current.clone();
     }
 
     /// Applies an edit of the lens; an invalid lens is refused with the
@@ -156,12 +159,17 @@ impl Document {
         }
     }
 
-    /// Replaces the lens as a new document state (loading a lens).
+    /// Starts a new document on `lens` (loading a lens): the view settings
+    /// carry over, the history does not, so undo never reaches into the
+    /// previous document (where a save would write its lens over the new
+    /// file).
     pub fn load(&mut self, lens: Lens) {
-        let mut next = self.current.clone();
-        next.lens = lens;
-        self.push(next);
-        self.saved_revision = self.revision;
+        self.current.lens = lens;
+        self.undo.clear();
+        self.redo.clear();
+        self.gesture = None;
+        self.revision += 1;
+        self.saved = self.current.clone();
     }
 
     fn push(&mut self, next: State) {
@@ -227,6 +235,31 @@ mod tests {
         assert!(doc.state().lens.surfaces[1].thickness_mm > default_lens().surfaces[1].thickness_mm);
         assert!(doc.undo());
         assert_eq!(doc.state().lens, default_lens());
+        assert!(!doc.undo());
+    }
+
+    #[test]
+    fn undo_never_crosses_into_the_previous_document() {
+        let mut doc = Document::new(default_lens());
+        let mut lens = doc.state().lens.clone();
+        lens.surfaces[0].radius_mm = 30.0;
+        doc.edit_lens(lens).unwrap();
+        let mut other = default_lens();
+        other.name = "B".into();
+        let before = doc.revision();
+        doc.load(other.clone());
+        assert!(doc.revision() > before, "a load is a new revision to show");
+        assert!(!doc.dirty());
+        assert!(!doc.undo(), "nothing to undo in a fresh document");
+        assert!(!doc.redo());
+        assert_eq!(doc.state().lens, other);
+        // Its own edits undo back to it and no further.
+        let mut edited = other.clone();
+        edited.surfaces[1].thickness_mm += 0.5;
+        doc.edit_lens(edited).unwrap();
+        assert!(doc.undo());
+        assert_eq!(doc.state().lens, other);
+        assert!(!doc.dirty());
         assert!(!doc.undo());
     }
 

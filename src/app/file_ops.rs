@@ -15,16 +15,22 @@ impl LensbenchApp {
         match crate::io::load_lens_in(path, &self.catalog) {
             Ok((lens, warnings)) => {
                 self.file_message = (!warnings.is_empty()).then(|| warnings.join("\n"));
-                if self.doc.dirty() {
-                    self.pending_open = Some((lens, Some(path.to_owned())));
-                } else {
-                    self.load_document(lens, Some(path.to_owned()));
-                }
+                self.offer_document(lens, Some(path.to_owned()));
             }
             Err(e) => {
                 self.persisted.forget(path);
                 self.file_message = Some(e.to_string());
             }
+        }
+    }
+
+    /// Makes `lens` (from `path`, or the library) the document, asking
+    /// first when there are unsaved changes.
+    pub(super) fn offer_document(&mut self, lens: crate::optics::Lens, path: Option<PathBuf>) {
+        if self.doc.dirty() {
+            self.pending_open = Some((lens, path));
+        } else {
+            self.load_document(lens, path);
         }
     }
 

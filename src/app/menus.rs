@@ -48,7 +48,7 @@ impl LensbenchApp {
                     if clicked {
                         ui.close();
                         match shipped.load() {
-                            Ok(lens) => self.load_lens(lens),
+                            Ok(lens) => self.offer_document(lens, None),
                             Err(e) => self.file_message = Some(e.to_string()),
                         }
                     }

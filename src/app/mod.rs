@@ -8,6 +8,7 @@
 pub mod analysis;
 pub mod cross_section;
 pub mod document;
+pub mod faults;
 pub mod files;
 pub mod picker;
 pub mod plots;
@@ -225,6 +226,21 @@ impl LensbenchApp {
     #[must_use]
     pub fn analysis(&self) -> Option<&Analysis> {
         self.analysis.as_ref()
+    }
+
+    /// Why the newest analysis failed, when it did (for tests).
+    #[must_use]
+    pub fn analysis_error(&self) -> Option<&str> {
+        self.analysis_error.as_deref()
+    }
+
+    /// Makes the analysis worker's next `analysis` computations and the
+    /// render worker's next `render` passes panic (for tests of the
+    /// recovery).
+    #[doc(hidden)]
+    pub fn inject_worker_panics(&self, analysis: u32, render: u32) {
+        self.analysis_worker.inject_panics(analysis);
+        self.render_worker.inject_panics(render);
     }
 
     /// What the app remembers between runs (for tests).

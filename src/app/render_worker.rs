@@ -3,7 +3,9 @@
 //! GPU (eframe's device) it renders at the viewport's pixel size into a
 //! texture the UI draws without a read-back; on the CPU it publishes
 //! display-ready images. A GPU that fails hands over to the CPU with a
-//! notice. The UI thread never renders.
+//! notice. The UI thread never renders. A panic in a pass is caught and
+//! shown in the viewport ("render failed: ..."); the next request renders
+//! afresh.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
@@ -24,6 +26,7 @@ use crate::render::scenes::{backdrop, default_scene, flat_field};
 use crate::render::texture::ImageTexture;
 
 use super::document::{SceneChoice, ViewSettings};
+use super::faults::{FaultInjector, caught};
 
 /// The longest a render waits for the analysis's quick answer.
 pub const GATE_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
@@ -105,6 +108,7 @@ pub struct RenderWorker {
     /// The newest request sent: a pass of an older one stops early.
     newest: Arc<AtomicU64>,
     sent: AtomicU64,
+    faults: FaultInjector,
 }
 
 impl RenderWorker {
@@ -135,6 +139,8 @@ impl RenderWorker {
         let frame = Arc::new(Mutex::new(None));
         let newest = Arc::new(AtomicU64::new(0));
         let (shared, latest) = (Arc::clone(&frame), Arc::clone(&newest));
+        let faults = FaultInjector::default();
+        let injected = faults.clone();
         std::thread::Builder::new()
             .name("render".into())
             .spawn(move || {
@@ -149,6 +155,7 @@ impl RenderWorker {
                     textures: None,
                     next_texture: 1,
                     last_scene: None,
+                    faults: injected,
                 };
                 worker.run(&wake);
             })
@@ -158,6 +165,7 @@ impl RenderWorker {
             frame,
             newest,
             sent: AtomicU64::new(0),
+            faults,
         }
     }
 
@@ -172,7 +180,18 @@ impl RenderWorker {
     /// The newest frame (shared, so the UI thread copies no pixels).
     #[must_use]
     pub fn frame(&self) -> Option<Arc<Frame>> {
-        self.frame.lock().ok().and_then(|f| f.clone())
+        // A frame is replaced whole, so even a poisoned lock holds one.
+        self.frame
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .clone()
+    }
+
+    /// Makes the worker's next `count` passes panic (for tests of the
+    /// recovery).
+    #[doc(hidden)]
+    pub fn inject_panics(&self, count: u32) {
+        self.faults.panic_next(count);
     }
 
     /// The current image for export, exposure applied: a CPU frame's own,
@@ -294,6 +313,8 @@ struct Worker {
     next_texture: u64,
     /// The last uploaded scene, whose texels a new one may reuse.
     last_scene: Option<Arc<GpuScene>>,
+    /// Panics injected by tests.
+    faults: FaultInjector,
 }
 
 impl Worker {
@@ -331,7 +352,8 @@ impl Worker {
                 Message::Render(r) => return Some(Some(*r)),
                 Message::Export(reply) => {
                     let image = match (engine, view) {
-                        (Some(e), Some(v)) => e.exposed_image(exposure_of(v)),
+                        (Some(e), Some(v)) => caught(|| e.exposed_image(exposure_of(v)))
+                            .unwrap_or_else(|panic| Err(format!("export failed: {panic}"))),
                         _ => Err("nothing rendered yet".to_owned()),
                     };
                     reply.send(image).ok();
@@ -352,7 +374,11 @@ impl Worker {
                 generation += 1;
             }
             self.wait_for_gate(&request);
-            let mut engine = match self.setup(&request) {
+            let setup = caught(|| {
+                self.faults.check("render");
+                self.setup(&request)
+            });
+            let mut engine = match setup.unwrap_or_else(|panic| Err(format!("render failed: {panic}"))) {
                 Ok(e) => e,
                 Err(error) => {
                     self.publish_error(&request, error);
@@ -374,19 +400,34 @@ impl Worker {
                 let start = Instant::now();
                 let newest = Arc::clone(&self.newest);
                 let stale = move || newest.load(Ordering::SeqCst) > generation;
-                match engine.pass(self.pool.as_ref(), &stale) {
-                    Ok(true) => {
+                let pass = caught(|| {
+                    self.faults.check("render");
+                    let fresh = engine.pass(self.pool.as_ref(), &stale)?;
+                    if fresh {
                         let seconds = start.elapsed().as_secs_f64().max(1e-9);
-                        if let Err(e) = self.publish(&request, engine, seconds, &picker) {
-                            self.give_up_gpu(&e);
-                            break;
-                        }
-                        wake();
+                        self.publish(&request, engine, seconds, &picker)?;
                     }
-                    Ok(false) => {}
-                    Err(e) => {
+                    Ok::<_, GpuError>(fresh)
+                });
+                match pass {
+                    Ok(Ok(true)) => wake(),
+                    Ok(Ok(false)) => {}
+                    Ok(Err(e)) => {
                         self.give_up_gpu(&e);
                         break;
+                    }
+                    Err(panic) => {
+                        // Shown in the viewport; the next edit starts over.
+                        self.publish_error(&request, format!("render failed: {panic}"));
+                        wake();
+                        match self.next_request(None, None, true) {
+                            Some(Some(newer)) => {
+                                request = newer;
+                                generation += 1;
+                                break;
+                            }
+                            _ => return,
+                        }
                     }
                 }
                 let done = engine.samples_per_pixel() >= MAX_SPP;
@@ -485,9 +526,7 @@ impl Worker {
         frame.error = Some(error);
         frame.notice.clone_from(&self.notice);
         frame.requested_at = request.sent_at;
-        if let Ok(mut f) = self.frame.lock() {
-            *f = Some(Arc::new(frame));
-        }
+        self.show(frame);
     }
 
     fn publish(
@@ -516,10 +555,14 @@ impl Worker {
         next.notice.clone_from(&self.notice);
         next.picker = Some(Arc::clone(picker));
         next.requested_at = request.sent_at;
-        if let Ok(mut f) = self.frame.lock() {
-            *f = Some(Arc::new(next));
-        }
+        self.show(next);
         Ok(())
+    }
+
+    /// Replaces the shown frame (through a poisoned lock too: the frame is
+    /// swapped whole, never left half made).
+    fn show(&self, frame: Frame) {
+        *self.frame.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(Arc::new(frame));
     }
 }
 
