@@ -651,6 +651,75 @@ fn a_users_agf_catalog_joins_the_picker_and_file_resolution() {
 }
 
 #[test]
+fn a_catalog_or_recent_file_that_fails_today_is_kept_for_tomorrow() {
+    let dir = std::env::temp_dir().join(format!("lensbench-app-persist-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let agf = "NM ACME-CROWN 2 1.5168 64.17 0 0 0\n\
+        CD 1.03961212 0.00600069867 0.231792344 0.0200179144 1.01046945 103.560653 0 0 0 0\nLD 0.3 2.5\n";
+    std::fs::write(dir.join("acme.agf"), agf).unwrap();
+    std::fs::write(dir.join("broken.agf"), "NM oops\n").unwrap();
+    let unmounted = std::path::PathBuf::from("/media/no-such-drive/SUMITA.agf");
+    let persisted = lensbench::app::files::Persisted {
+        recent: vec![
+            std::path::PathBuf::from("/media/no-such-drive/lens.ron"),
+            dir.join("deleted.ron"),
+        ],
+        glass_catalogs: vec![unmounted.clone(), dir.join("acme.agf"), dir.join("broken.agf")],
+    };
+    let start = persisted.clone();
+    let mut harness = Harness::builder()
+        .with_size([1440.0, 860.0])
+        .wgpu()
+        .build_eframe(move |cc| {
+            LensbenchApp::with_options(
+                &cc.egui_ctx,
+                default_lens(),
+                ViewSettings::default(),
+                start.clone(),
+                &lensbench::app::AppOptions::default(),
+            )
+        });
+    harness.run_steps(2);
+    // The good catalog is used, the others are named and still listed.
+    let message = harness.state().file_message().unwrap().to_owned();
+    assert!(
+        message.contains("no-such-drive/SUMITA.agf") && message.contains("broken.agf"),
+        "{message}"
+    );
+    assert!(!message.contains("acme.agf"), "{message}");
+    assert_eq!(harness.state().persisted().glass_catalogs, persisted.glass_catalogs);
+    // Removing one leaves the rest as they were.
+    let catalogs_menu = |h: &mut Harness<'_, LensbenchApp>| {
+        h.get_by_label("File").click();
+        h.run_steps(2);
+        h.get_by_label("Glass Catalogs").hover();
+        h.run_steps(3);
+    };
+    catalogs_menu(&mut harness);
+    harness.get_all_by_label("remove").next().unwrap().click();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().persisted().glass_catalogs,
+        vec![dir.join("acme.agf"), dir.join("broken.agf")]
+    );
+    // A broken catalog is not added.
+    harness.state_mut().add_glass_catalog(&dir.join("broken.agf"));
+    harness.state_mut().add_glass_catalog(&dir.join("nothing.agf"));
+    assert!(harness.state().file_message().unwrap().contains("not added"));
+    assert_eq!(harness.state().persisted().glass_catalogs.len(), 2);
+    // A recent file on a drive not mounted stays; a deleted one goes.
+    for recent in persisted.recent.clone() {
+        harness.state_mut().open_path(&recent);
+        harness.run_steps(1);
+    }
+    assert_eq!(
+        harness.state().persisted().recent,
+        vec![std::path::PathBuf::from("/media/no-such-drive/lens.ron")]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn toggling_the_stop_moves_it_and_undo_moves_it_back() {
     let mut harness = app();
     wait(&mut harness, |a| a.analysis().is_some());

@@ -18,7 +18,9 @@ impl LensbenchApp {
                 self.offer_document(lens, Some(path.to_owned()));
             }
             Err(e) => {
-                self.persisted.forget(path);
+                if files::is_gone(path) {
+                    self.persisted.forget(path);
+                }
                 self.file_message = Some(e.to_string());
             }
         }
@@ -80,7 +82,12 @@ impl LensbenchApp {
 
     /// Adds an AGF catalog to the glass search and to the catalogs opened
     /// files resolve in.
+    /// A catalog that cannot be read is not added, and says why.
     pub fn add_glass_catalog(&mut self, path: &Path) {
+        if let Err(e) = crate::io::GlassCatalog::with_agf_files(&[path.to_owned()]) {
+            self.file_message = Some(format!("glass catalog not added: {e}"));
+            return;
+        }
         let mut paths = self.persisted.glass_catalogs.clone();
         if !paths.iter().any(|p| p == path) {
             paths.push(path.to_owned());
@@ -88,19 +95,19 @@ impl LensbenchApp {
         self.set_glass_catalogs(paths);
     }
 
+    /// Uses `paths` as the user's catalogs (those that cannot be read now
+    /// are left out of the search but stay listed).
     pub(super) fn set_glass_catalogs(&mut self, paths: Vec<PathBuf>) {
-        match files::catalog_with(&paths) {
-            Ok(c) => {
-                self.file_message = Some(format!(
-                    "{} glasses in {} makers' catalogs",
-                    c.glasses().len(),
-                    c.makers().len()
-                ));
-                self.catalog = c;
-                self.persisted.glass_catalogs = paths;
-            }
-            Err(e) => self.file_message = Some(e),
-        }
+        let (catalog, failed) = files::catalog_with(&paths);
+        self.file_message = Some(files::skipped_catalogs_message(&failed).unwrap_or_else(|| {
+            format!(
+                "{} glasses in {} makers' catalogs",
+                catalog.glasses().len(),
+                catalog.makers().len()
+            )
+        }));
+        self.catalog = catalog;
+        self.persisted.glass_catalogs = paths;
     }
 
     /// Drag and drop of a lens file onto the window.

@@ -26,6 +26,16 @@ pub struct Persisted {
     pub glass_catalogs: Vec<PathBuf>,
 }
 
+/// True when `path` was deleted: its folder is there and it is not. A
+/// file that fails to open for any other reason (a drive not mounted, no
+/// permission today, a parse error the user will fix) stays in the recent
+/// list.
+#[must_use]
+pub fn is_gone(path: &Path) -> bool {
+    let folder_there = path.parent().is_some_and(|p| p.as_os_str().is_empty() || p.is_dir());
+    folder_there && matches!(std::fs::symlink_metadata(path), Err(e) if e.kind() == std::io::ErrorKind::NotFound)
+}
+
 /// The storage key.
 pub const STORAGE_KEY: &str = "lensbench";
 
@@ -43,15 +53,23 @@ impl Persisted {
     }
 }
 
-/// The glass catalogs with the user's AGF files; the built-in ones when
-/// there are none.
-pub fn catalog_with(paths: &[PathBuf]) -> Result<Arc<GlassCatalog>, String> {
-    if paths.is_empty() {
-        return Ok(Arc::new(GlassCatalog::builtin().clone()));
-    }
-    GlassCatalog::with_agf_files(paths)
-        .map(Arc::new)
-        .map_err(|e| e.to_string())
+/// The glass catalogs with the user's AGF files (the built-in ones when
+/// there are none), and why each file left out could not be read.
+pub fn catalog_with(paths: &[PathBuf]) -> (Arc<GlassCatalog>, Vec<String>) {
+    let (catalog, failed) = GlassCatalog::with_agf_files_skipping(paths);
+    (Arc::new(catalog), failed.iter().map(ToString::to_string).collect())
+}
+
+/// The message for catalogs left out: they stay listed (a drive not
+/// mounted today is there tomorrow) until the user removes them.
+#[must_use]
+pub fn skipped_catalogs_message(failed: &[String]) -> Option<String> {
+    (!failed.is_empty()).then(|| {
+        format!(
+            "glass catalogs left out this time (still listed under File > Glass Catalogs): {}",
+            failed.join("; ")
+        )
+    })
 }
 
 /// True when Save can write `path` in place: our own format. Imported

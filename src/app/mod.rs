@@ -170,13 +170,8 @@ impl LensbenchApp {
                 persisted.glass_catalogs.push(p.clone());
             }
         }
-        let (catalog, file_message) = match files::catalog_with(&persisted.glass_catalogs) {
-            Ok(c) => (c, None),
-            Err(e) => {
-                persisted.glass_catalogs.clear();
-                (Arc::new(GlassCatalog::builtin().clone()), Some(e))
-            }
-        };
+        let (catalog, failed) = files::catalog_with(&persisted.glass_catalogs);
+        let file_message = files::skipped_catalogs_message(&failed);
         let gate = Arc::new(std::sync::atomic::AtomicU64::new(0));
         let gpu = options.gpu.as_ref().map(|g| Arc::new(g.context()));
         let mut viewport = Viewport::new("lensbench-frame.png");

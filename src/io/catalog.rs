@@ -59,6 +59,42 @@ pub fn normalize_name(name: &str) -> String {
         .collect()
 }
 
+/// The largest AGF file read (the biggest vendor catalogs are a few MiB).
+pub const MAX_CATALOG_BYTES: u64 = 64 << 20;
+
+/// Reads one AGF file as `maker`'s glasses: a regular file of at most
+/// [`MAX_CATALOG_BYTES`] with at least one glass.
+fn read_agf_catalog(path: &Path, maker: &str) -> Result<Vec<Glass>, FileError> {
+    let io = |source| FileError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(FileError::refused(
+            path,
+            "only a regular file is read as a glass catalog",
+        ));
+    }
+    if meta.len() > MAX_CATALOG_BYTES {
+        return Err(FileError::refused(
+            path,
+            format!(
+                "the file is {} MiB; a glass catalog may be at most {} MiB",
+                meta.len() >> 20,
+                MAX_CATALOG_BYTES >> 20
+            ),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    let text = super::zmx::decode_text(&bytes, path)?.0;
+    let user = parse_agf(&text, maker, path)?;
+    if user.is_empty() {
+        return Err(FileError::parse(path, 0, "no glass (NM line) in the catalog"));
+    }
+    Ok(user.into_iter().map(|g| g.glass).collect())
+}
+
 impl GlassCatalog {
     /// A catalog of `glasses`.
     #[must_use]
@@ -85,27 +121,37 @@ impl GlassCatalog {
     /// catalog of the maker named by its file stem (`MYVENDOR.agf` is
     /// MYVENDOR, as Zemax names catalogs), and replaces a built-in catalog
     /// of the same maker (a newer SCHOTT.agf shadows the embedded one).
+    /// The first file that cannot be read is the error.
     pub fn with_agf_files(paths: &[std::path::PathBuf]) -> Result<Self, FileError> {
+        let (catalog, mut failed) = Self::with_agf_files_skipping(paths);
+        if failed.is_empty() {
+            Ok(catalog)
+        } else {
+            Err(failed.remove(0))
+        }
+    }
+
+    /// Like [`Self::with_agf_files`], but a file that cannot be read is
+    /// left out (and returned with why) while the others are used: one
+    /// broken or missing catalog does not cost the user the rest.
+    pub fn with_agf_files_skipping(paths: &[std::path::PathBuf]) -> (Self, Vec<FileError>) {
         let mut glasses = Self::builtin().glasses.clone();
+        let mut failed = Vec::new();
         for path in paths {
             let maker = path
                 .file_stem()
                 .map(|s| s.to_string_lossy().to_uppercase())
                 .unwrap_or_default();
-            let text = std::fs::read(path).map_err(|source| FileError::Io {
-                path: path.clone(),
-                source,
-            })?;
-            let text = super::zmx::decode_text(&text, path)?.0;
-            let user = parse_agf(&text, &maker, path)?;
-            if user.is_empty() {
-                return Err(FileError::parse(path, 0, "no glass (NM line) in the catalog"));
+            match read_agf_catalog(path, &maker) {
+                Ok(user) => {
+                    let key = normalize_name(&maker);
+                    glasses.retain(|g| normalize_name(&g.maker) != key);
+                    glasses.extend(user);
+                }
+                Err(e) => failed.push(e),
             }
-            let key = normalize_name(&maker);
-            glasses.retain(|g| normalize_name(&g.maker) != key);
-            glasses.extend(user.into_iter().map(|g| g.glass));
         }
-        Ok(Self { glasses })
+        (Self { glasses }, failed)
     }
 
     /// Every glass.
@@ -234,6 +280,22 @@ mod tests {
         std::fs::write(dir.join("empty.agf"), "CC nothing\n").unwrap();
         let empty = GlassCatalog::with_agf_files(&[dir.join("empty.agf")]).unwrap_err();
         assert!(empty.to_string().contains("no glass"), "{empty}");
+        // Skipping: the good one is used, the bad ones are listed.
+        let paths = [
+            dir.join("none.agf"),
+            dir.join("acme.agf"),
+            dir.join("empty.agf"),
+            dir.clone(),
+        ];
+        let (cat, failed) = GlassCatalog::with_agf_files_skipping(&paths);
+        assert!(cat.find(Some("ACME"), "MY-CROWN").is_ok());
+        let failed: Vec<String> = failed.iter().map(ToString::to_string).collect();
+        assert_eq!(failed.len(), 3, "{failed:?}");
+        assert!(
+            failed[0].contains("none.agf") && failed[1].contains("empty.agf"),
+            "{failed:?}"
+        );
+        assert!(failed[2].contains("only a regular file"), "{failed:?}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
