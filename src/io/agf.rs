@@ -186,7 +186,7 @@ pub fn write_agf(glasses: &[Glass]) -> Result<String, String> {
             Dispersion::Power9(a) => (13, a.to_vec()),
             other => return Err(format!("{} {}: {other:?} has no AGF writer", g.maker, g.name)),
         };
-        let name: String = g.name.chars().filter(|c| !c.is_whitespace()).collect();
+        let name = super::zmx::zemax_token(&g.name);
         let _ = writeln!(out, "NM {name} {formula} 0 {} {} 0 0 0", g.nd, g.vd);
         let mut cd: Vec<String> = coeffs.iter().map(|c| format!("{c:e}")).collect();
         cd.resize(10, "0".into());

@@ -84,7 +84,10 @@ fn parse_line(line: &str, number: usize, path: &Path) -> Result<Surface, FileErr
 /// Writes a lens in pbrt's format (constant index at `wavelength_um`; conics
 /// and aspheres cannot be represented and are an error).
 pub fn write_dat(lens: &Lens, wavelength_um: f64) -> Result<String, String> {
-    let mut out = format!("# {}\n#    radius\tthickness\tindex\taperture\n", lens.name);
+    let mut out = format!(
+        "# {}\n#    radius\tthickness\tindex\taperture\n",
+        super::zmx::one_line(&lens.name)
+    );
     for (i, s) in lens.surfaces.iter().enumerate() {
         if s.conic != 0.0 || s.has_asphere() {
             return Err(format!(

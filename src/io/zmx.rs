@@ -569,6 +569,27 @@ fn max_field_slope(lens: &Lens, model: &ParaxialModel, field_type: FieldType, ma
     }
 }
 
+/// `text` on one line: each run of line breaks, tabs and other control
+/// characters (with the spaces around it) becomes one space, so a name
+/// cannot add lines to a file it is written into.
+#[must_use]
+pub fn one_line(text: &str) -> String {
+    text.split(char::is_control)
+        .map(str::trim)
+        .filter(|part| !part.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A name as one Zemax token: Zemax splits its lines at white space, and
+/// the vendors' Zemax catalogs spell glass and catalog names without it
+/// (OHARA's "S-BSL 7" is `S-BSL7` in OHARA.AGF), which is also how the
+/// import matches them.
+#[must_use]
+pub fn zemax_token(name: &str) -> String {
+    name.chars().filter(|c| !c.is_whitespace() && !c.is_control()).collect()
+}
+
 /// Writes `lens` as `.zmx` text (mm; the stop sized by its DIAM, FLOA).
 #[must_use]
 pub fn write_zmx(lens: &Lens) -> String {
@@ -579,7 +600,7 @@ pub fn write_zmx(lens: &Lens) -> String {
     };
     line("VERS 240000 3 0".into());
     line("MODE SEQ".into());
-    line(format!("NAME {}", lens.name));
+    line(format!("NAME {}", one_line(&lens.name)));
     line("UNIT MM X W X CM MR CPMM".into());
     line("FLOA".into());
     line(format!("WAVM 1 {:.10E} 1", lens.design_wavelength_um));
@@ -593,7 +614,8 @@ pub fn write_zmx(lens: &Lens) -> String {
         }
     }
     if !makers.is_empty() {
-        line(format!("GCAT {}", makers.join(" ")));
+        let tokens: Vec<String> = makers.iter().map(|m| zemax_token(m)).collect();
+        line(format!("GCAT {}", tokens.join(" ")));
     }
     line("SURF 0".into());
     line("  TYPE STANDARD".into());
@@ -612,7 +634,12 @@ pub fn write_zmx(lens: &Lens) -> String {
         line(format!("  DISZ {:.17E}", s.thickness_mm));
         match &s.medium {
             Medium::Air => {}
-            Medium::Glass(g) => line(format!("  GLAS {} 0 0 {:.10} {:.6} 0 0 0 0 0 0", g.name, g.nd, g.vd)),
+            Medium::Glass(g) => line(format!(
+                "  GLAS {} 0 0 {:.10} {:.6} 0 0 0 0 0 0",
+                zemax_token(&g.name),
+                g.nd,
+                g.vd
+            )),
             // Zemax's own spelling of a model glass (nd, Vd columns).
             Medium::Model { nd, vd } => line(format!("  GLAS {MODEL_GLASS} 1 0 {nd:.10} {vd:.6} 0 0 0 0 0 0")),
             Medium::Constant { index } => line(format!("  GLAS {MODEL_GLASS} 1 0 {index:.10} 0 0 0 0 0 0 0")),
@@ -801,5 +828,56 @@ mod tests {
                 assert!((x - y).abs() < 1e-9 * x.abs().max(1.0), "{}: {x} vs {y}", shipped.id);
             }
         }
+    }
+
+    #[test]
+    fn every_builtin_glass_exports_and_reads_back_as_itself() {
+        let mut lens = crate::io::library::default_lens();
+        let mut checked = 0;
+        for glass in GlassCatalog::builtin().glasses() {
+            lens.surfaces[0].medium = Medium::Glass(Box::new(glass.clone()));
+            let text = write_zmx(&lens);
+            let back =
+                parse_zmx(&text, Path::new("x.zmx")).unwrap_or_else(|e| panic!("{} {}: {e}", glass.maker, glass.name));
+            assert!(
+                back.warnings.is_empty(),
+                "{} {}: {:?}",
+                glass.maker,
+                glass.name,
+                back.warnings
+            );
+            match &back.lens.surfaces[0].medium {
+                Medium::Glass(g) => assert_eq!(
+                    (g.maker.as_str(), g.name.as_str()),
+                    (glass.maker.as_str(), glass.name.as_str())
+                ),
+                other => panic!("{} {} came back as {other:?}", glass.maker, glass.name),
+            }
+            checked += 1;
+        }
+        assert!(checked > 900, "{checked} glasses");
+        let mut glas = |name: &str| {
+            let g = GlassCatalog::builtin().find(Some("OHARA"), name).unwrap().clone();
+            lens.surfaces[0].medium = Medium::Glass(Box::new(g));
+            write_zmx(&lens)
+        };
+        assert!(
+            glas("S-BSL 7").contains("  GLAS S-BSL7 0 0 "),
+            "the vendor's Zemax spelling"
+        );
+    }
+
+    #[test]
+    fn a_name_with_line_breaks_cannot_add_lines_to_an_export() {
+        let mut lens = crate::io::library::default_lens();
+        lens.name = "Evil\nSURF 99\r\n  DISZ 1\tx".into();
+        let text = write_zmx(&lens);
+        assert!(text.contains("NAME Evil SURF 99 DISZ 1 x\n"), "{text}");
+        assert!(!text.contains("SURF 99\n"));
+        let back = parse_zmx(&text, Path::new("x.zmx")).unwrap().lens;
+        assert_eq!(back.surfaces.len(), lens.surfaces.len());
+        let dat = crate::io::dat::write_dat(&lens, 0.5876).unwrap();
+        assert_eq!(dat.lines().next(), Some("# Evil SURF 99 DISZ 1 x"));
+        assert_eq!(dat.lines().filter(|l| !l.starts_with('#')).count(), lens.surfaces.len());
     }
 }
