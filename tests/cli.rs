@@ -216,6 +216,30 @@ fn render_writes_png_and_exr_frames_and_reports_stats() {
 }
 
 #[test]
+fn a_closed_pipe_ends_quietly_and_errors_say_each_cause_once() {
+    // `lensbench quality --json | head -c 1`: the reader goes away early.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lensbench"))
+        .args(["quality", "--json"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+    let dir = temp_dir("cross");
+    let lens = dir.join("x.ron");
+    let mut bad = lensbench::io::library::default_lens();
+    bad.surfaces[0].thickness_mm = 0.1;
+    std::fs::write(&lens, lensbench::io::ron_lens::write_ron_lens(&bad).unwrap()).unwrap();
+    let out = lensbench(&["analyze", lens.to_str().unwrap()]);
+    let text = stderr(&out);
+    assert!(text.contains("cross each other"), "{text}");
+    assert_eq!(text.matches("cross each other").count(), 1, "said once: {text}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn absurd_render_sizes_are_refused_at_once_naming_the_setting() {
     let dir = temp_dir("render-absurd");
     let out_png = dir.join("f.png");

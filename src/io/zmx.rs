@@ -485,6 +485,8 @@ fn size_apertures(
     let stop = lens
         .stop_index()
         .ok_or(FileError::parse(path, 0, "no surface is marked STOP"))?;
+    // Given apertures that cross are limited before the model is built.
+    limit_crossings(lens, warnings);
     // A provisional stop size so the paraxial model can be built.
     if lens.surfaces[stop].semi_aperture_mm <= 0.0 {
         lens.surfaces[stop].semi_aperture_mm = 1.0;
@@ -520,7 +522,11 @@ fn size_apertures(
             stop_semi_aperture_mm: lens.surfaces[stop].semi_aperture_mm,
         });
     }
-    // Automatic clear apertures.
+    // Automatic clear apertures: first from the paraxial beam, then, where
+    // real rays can be aimed, from them.
+    let automatic: Vec<usize> = (0..lens.surfaces.len())
+        .filter(|&i| lens.surfaces[i].semi_aperture_mm <= 0.0)
+        .collect();
     let epr = 0.5 * lens.surfaces[stop].semi_aperture_mm / a * 2.0;
     let model = ParaxialModel::new(&provisional(lens), lens.design_wavelength_um).map_err(invalid)?;
     let to_stop = model.matrix_to_stop();
@@ -538,13 +544,68 @@ fn size_apertures(
             f64::INFINITY
         };
         s.semi_aperture_mm = beam.min(limit).max(1e-3);
+    }
+    let real = if automatic.is_empty() {
+        None
+    } else {
+        // Apertures do not bound the rays traced; tiny ones keep the
+        // paraxial sizes (which may cross) out of the validation.
+        let mut unsized_lens = lens.clone();
+        for &i in &automatic {
+            unsized_lens.surfaces[i].semi_aperture_mm = 1e-3;
+        }
+        crate::optics::auto_aperture::beam_heights_mm(&unsized_lens, u.atan()).ok()
+    };
+    for &i in &automatic {
+        let s = &mut lens.surfaces[i];
+        let limit = if s.radius_mm.is_finite() {
+            0.98 * s.radius_mm.abs()
+        } else {
+            f64::INFINITY
+        };
+        match real.as_ref().and_then(|h| h[i]) {
+            Some(h) => {
+                // Just past the rim rays, so they pass.
+                s.semi_aperture_mm = (h * (1.0 + 1e-9)).min(limit).max(1e-3);
+                warnings.push(format!(
+                    "surface {}: no DIAM; clear semi-aperture {:.4} mm from real rays",
+                    i + 1,
+                    s.semi_aperture_mm
+                ));
+            }
+            None => warnings.push(format!(
+                "surface {}: no DIAM; clear semi-aperture {:.4} mm from the paraxial beam (no real ray could be aimed)",
+                i + 1,
+                s.semi_aperture_mm
+            )),
+        }
+    }
+    limit_crossings(lens, warnings);
+    Ok(())
+}
+
+/// Where neighbouring surfaces cross inside their clear apertures (the
+/// file's design does not fit its own beam), limits both apertures to the
+/// height where they meet and says so, instead of refusing the file.
+fn limit_crossings(lens: &mut Lens, warnings: &mut Vec<String>) {
+    for i in 0..lens.surfaces.len().saturating_sub(1) {
+        let (a, b) = (&lens.surfaces[i], &lens.surfaces[i + 1]);
+        let Some(height) = crate::optics::auto_aperture::crossing_height_mm(a, b) else {
+            continue;
+        };
+        if height <= 1e-3 {
+            // Crossing on the axis: nothing to limit; validation says so.
+            continue;
+        }
+        for s in &mut lens.surfaces[i..=i + 1] {
+            s.semi_aperture_mm = s.semi_aperture_mm.min(height);
+        }
         warnings.push(format!(
-            "surface {}: no DIAM; clear semi-aperture {:.4} mm from the paraxial beam",
+            "surfaces {} and {} cross {height:.4} mm from the axis; both clear semi-apertures are limited to that height",
             i + 1,
-            s.semi_aperture_mm
+            i + 2
         ));
     }
-    Ok(())
 }
 
 /// The paraxial chief-ray slope of the largest field: angles directly,
@@ -879,5 +940,89 @@ mod tests {
         let dat = crate::io::dat::write_dat(&lens, 0.5876).unwrap();
         assert_eq!(dat.lines().next(), Some("# Evil SURF 99 DISZ 1 x"));
         assert_eq!(dat.lines().filter(|l| !l.starts_with('#')).count(), lens.surfaces.len());
+    }
+
+    /// Muller's 16 mm f/4 fisheye (MLD p164, scaled to 10 mm, as pbrt
+    /// ships it) with no DIAM lines and a 155.8-degree field.
+    fn fisheye_without_diam() -> String {
+        let rows: [(f64, f64, f64); 12] = [
+            (30.2249, 0.8335, 1.62),
+            (11.3931, 7.4136, 1.0),
+            (75.2019, 1.0654, 1.639),
+            (8.3349, 11.1549, 1.0),
+            (9.5882, 2.0054, 1.654),
+            (43.8677, 5.3895, 1.0),
+            (0.0, 1.4163, 1.0),
+            (29.4541, 2.1934, 1.517),
+            (-5.2265, 0.9714, 1.805),
+            (-14.2884, 0.0627, 1.0),
+            (-22.3726, 0.94, 1.673),
+            (-15.0404, 20.0, 1.0),
+        ];
+        let mut text = "UNIT MM\nENPD 2.5\nYFLN 0 50 77.9\nSURF 0\n  DISZ INFINITY\n".to_owned();
+        for (k, (r, t, n)) in rows.iter().enumerate() {
+            text += &format!("SURF {}\n", k + 1);
+            if *r == 0.0 {
+                text += "  STOP\n  CURV 0\n";
+            } else {
+                text += &format!("  CURV {}\n", 1.0 / r);
+            }
+            text += &format!("  DISZ {t}\n");
+            if *n > 1.0 {
+                text += &format!("  GLAS ___BLANK 1 0 {n} 50 0 0 0 0 0 0\n");
+            }
+        }
+        text + "SURF 13\n"
+    }
+
+    #[test]
+    fn a_wide_angle_without_diam_gets_apertures_from_real_rays() {
+        let z = parse_zmx(&fisheye_without_diam(), Path::new("fisheye.zmx")).expect("the file opens");
+        assert!(z.warnings.iter().all(|w| !w.contains("cross")), "{:?}", z.warnings);
+        assert_eq!(z.warnings.iter().filter(|w| w.contains("from real rays")).count(), 11);
+        // Every ray of the 77.9-degree beam that fills the stop passes
+        // the apertures sized from it.
+        let lens = &z.lens;
+        let heights = crate::optics::auto_aperture::beam_heights_mm(lens, 77.9f64.to_radians()).unwrap();
+        for (i, (s, h)) in lens.surfaces.iter().zip(&heights).enumerate() {
+            let h = h.expect("every surface is reached");
+            assert!(
+                h <= s.semi_aperture_mm * (1.0 + 1e-8),
+                "surface {}: {h} > {}",
+                i + 1,
+                s.semi_aperture_mm
+            );
+        }
+        // The paraxial beam would have made the front element twice as big.
+        assert!(
+            lens.surfaces[0].semi_aperture_mm < 20.0,
+            "{}",
+            lens.surfaces[0].semi_aperture_mm
+        );
+        assert!(
+            lens.surfaces[0].semi_aperture_mm > 15.0,
+            "{}",
+            lens.surfaces[0].semi_aperture_mm
+        );
+    }
+
+    #[test]
+    fn surfaces_that_cross_inside_their_apertures_open_limited_with_a_warning() {
+        // A meniscus whose given DIAMs are wider than where its faces meet.
+        let text = "UNIT MM\nFLOA\nYFLN 0 5\nSURF 0\n  DISZ INFINITY\nSURF 1\n  STOP\n  CURV 0.05\n  DISZ 1\n  \
+            GLAS ___BLANK 1 0 1.5 60 0 0 0 0 0 0\n  DIAM 6\nSURF 2\n  CURV -0.05\n  DISZ 30\n  DIAM 6\nSURF 3\n";
+        let z = parse_zmx(text, Path::new("meniscus.zmx")).expect("opens with a warning");
+        let warning = z
+            .warnings
+            .iter()
+            .find(|w| w.contains("cross"))
+            .expect("a crossing warning");
+        let expected = (400.0f64 - 19.5 * 19.5).sqrt();
+        assert!(warning.starts_with("surfaces 1 and 2 cross "), "{warning}");
+        assert!(warning.contains(&format!("{expected:.4} mm")), "{warning}");
+        for s in &z.lens.surfaces {
+            assert!((s.semi_aperture_mm - expected).abs() < 1e-6, "{}", s.semi_aperture_mm);
+        }
+        crate::optics::validate::validate(&z.lens).expect("the limited lens is valid");
     }
 }
