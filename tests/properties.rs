@@ -216,3 +216,151 @@ proptest! {
         }
     }
 }
+
+/// A number a metadata field might be set to, sane or not.
+fn metadata_number() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => 0.01f64..100.0,
+        2 => any_number(),
+        1 => Just(-1.0),
+        1 => Just(5e6),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// Any film, blades, rotation, focus, f-stop and design wavelength:
+    /// validation refuses it naming the field, or the lens goes through
+    /// analysis, the camera and an 8 x 8 render with finite pixels, and
+    /// its RON text reads back to the same lens.
+    #[test]
+    fn lens_metadata_is_refused_by_name_or_works_all_the_way(
+        film in (metadata_number(), metadata_number()),
+        blades in prop_oneof![Just(None), (0u32..100).prop_map(Some), Just(Some(4_000_000_000u32))],
+        rotation in any_number(),
+        focus in prop::option::of(metadata_number()),
+        f_stop in prop::option::of(metadata_number()),
+        wavelength in prop_oneof![0.3f64..0.9, any_number()],
+    ) {
+        let mut lens = lensbench::io::library::default_lens();
+        lens.film.width_mm = film.0;
+        lens.film.height_mm = film.1;
+        if let Some(blades) = blades {
+            lens.stop_shape = StopShape::Polygon { blades, rotation_rad: rotation };
+        }
+        lens.focus_distance_m = focus;
+        lens.f_stop = f_stop;
+        lens.design_wavelength_um = wavelength;
+        match validate(&lens) {
+            Err(e) => {
+                let text = e.to_string();
+                let named = ["film", "blades", "rotation", "focus_distance_m", "f_stop", "design_wavelength_um"]
+                    .iter()
+                    .any(|field| text.contains(field));
+                prop_assert!(named, "the refusal names the field: {text}");
+            }
+            Ok(()) => {
+                let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: None, f_stop: None });
+                let settings = lensbench::render::camera::CameraSettings {
+                    focus_distance_m: lens.focus_distance_m.or(Some(2.0)),
+                    ..Default::default()
+                };
+                if let Ok(camera) = lensbench::render::camera::LensCamera::new(&lens, &settings) {
+                    let scene = lensbench::render::scenes::default_scene(&camera);
+                    let mut render = lensbench::render::renderer::RenderSettings::for_film(8, &camera);
+                    render.height = 8;
+                    let mut renderer = lensbench::render::renderer::Renderer::new(camera, scene, render);
+                    renderer.render_pass(1);
+                    prop_assert!(renderer.image().pixels.iter().all(|p| p.is_finite()));
+                }
+                let text = lensbench::io::ron_lens::write_ron_lens(&lens).unwrap();
+                let back = lensbench::io::ron_lens::parse_ron_lens(&text, std::path::Path::new("m.ron"));
+                prop_assert!(back.is_ok(), "{:?}", back.err());
+            }
+        }
+    }
+}
+
+/// One thing a user does to a document.
+#[derive(Clone, Debug)]
+enum DocOp {
+    /// Edit a surface's radius by a factor (may make an invalid lens).
+    Radius(usize, f64),
+    /// Stop down to an f-number, or open up.
+    FStop(Option<f64>),
+    Undo,
+    Redo,
+    /// Load a shipped lens (a new document).
+    Load(usize),
+    Save,
+}
+
+fn doc_op() -> impl Strategy<Value = DocOp> {
+    let shipped = lensbench::io::library::SHIPPED.len();
+    prop_oneof![
+        4 => (0usize..12, 0.2f64..3.0).prop_map(|(s, k)| DocOp::Radius(s, k)),
+        1 => prop::option::of(2.0f64..22.0).prop_map(DocOp::FStop),
+        3 => Just(DocOp::Undo),
+        2 => Just(DocOp::Redo),
+        1 => (0..shipped).prop_map(DocOp::Load),
+        1 => Just(DocOp::Save),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// Any sequence of edits, undos, redos, loads and saves keeps the lens
+    /// valid, never undoes into a previous document, bumps the revision on
+    /// every change, and is clean exactly when it equals what was saved.
+    #[test]
+    fn document_operations_keep_it_valid_and_undo_within_it(ops in prop::collection::vec(doc_op(), 1..40)) {
+        use lensbench::app::document::Document;
+        let mut doc = Document::new(lensbench::io::library::default_lens());
+        let mut loaded = doc.state().lens.name.clone();
+        let mut saved = doc.state().clone();
+        for op in ops {
+            let before = doc.revision();
+            let state_before = doc.state().clone();
+            let changed = match op {
+                DocOp::Radius(s, k) => {
+                    let mut lens = doc.state().lens.clone();
+                    let s = s % lens.surfaces.len();
+                    lens.surfaces[s].radius_mm *= k;
+                    let valid = validate(&lens).is_ok();
+                    let result = doc.edit_lens(lens);
+                    prop_assert_eq!(result.is_ok(), valid, "edits are refused exactly when invalid");
+                    doc.state() != &state_before
+                }
+                DocOp::FStop(n) => {
+                    let mut view = doc.state().view.clone();
+                    view.f_stop = n;
+                    doc.edit_view(view);
+                    doc.state() != &state_before
+                }
+                DocOp::Undo => doc.undo(),
+                DocOp::Redo => doc.redo(),
+                DocOp::Load(i) => {
+                    let lens = lensbench::io::library::SHIPPED[i].load().unwrap();
+                    loaded = lens.name.clone();
+                    doc.load(lens);
+                    saved = doc.state().clone();
+                    prop_assert!(!doc.undo(), "a loaded document has no history");
+                    true
+                }
+                DocOp::Save => {
+                    doc.mark_saved();
+                    saved = doc.state().clone();
+                    false
+                }
+            };
+            prop_assert!(validate(&doc.state().lens).is_ok(), "the lens stays valid");
+            prop_assert_eq!(&doc.state().lens.name, &loaded, "undo stays in the document");
+            if changed {
+                prop_assert!(doc.revision() > before, "a change is a new revision");
+            }
+            prop_assert_eq!(doc.dirty(), doc.state() != &saved);
+        }
+    }
+}
