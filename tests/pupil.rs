@@ -96,3 +96,98 @@ fn no_light_past_the_fisheye_image_circle() {
     );
     assert!(pupil.region_at(5.0).is_some());
 }
+
+/// The bounds as the camera uses them, rotated to each of `azimuths`
+/// film directions, against the real (blade) stop: the worst coverage and
+/// the worst survival over the radii of [`FRACTIONS`].
+fn worst_at_azimuths(lens: &Lens, azimuths: usize) -> (f64, f64) {
+    use glam::DVec2;
+    use lensbench::optics::pupil_check::{coverage_at, survival_at};
+    let an = Analyzer::new(lens, lens.design_wavelength_um).unwrap();
+    let focus = focus_with(&an, None).unwrap();
+    let corner = lens.film.half_diagonal_mm();
+    let pupil = ExitPupil::for_film(
+        &an.system.with_round_stop(),
+        an.first.exit_pupil_position_mm,
+        focus.film_distance_mm,
+        corner,
+        Apertures::All,
+    );
+    let (mut worst_coverage, mut worst_survival) = (1.0f64, 1.0f64);
+    for f in [0.0, 0.3, 0.6, 0.91] {
+        for k in 0..azimuths {
+            let phi = std::f64::consts::TAU * k as f64 / azimuths as f64;
+            let film = DVec2::new(phi.cos(), phi.sin()) * f * corner;
+            if let Some(c) = coverage_at(&an.system, &pupil, film, 96) {
+                worst_coverage = worst_coverage.min(c);
+                worst_survival = worst_survival.min(survival_at(&an.system, &pupil, film, 16).unwrap_or(0.0));
+            }
+        }
+    }
+    (worst_coverage, worst_survival)
+}
+
+#[test]
+fn blade_stops_are_covered_at_every_azimuth() {
+    use lensbench::optics::StopShape;
+    for (id, f_stop) in [("dgauss-50mm", 4.0), ("wide-22mm", 5.6)] {
+        let shipped = SHIPPED.iter().find(|s| s.id == id).unwrap().load().unwrap();
+        for blades in [5u32, 6, 7, 9] {
+            for rotation_deg in [0.0f64, 17.0] {
+                let mut lens = lensbench::optics::aperture::stop_down(&shipped, f_stop).unwrap();
+                lens.stop_shape = StopShape::Polygon {
+                    blades,
+                    rotation_rad: rotation_deg.to_radians(),
+                };
+                let (coverage, survival) = worst_at_azimuths(&lens, 24);
+                assert!(
+                    coverage >= 0.999,
+                    "{id} {blades} blades at {rotation_deg} deg: coverage {coverage}"
+                );
+                // The bounds are the circle's: survival is the polygon's
+                // share of it (n sin(2 pi / n) / 2 pi), less vignetting.
+                let share =
+                    f64::from(blades) * (std::f64::consts::TAU / f64::from(blades)).sin() / std::f64::consts::TAU;
+                assert!(
+                    survival >= 0.85 * share,
+                    "{id} {blades} blades at {rotation_deg} deg: survival {survival} (polygon share {share:.3})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_camera_samples_a_blade_stop_from_bounds_that_hold_it_at_every_azimuth() {
+    use glam::DVec2;
+    use lensbench::optics::StopShape;
+    use lensbench::optics::pupil_check::coverage_at;
+    use lensbench::optics::trace::TraceSystem;
+    use lensbench::render::camera::{BAND_EDGES_UM, CameraSettings, LensCamera};
+    let mut lens = SHIPPED[0].load().unwrap();
+    lens.stop_shape = StopShape::Polygon {
+        blades: 5,
+        rotation_rad: 0.3,
+    };
+    let settings = CameraSettings {
+        f_stop: Some(4.0),
+        focus_distance_m: Some(2.0),
+        ..CameraSettings::default()
+    };
+    let camera = LensCamera::new(&lens, &settings).unwrap();
+    let corner = camera.lens().film.half_diagonal_mm();
+    for (band, pupil) in camera.pupils().iter().enumerate() {
+        // The band's own edge wavelength, through the real blades.
+        let system = TraceSystem::new(camera.lens(), BAND_EDGES_UM[band]);
+        for k in 0..24 {
+            let phi = std::f64::consts::TAU * f64::from(k) / 24.0;
+            let film = DVec2::new(phi.cos(), phi.sin()) * 0.6 * corner;
+            let c = coverage_at(&system, pupil, film, 96).unwrap();
+            assert!(
+                c >= 0.999,
+                "band {band}, azimuth {:.0} deg: coverage {c}",
+                phi.to_degrees()
+            );
+        }
+    }
+}

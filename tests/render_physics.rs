@@ -261,17 +261,43 @@ fn bokeh(path: &Path, stop: StopShape) -> (LinearImage, f64, f64) {
     (img, film.width_mm / 160.0, blur_mm)
 }
 
-/// The lit pixels (above half the disc's plateau) and the plateau.
-fn disc(img: &LinearImage) -> Vec<DVec2> {
+/// The lit pixels: above half the disc's plateau, in the image smoothed by
+/// a 3 x 3 box (`smooth`: a symmetric blur leaves an edge's half-maximum
+/// where it was, and a noisy pixel inside the disc no longer falls below
+/// the threshold; the disc's area is measured so) or in the image itself
+/// (its outline, for the shape, unrounded by the blur). The plateau comes
+/// from the smoothed image either way.
+fn disc(img: &LinearImage, smooth_lit: bool) -> Vec<DVec2> {
+    let (w, h) = (img.width, img.height);
+    let smooth: Vec<f64> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let (mut sum, mut n) = (0.0, 0.0);
+            for yy in y.saturating_sub(1)..(y + 2).min(h) {
+                for xx in x.saturating_sub(1)..(x + 2).min(w) {
+                    sum += img.luminance(xx, yy);
+                    n += 1.0;
+                }
+            }
+            sum / n
+        })
+        .collect();
     // The plateau: the mean of the brightest third of the lit pixels (the
-    // disc is evenly lit; noise makes single pixels unreliable).
-    let mut values: Vec<f64> = img.pixels.iter().map(|p| luminance(*p)).filter(|&l| l > 0.0).collect();
+    // disc is evenly lit).
+    let mut values: Vec<f64> = smooth.iter().copied().filter(|&l| l > 0.0).collect();
     values.sort_by(|a, b| b.total_cmp(a));
     let bright = &values[..values.len() / 3];
     let plateau = bright.iter().sum::<f64>() / bright.len() as f64;
-    (0..img.height)
-        .flat_map(|y| (0..img.width).map(move |x| (x, y)))
-        .filter(|&(x, y)| img.luminance(x, y) > 0.5 * plateau)
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let l = if smooth_lit {
+                smooth[y * w + x]
+            } else {
+                img.luminance(x, y)
+            };
+            l > 0.5 * plateau
+        })
         .map(|(x, y)| DVec2::new(x as f64, y as f64))
         .collect()
 }
@@ -303,7 +329,7 @@ fn bokeh_disc(path: &Path) {
         rotation_rad: 0.0,
     };
     let (img, px, blur_mm) = bokeh(path, hexagon);
-    let lit = disc(&img);
+    let lit = disc(&img, true);
     // Area-equivalent diameter: a hexagon's area is 0.827 of its circle's.
     let area_mm2 = lit.len() as f64 * px * px;
     let diameter = (area_mm2 / hexagon.area_fraction() * 4.0 / std::f64::consts::PI).sqrt();
@@ -312,14 +338,14 @@ fn bokeh_disc(path: &Path) {
         "bokeh {diameter:.3} mm vs predicted {blur_mm:.3} mm"
     );
     let (round, _, _) = bokeh(path, StopShape::Circular);
-    let round_lit = disc(&round);
+    let round_lit = disc(&round, true);
     let round_diameter = (round_lit.len() as f64 * px * px * 4.0 / std::f64::consts::PI).sqrt();
     assert!(
         (round_diameter / blur_mm - 1.0).abs() < 0.05,
         "round bokeh {round_diameter:.3} mm vs {blur_mm:.3} mm"
     );
     // The blades show: six-fold with the hexagon, not with the round stop.
-    let (h, r) = (six_fold(&lit), six_fold(&round_lit));
+    let (h, r) = (six_fold(&disc(&img, false)), six_fold(&disc(&round, false)));
     assert!((r - 1.0).abs() < 0.025, "round stop: {r}");
     assert!(h > r + 0.03, "hexagonal stop: {h} (round: {r})");
 }

@@ -9,7 +9,7 @@ use lensbench::optics::analysis::Analyzer;
 use lensbench::optics::aperture::{stop_down, working_lens};
 use lensbench::optics::focus::focus_with;
 use lensbench::optics::pupil::ExitPupil;
-use lensbench::optics::pupil_check::{coverage, survival};
+use lensbench::optics::pupil_check::{coverage_at, survival_at};
 use lensbench::optics::trace::Apertures;
 use serde::Serialize;
 
@@ -36,15 +36,26 @@ pub struct PupilArgs {
     /// Working f-number (default: the lens file's, else wide open).
     #[arg(long)]
     pub f_stop: Option<f64>,
+    /// Check N film azimuths per radius (0, 360/N, ... degrees), each a
+    /// row with its `azimuth_deg`: a blade polygon fixed in the lens is
+    /// not symmetric about every film direction (default: +x only).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=360))]
+    pub azimuths: Option<u32>,
 }
 
 #[derive(Serialize)]
 struct Segment {
     film_radius_mm: f64,
+    /// Film azimuth, degrees from +x (with `--azimuths`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    azimuth_deg: Option<f64>,
     area_mm2: f64,
     survival: Option<f64>,
+    /// With `--verify`: the covered share, null where no ray passes.
     #[serde(skip_serializing_if = "Option::is_none")]
-    coverage: Option<f64>,
+    coverage: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    coverage_reason: Option<&'static str>,
 }
 
 #[derive(Serialize)]
@@ -66,9 +77,12 @@ pub fn run(args: &PupilArgs) -> anyhow::Result<()> {
     let an = Analyzer::new(&lens, lens.design_wavelength_um).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     let focus = focus_with(&an, lens.focus_distance_m).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     let corner = lens.film.half_diagonal_mm();
+    // Bounds as the camera computes them (a blade polygon's circle); the
+    // checks trace the real stop.
+    let round_system = an.system.with_round_stop();
     let build = || {
         ExitPupil::for_film(
-            &an.system,
+            &round_system,
             an.first.exit_pupil_position_mm,
             focus.film_distance_mm,
             corner,
@@ -84,19 +98,25 @@ pub fn run(args: &PupilArgs) -> anyhow::Result<()> {
         .collect();
     times.sort_by(f64::total_cmp);
     let pupil = build();
-    let segments = pupil
-        .film_radii_mm
-        .iter()
-        .zip(&pupil.regions)
-        .map(|(&r, region)| Segment {
-            film_radius_mm: r,
-            area_mm2: region.as_ref().map_or(0.0, |g| g.area_mm2),
-            survival: survival(&an.system, &pupil, r, SURVIVAL_GRID),
-            coverage: args
+    let azimuths = args.azimuths.unwrap_or(1);
+    let mut segments = Vec::new();
+    for (&r, region) in pupil.film_radii_mm.iter().zip(&pupil.regions) {
+        for k in 0..azimuths {
+            let phi = std::f64::consts::TAU * f64::from(k) / f64::from(azimuths);
+            let film = glam::DVec2::new(phi.cos(), phi.sin()) * r;
+            let coverage = args
                 .verify
-                .then(|| coverage(&an.system, &pupil, r, COVERAGE_GRID).unwrap_or(1.0)),
-        })
-        .collect();
+                .then(|| coverage_at(&an.system, &pupil, film, COVERAGE_GRID));
+            segments.push(Segment {
+                film_radius_mm: r,
+                azimuth_deg: args.azimuths.map(|_| phi.to_degrees()),
+                area_mm2: region.as_ref().map_or(0.0, |g| g.area_mm2),
+                survival: survival_at(&an.system, &pupil, film, SURVIVAL_GRID),
+                coverage_reason: matches!(coverage, Some(None)).then_some("no ray passes the lens here"),
+                coverage,
+            });
+        }
+    }
     let report = PupilReport {
         recompute_ms: times[TIMING_RUNS / 2],
         sampling_plane_z_mm: pupil.plane_z_mm,
@@ -121,8 +141,9 @@ fn print_table(name: &str, r: &PupilReport, verify: bool) {
         r.sampling_plane_z_mm, r.film_z_mm
     );
     println!(
-        "  {:>14} {:>12} {:>10} {:>10}",
+        "  {:>14} {:>8} {:>12} {:>10} {:>10}",
         "film r mm",
+        "az deg",
         "area mm2",
         "survival",
         if verify { "coverage" } else { "" }
@@ -131,17 +152,22 @@ fn print_table(name: &str, r: &PupilReport, verify: bool) {
         let survival = s
             .survival
             .map_or_else(|| "no light".to_owned(), |v| format!("{:.4}", v));
-        let coverage = s.coverage.map_or_else(String::new, |v| format!("{v:.5}"));
+        let coverage = match s.coverage {
+            Some(Some(v)) => format!("{v:.5}"),
+            Some(None) => "—".to_owned(),
+            None => String::new(),
+        };
+        let azimuth = s.azimuth_deg.map_or_else(String::new, |a| format!("{a:.1}"));
         println!(
-            "  {:>14.4} {:>12.4} {:>10} {:>10}",
-            s.film_radius_mm, s.area_mm2, survival, coverage
+            "  {:>14.4} {:>8} {:>12.4} {:>10} {:>10}",
+            s.film_radius_mm, azimuth, s.area_mm2, survival, coverage
         );
     }
     let lit: Vec<f64> = r.segments.iter().filter_map(|s| s.survival).collect();
     if let Some(worst) = lit.iter().copied().reduce(f64::min) {
         println!("  worst survival {worst:.4}");
     }
-    if let Some(worst) = r.segments.iter().filter_map(|s| s.coverage).reduce(f64::min) {
+    if let Some(worst) = r.segments.iter().filter_map(|s| s.coverage.flatten()).reduce(f64::min) {
         println!("  worst coverage {worst:.5}");
     }
 }

@@ -123,9 +123,12 @@ pub fn illumination_curve(
     steps: usize,
     n: usize,
 ) -> Vec<IlluminationPoint> {
+    // Bounds of a blade polygon's circle (see `pupil`); the rays are traced
+    // through the real stop.
+    let round_system = an.system.with_round_stop();
     let bounds = |apertures| {
         ExitPupil::for_film(
-            &an.system,
+            &round_system,
             an.first.exit_pupil_position_mm,
             film_distance_mm,
             corner_mm,

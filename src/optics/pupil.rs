@@ -10,6 +10,16 @@
 //! clearance (how far it falls outside the tightest aperture), then pushed
 //! out so the polygon circumscribes the boundary. Film points at other
 //! azimuths rotate the region; radii between table entries interpolate it.
+//!
+//! Rotating holds for round stops only: blades stay fixed in the lens, so
+//! bounds of a blade polygon hold only along the azimuth they were found
+//! for (a 5-blade stop on the double Gauss at f/4: 0.90 of the light
+//! covered at the worst of 24 azimuths). Bounds are therefore computed for
+//! the circle the polygon is inscribed in
+//! ([`TraceSystem::with_round_stop`]), which holds the polygon at every
+//! rotation; rays are still clipped by the polygon when traced. The cost
+//! is survival, the polygon's share of the circle: about 0.76 for 5
+//! blades, 0.83 for 6, 0.92 for 9.
 
 use glam::{DVec2, DVec3};
 

@@ -11,8 +11,8 @@ const CLIP_ONLY: TraceOptions = TraceOptions {
     fresnel: false,
 };
 
-fn passes(system: &TraceSystem, pupil: &ExitPupil, r: f64, p: DVec2) -> bool {
-    let film = DVec3::new(r, 0.0, pupil.film_z_mm);
+fn passes(system: &TraceSystem, pupil: &ExitPupil, film_mm: DVec2, p: DVec2) -> bool {
+    let film = DVec3::new(film_mm.x, film_mm.y, pupil.film_z_mm);
     let ray = Ray::new(film, DVec3::new(p.x, p.y, pupil.plane_z_mm) - film);
     matches!(system.trace_reverse(ray, CLIP_ONLY), Outcome::Passed { .. })
 }
@@ -23,11 +23,22 @@ fn grid(n: usize) -> impl Iterator<Item = DVec2> {
 }
 
 /// Fraction of rays sampled from the bounds (n x n stratified) that pass
-/// the lens at film radius `r`; None where the bounds say no light passes.
+/// the lens at film radius `r` on +x; None where the bounds say no light
+/// passes.
 #[must_use]
 pub fn survival(system: &TraceSystem, pupil: &ExitPupil, r: f64, n: usize) -> Option<f64> {
-    let region = pupil.region_at(r)?;
-    let passed = grid(n).filter(|&u| passes(system, pupil, r, region.sample(u))).count();
+    survival_at(system, pupil, DVec2::new(r, 0.0), n)
+}
+
+/// [`survival`] for the film point `film_mm` (any azimuth), sampled as the
+/// camera samples it ([`ExitPupil::sample`]).
+#[must_use]
+pub fn survival_at(system: &TraceSystem, pupil: &ExitPupil, film_mm: DVec2, n: usize) -> Option<f64> {
+    pupil.region_at(film_mm.length())?;
+    let passed = grid(n)
+        .filter_map(|u| pupil.sample(film_mm, u))
+        .filter(|s| passes(system, pupil, film_mm, s.point_mm.truncate()))
+        .count();
     Some(passed as f64 / (n * n) as f64)
 }
 
@@ -37,16 +48,29 @@ pub fn survival(system: &TraceSystem, pupil: &ExitPupil, r: f64, n: usize) -> Op
 /// no passing ray.
 #[must_use]
 pub fn coverage(system: &TraceSystem, pupil: &ExitPupil, r: f64, n: usize) -> Option<f64> {
+    coverage_at(system, pupil, DVec2::new(r, 0.0), n)
+}
+
+/// [`coverage`] for the film point `film_mm` at any azimuth: the bounds
+/// rotated to it, as the camera uses them, against the real lens (a blade
+/// polygon fixed in the lens does not turn with the film point).
+#[must_use]
+pub fn coverage_at(system: &TraceSystem, pupil: &ExitPupil, film_mm: DVec2, n: usize) -> Option<f64> {
+    let r = film_mm.length();
+    let rot = if r > 0.0 { film_mm / r } else { DVec2::X };
+    // From the film point's radial frame to the plane's and back.
+    let to_plane = |q: DVec2| DVec2::new(q.x * rot.x - q.y * rot.y, q.x * rot.y + q.y * rot.x);
+    let to_radial = |p: DVec2| DVec2::new(p.x * rot.x + p.y * rot.y, -p.x * rot.y + p.y * rot.x);
     let (c, radius) = pupil.bounding_disc(system, r);
     let region = pupil.region_at(r);
     let (mut passing, mut covered) = (0usize, 0usize);
     for u in grid(n) {
-        let p = DVec2::new(c, 0.0) + (u * 2.0 - DVec2::ONE) * radius;
-        if (p - DVec2::new(c, 0.0)).length() > radius || !passes(system, pupil, r, p) {
+        let q = DVec2::new(c, 0.0) + (u * 2.0 - DVec2::ONE) * radius;
+        if (q - DVec2::new(c, 0.0)).length() > radius || !passes(system, pupil, film_mm, to_plane(q)) {
             continue;
         }
         passing += 1;
-        if region.as_ref().is_some_and(|g| g.contains(p)) {
+        if region.as_ref().is_some_and(|g| g.contains(to_radial(to_plane(q)))) {
             covered += 1;
         }
     }

@@ -237,6 +237,18 @@ impl TraceSystem {
         }
     }
 
+    /// This system with the round stop a blade polygon is inscribed in
+    /// (the same system for a round stop): what exit-pupil bounds are
+    /// computed for, since they turn with the film point and the blades
+    /// do not (see `pupil`).
+    #[must_use]
+    pub fn with_round_stop(&self) -> Self {
+        let mut round = self.clone();
+        round.stop_shape = StopShape::Circular;
+        round.stop_edges = None;
+        round
+    }
+
     /// The wavelength this system was prepared for, um.
     #[must_use]
     pub fn wavelength_um(&self) -> f64 {

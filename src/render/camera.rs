@@ -122,7 +122,11 @@ impl LensCamera {
         // both its ends: the pupil drifts with wavelength (colour of the
         // pupil imaging), by more than the bounds' margin across the whole
         // visible range.
-        let edges: Vec<TraceSystem> = BAND_EDGES_UM.iter().map(|&l| TraceSystem::new(&lens, l)).collect();
+        // A blade polygon's bounds are its circle's (see `optics::pupil`).
+        let edges: Vec<TraceSystem> = BAND_EDGES_UM
+            .iter()
+            .map(|&l| TraceSystem::new(&lens, l).with_round_stop())
+            .collect();
         // The bands are independent: one per rayon thread.
         let pupils = edges
             .par_windows(2)
