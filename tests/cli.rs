@@ -540,3 +540,77 @@ fn impossible_lens_settings_are_refused_naming_the_setting() {
     assert!(!dir.join("x.png").exists(), "nothing written");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn render_nodes_parts_merge_into_the_frame_of_all_their_samples() {
+    let dir = temp_dir("parts");
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_owned();
+    let render = |device: &str, extra: &[&str], out: &str| {
+        let mut args = vec!["render", "--device", device, "--width", "40", "--out", out];
+        args.extend_from_slice(extra);
+        let o = lensbench(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        stderr(&o)
+    };
+    let mut devices = vec!["cpu"];
+    let gpu_note = render("gpu", &["--spp", "1"], &path("probe.exr"));
+    if gpu_note.contains("on GPU") {
+        devices.push("gpu");
+    }
+    for device in devices {
+        render(device, &["--samples", "0..3"], &path("p0.exr"));
+        render(device, &["--samples", "3..8"], &path("p1.exr"));
+        render(device, &["--spp", "8"], &path("whole.exr"));
+        let merged = lensbench(&["merge", &path("p1.exr"), &path("p0.exr"), "--out", &path("merged.exr")]);
+        assert!(merged.status.success(), "{}", stderr(&merged));
+        assert!(
+            stderr(&merged).contains("samples 0..3, 3..8 (8 spp)"),
+            "{}",
+            stderr(&merged)
+        );
+        let (a, b) = (
+            lensbench::io::image_io::load_texture(&dir.join("merged.exr")).unwrap(),
+            lensbench::io::image_io::load_texture(&dir.join("whole.exr")).unwrap(),
+        );
+        assert_eq!((a.width, a.height), (b.width, b.height));
+        let peak = b.pixels.iter().flatten().fold(0.0f32, |m, v| m.max(*v));
+        assert!(peak > 0.0, "{device}: a lit frame");
+        for (p, q) in a.pixels.iter().flatten().zip(b.pixels.iter().flatten()) {
+            assert!((p - q).abs() <= 2e-5 * peak, "{device}: merged {p} vs one render {q}");
+        }
+    }
+    // Parts of another shot, or the same samples twice, are refused by name.
+    render("cpu", &["--samples", "8..9", "--seed", "5"], &path("other.exr"));
+    let mixed = lensbench(&["merge", &path("p0.exr"), &path("other.exr"), "--out", &path("x.png")]);
+    assert!(!mixed.status.success());
+    assert!(
+        stderr(&mixed).contains("other.exr: its seed differs from"),
+        "{}",
+        stderr(&mixed)
+    );
+    let twice = lensbench(&["merge", &path("p0.exr"), &path("p0.exr"), "--out", &path("x.png")]);
+    assert!(stderr(&twice).contains("overlap"), "{}", stderr(&twice));
+    let lens = lensbench(&[
+        "render",
+        "--lens",
+        "tessar-100mm",
+        "--width",
+        "40",
+        "--samples",
+        "8..9",
+        "--device",
+        "cpu",
+        "--out",
+        &path("tessar.exr"),
+    ]);
+    assert!(lens.status.success(), "{}", stderr(&lens));
+    let mixed = lensbench(&["merge", &path("p0.exr"), &path("tessar.exr"), "--out", &path("x.png")]);
+    assert!(stderr(&mixed).contains("its lens differs"), "{}", stderr(&mixed));
+    // A part is an EXR; a plain frame is not a part.
+    let png = lensbench(&["render", "--samples", "0..2", "--out", &path("part.png")]);
+    assert!(stderr(&png).contains("written as .exr"), "{}", stderr(&png));
+    let frame = lensbench(&["merge", &path("whole.exr"), "--out", &path("x.png")]);
+    assert!(stderr(&frame).contains("not a lensbench part"), "{}", stderr(&frame));
+    assert!(!dir.join("x.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,7 +1,9 @@
 //! The command line: headless commands over the library (`analyze`, `pupil`,
-//! `render`, `lenses`); with no command, the desktop app.
+//! `quality`, `render`, `merge`, `lenses`, `convert`); with no command, the
+//! desktop app.
 
 mod analyze;
+mod merge;
 mod pupil;
 mod quality;
 mod render;
@@ -42,8 +44,11 @@ pub enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// Open the desktop app on a lens (the default with no command).
     App(AppArgs),
-    /// Render a frame through the real lens to PNG or EXR.
+    /// Render a frame through the real lens to PNG or EXR (or, with
+    /// --samples, a render node's part of it).
     Render(render::RenderArgs),
+    /// Merge render nodes' parts (render --samples) into the frame.
+    Merge(merge::MergeArgs),
     /// Image quality per field: field curves, wavefront, Strehl, MTF.
     Quality(quality::QualityArgs),
     /// Exit-pupil bounds per film radius: area, survival, coverage.
@@ -92,6 +97,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
         }
         Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Merge(args)) => merge::run(&args),
         Some(Command::Convert(args)) => convert(&args),
         Some(Command::Lenses) => {
             list_lenses();

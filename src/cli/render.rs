@@ -9,6 +9,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 use lensbench::io::image_io::{FrameFormat, load_texture, write_frame};
+use lensbench::io::part::{PART_FORMAT, PartInfo, Shot, fingerprint, scene_fingerprint, write_part};
 use lensbench::io::scene_ron::load_scene;
 use lensbench::render::camera::{CameraSettings, LensCamera};
 use lensbench::render::film::{Exposure, LinearImage};
@@ -46,6 +47,11 @@ pub struct RenderArgs {
     /// Samples per pixel.
     #[arg(long, default_value_t = 16)]
     pub spp: u32,
+    /// Render only samples A..B of the frame's deterministic sequence (a
+    /// render node's share) into a part file (.exr) for `lensbench merge`;
+    /// replaces --spp.
+    #[arg(long, value_name = "A..B", value_parser = parse_sample_range, conflicts_with = "spp")]
+    pub samples: Option<(u32, u32)>,
     /// Focus distance, object plane to film, metres (default: the lens
     /// file's, else 2 m).
     #[arg(long)]
@@ -76,16 +82,42 @@ pub struct RenderArgs {
     pub out: PathBuf,
 }
 
+/// Parses `A..B` (B > A) as a sample range.
+fn parse_sample_range(text: &str) -> Result<(u32, u32), String> {
+    let (a, b) = text
+        .split_once("..")
+        .ok_or_else(|| format!("{text:?}: a sample range is A..B, e.g. 0..256"))?;
+    let number = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("{text:?}: {s:?} is not a sample index ({e})"))
+    };
+    let (a, b) = (number(a)?, number(b)?);
+    if b <= a {
+        return Err(format!("{text:?}: the range must hold samples (B above A)"));
+    }
+    Ok((a, b))
+}
+
 /// Runs `render`.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
-    FrameFormat::from_path(&args.out)?;
+    let format = FrameFormat::from_path(&args.out)?;
+    anyhow::ensure!(
+        args.samples.is_none() || format == FrameFormat::Exr,
+        "{}: a part (--samples) is written as .exr, the linear means `lensbench merge` combines",
+        args.out.display()
+    );
+    let (first_sample, spp) = match args.samples {
+        Some((a, b)) => (a, b - a),
+        None => (0, args.spp),
+    };
     // What can be refused is refused before anything is loaded or drawn.
     check_output_folder(&args.out)?;
     limits::check_side("width", args.width)?;
     if let Some(height) = args.height {
         limits::check_side("height", height)?;
     }
-    limits::check_spp(args.spp)?;
+    limits::check_spp(spp)?;
     let (source, lens) = resolve_lens(args.lens.as_deref())?;
     let focus = args.focus_m.or(lens.focus_distance_m).or(Some(2.0));
     let settings = CameraSettings {
@@ -110,10 +142,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     let mut render = RenderSettings::for_film(args.width, &camera);
     render.height = args.height.unwrap_or(render.height);
-    limits::check(render.width, render.height, args.spp, available_memory_bytes())?;
+    limits::check(render.width, render.height, spp, available_memory_bytes())?;
     render.seed = args.seed;
     render.dispersion = !args.no_dispersion;
-    let spp = args.spp;
+    render.first_sample = first_sample;
     let bar = progress_bar(spp);
     let job = Job {
         camera: &camera,
@@ -130,7 +162,18 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         Some(ev) => Exposure::Manual { ev },
         None => Exposure::Auto,
     };
-    write_frame(&args.out, &done.image, exposure.scale(&done.image)).with_context(|| "the frame was not written")?;
+    if args.samples.is_some() {
+        let info = PartInfo {
+            format: PART_FORMAT,
+            shot: shot_of(&camera, &scene, args.scene_label(), &render)?,
+            first_sample,
+            samples: spp,
+        };
+        write_part(&args.out, &done.image, &info).with_context(|| "the part was not written")?;
+    } else {
+        write_frame(&args.out, &done.image, exposure.scale(&done.image))
+            .with_context(|| "the frame was not written")?;
+    }
     let samples = (render.width * render.height) as f64 * f64::from(spp);
     let seconds = done.timings.total_s.max(1e-9);
     eprintln!(
@@ -151,6 +194,34 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         print_stats(&done, &camera, samples / seconds);
     }
     Ok(())
+}
+
+impl RenderArgs {
+    /// The scene as the user named it.
+    fn scene_label(&self) -> String {
+        match &self.backdrop {
+            Some(path) => format!("backdrop {}", path.display()),
+            None => self.scene.clone(),
+        }
+    }
+}
+
+/// What makes this render the same shot as another node's.
+fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &RenderSettings) -> anyhow::Result<Shot> {
+    let lens = camera.lens();
+    let ron = lensbench::io::ron_lens::write_ron_lens(lens)?;
+    let focus = camera.focus();
+    let described = format!("{ron}\nfilm distance {:?} mm", focus.film_distance_mm);
+    Ok(Shot {
+        lens: lens.name.clone(),
+        lens_fingerprint: fingerprint(described.as_bytes()),
+        scene: scene_label,
+        scene_fingerprint: scene_fingerprint(scene),
+        width: render.width,
+        height: render.height,
+        seed: render.seed,
+        dispersion: render.dispersion,
+    })
 }
 
 /// A finished frame and where and how fast it was made.

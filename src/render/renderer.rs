@@ -33,6 +33,11 @@ pub struct RenderSettings {
     pub dispersion: bool,
     /// Path length.
     pub path: PathSettings,
+    /// The index of the first sample this render draws from the frame's
+    /// deterministic sequence (0 for a whole frame): a render node given
+    /// samples A..B starts at A, so parts of 0..N merge into the frame of
+    /// N samples.
+    pub first_sample: u32,
 }
 
 impl RenderSettings {
@@ -47,6 +52,7 @@ impl RenderSettings {
             seed: 1,
             dispersion: true,
             path: PathSettings::default(),
+            first_sample: 0,
         }
     }
 }
@@ -119,7 +125,7 @@ impl Renderer {
     /// how an interactive render drops a pass that an edit made stale
     /// instead of finishing it.
     pub fn render_pass_unless(&mut self, spp: u32, cancel: &(dyn Fn() -> bool + Sync)) -> bool {
-        let first = self.film.samples_per_pixel();
+        let first = self.settings.first_sample + self.film.samples_per_pixel();
         let rows: Option<Vec<Vec<DVec3>>> = (0..self.settings.height)
             .into_par_iter()
             .map(|y| (!cancel()).then(|| self.render_row(y, first, spp)))

@@ -218,7 +218,7 @@ impl GpuRenderer {
             tile_height: self.tile.height as u32,
             y0: (self.tile.y0 + y) as u32,
             rows: rows as u32,
-            first_sample: self.spp,
+            first_sample: s.first_sample + self.spp,
             spp,
             film_mm: self.lens.film_mm,
             ..RenderParams::zeroed_for(s)
