@@ -287,6 +287,7 @@ fn the_widest_unvignetted_field_is_the_fisheyes_image_circle() {
             })
             .unwrap()
             .relative
+            .unwrap()
     };
     assert!(at(h - 1.5) > 0.05, "lit inside the circle: {}", at(h - 1.5));
     assert!(at(h + 3.0) < 0.01, "dark outside it: {}", at(h + 3.0));

@@ -80,11 +80,11 @@ fn relative_illumination_matches_brute_force_integration() {
         for p in &curve {
             let brute = brute_force_irradiance(&an, &pupil, p.image_height_mm, 600) / axis;
             assert!(
-                (p.relative - brute).abs() < 0.01,
+                (p.relative.unwrap() - brute).abs() < 0.01,
                 "{}: at {:.2} mm {} vs brute force {brute}",
                 lens.name,
                 p.image_height_mm,
-                p.relative
+                p.relative.unwrap()
             );
         }
     }
@@ -103,11 +103,11 @@ fn without_vignetting_the_falloff_is_near_cos4_and_fraction_is_one() {
         let theta = (p.image_height_mm / (pupil.film_z_mm - pupil.plane_z_mm)).atan();
         let cos4 = theta.cos().powi(4);
         assert!(
-            p.relative >= cos4 - 1e-3 && p.relative < cos4 * 1.1,
+            p.relative.unwrap() >= cos4 - 1e-3 && p.relative.unwrap() < cos4 * 1.1,
             "{p:?} vs cos^4 {cos4}"
         );
     }
-    assert!(curve.last().unwrap().relative < 0.95, "the corner is darker");
+    assert!(curve.last().unwrap().relative.unwrap() < 0.95, "the corner is darker");
 }
 
 #[test]
@@ -115,10 +115,12 @@ fn real_lenses_vignette_toward_the_corner() {
     let lens = find_shipped("wide-22mm").unwrap().load().unwrap();
     let (an, pupil, stop, corner) = setup(&lens);
     let curve = relative_illumination(&an.system, &pupil, Some(&stop), corner, 6, 32, true);
-    assert_eq!(curve[0].relative, 1.0);
+    assert_eq!(curve[0].relative, Some(1.0));
     assert!((curve[0].unvignetted_fraction.unwrap() - 1.0).abs() < 1e-12);
     assert!(
-        curve.windows(2).all(|w| w[1].relative <= w[0].relative + 1e-3),
+        curve
+            .windows(2)
+            .all(|w| w[1].relative.unwrap() <= w[0].relative.unwrap() + 1e-3),
         "falls off monotonically: {curve:?}"
     );
     assert!(

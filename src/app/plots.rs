@@ -96,7 +96,11 @@ pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>,
             if !a.complete {
                 ui.weak("computing the illumination curve…");
             }
-            let ri: Vec<[f64; 2]> = a.illumination.iter().map(|p| [p.image_height_mm, p.relative]).collect();
+            let ri: Vec<[f64; 2]> = a
+                .illumination
+                .iter()
+                .filter_map(|p| Some([p.image_height_mm, p.relative?]))
+                .collect();
             let vig: Vec<[f64; 2]> = a
                 .illumination
                 .iter()

@@ -121,8 +121,11 @@ fn print_table(r: &Report) {
     println!();
     println!("  {:>12} {:>12} {:>14}", "height mm", "rel. illum.", "unvignetted");
     for p in &r.relative_illumination {
-        let v = p.unvignetted_fraction.map_or_else(String::new, |v| format!("{v:.4}"));
-        println!("  {:>12.3} {:>12.4} {:>14}", p.image_height_mm, p.relative, v);
+        let v = p
+            .unvignetted_fraction
+            .map_or_else(|| "—".to_owned(), |v| format!("{v:.4}"));
+        let rel = p.relative.map_or_else(|| "—".to_owned(), |r| format!("{r:.4}"));
+        println!("  {:>12.3} {:>12} {:>14}", p.image_height_mm, rel, v);
     }
     let f = &r.focus;
     let at = f.distance_m.map_or_else(|| "infinity".to_owned(), |d| format!("{d} m"));

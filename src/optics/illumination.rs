@@ -17,8 +17,9 @@ use super::trace::{Apertures, Outcome, Ray, TraceOptions, TraceSystem};
 pub struct IlluminationPoint {
     /// Film radius (image height), mm.
     pub image_height_mm: f64,
-    /// Irradiance relative to the axis (1 on axis).
-    pub relative: f64,
+    /// Irradiance relative to the axis (1 on axis); None when no light
+    /// reaches the axis, so there is nothing to be relative to.
+    pub relative: Option<f64>,
     /// Fraction of the stop-limited beam that gets past every other
     /// aperture (1: no geometric vignetting); None without a stop-only table.
     pub unvignetted_fraction: Option<f64>,
@@ -103,7 +104,7 @@ pub fn relative_illumination(
             let unvignetted_fraction = stop_only.and_then(|stop_pupil| unvignetted_fraction(system, stop_pupil, r, n));
             IlluminationPoint {
                 image_height_mm: r,
-                relative: if on_axis > 0.0 { e / on_axis } else { 0.0 },
+                relative: (on_axis > 0.0).then(|| e / on_axis),
                 unvignetted_fraction,
             }
         })

@@ -82,10 +82,18 @@ pub struct FocusReport {
 pub struct IlluminationReport {
     /// Film radius, mm.
     pub image_height_mm: f64,
-    /// Irradiance relative to the axis (pupil area, cos^4, Fresnel losses).
-    pub relative: f64,
-    /// Share of the stop's beam that gets past every other aperture.
+    /// Irradiance relative to the axis (pupil area, cos^4, Fresnel losses);
+    /// null when no light reaches the axis.
+    pub relative: Option<f64>,
+    /// Why `relative` is null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_reason: Option<&'static str>,
+    /// Share of the stop's beam that gets past every other aperture; null
+    /// where no light gets through the stop.
     pub unvignetted_fraction: Option<f64>,
+    /// Why `unvignetted_fraction` is null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unvignetted_fraction_reason: Option<&'static str>,
 }
 
 /// The whole report. Lengths in mm along the axis, positive toward the film.
@@ -246,7 +254,12 @@ fn illumination(an: &Analyzer, film_distance_mm: f64, corner_mm: f64) -> Vec<Ill
         .map(|p| IlluminationReport {
             image_height_mm: p.image_height_mm,
             relative: p.relative,
+            relative_reason: p.relative.is_none().then_some("no light reaches the axis"),
             unvignetted_fraction: p.unvignetted_fraction,
+            unvignetted_fraction_reason: p
+                .unvignetted_fraction
+                .is_none()
+                .then_some("no light gets through the stop at this height"),
         })
         .collect()
 }
