@@ -56,17 +56,18 @@ impl LensbenchApp {
         }
     }
 
-    /// Writes the document to `path` (RON) and makes it the document's
-    /// file; on failure the document stays unsaved and says why.
+    /// Writes the document to `path` (in the format its extension names,
+    /// through the one save path the CLI uses too) and makes it the
+    /// document's file; on failure the document stays unsaved and says why.
     pub fn save_to(&mut self, path: &Path) {
-        match files::save_lens(&self.doc.state().lens, path) {
+        match crate::io::save_lens(&self.doc.state().lens, path) {
             Ok(()) => {
                 self.doc.mark_saved();
                 self.persisted.remember(path);
                 self.path = Some(path.to_owned());
                 self.file_message = Some(format!("saved {}", path.display()));
             }
-            Err(e) => self.file_message = Some(e),
+            Err(e) => self.file_message = Some(format!("not saved: {e}")),
         }
     }
 

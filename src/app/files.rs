@@ -8,9 +8,6 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::io::GlassCatalog;
-use crate::io::atomic::write_atomically;
-use crate::io::ron_lens::write_ron_lens;
-use crate::optics::Lens;
 
 /// Recent files kept.
 pub const MAX_RECENT: usize = 8;
@@ -80,14 +77,6 @@ pub fn saves_in_place(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("ron"))
-}
-
-/// Writes `lens` as RON to `path` atomically (a failed write leaves the
-/// old file as it was).
-pub fn save_lens(lens: &Lens, path: &Path) -> Result<(), String> {
-    let text =
-        write_ron_lens(lens).map_err(|e| format!("{}: the lens could not be written as RON: {e}", path.display()))?;
-    write_atomically(path, text.as_bytes()).map_err(|e| e.to_string())
 }
 
 /// The open dialog for lens files.
