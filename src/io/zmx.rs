@@ -651,7 +651,8 @@ pub fn zemax_token(name: &str) -> String {
     name.chars().filter(|c| !c.is_whitespace() && !c.is_control()).collect()
 }
 
-/// Writes `lens` as `.zmx` text (mm; the stop sized by its DIAM, FLOA).
+/// Writes `lens` as `.zmx` text (mm; the aperture as ENPD when the lens is
+/// defined by its entrance pupil, else the stop sized by its DIAM, FLOA).
 #[must_use]
 pub fn write_zmx(lens: &Lens) -> String {
     let mut out = String::new();
@@ -663,7 +664,12 @@ pub fn write_zmx(lens: &Lens) -> String {
     line("MODE SEQ".into());
     line(format!("NAME {}", one_line(&lens.name)));
     line("UNIT MM X W X CM MR CPMM".into());
-    line("FLOA".into());
+    // The aperture as the lens defines it: its entrance pupil while that
+    // definition holds, else the stop's own size.
+    match lens.current_entrance_pupil() {
+        Some(pupil) => line(format!("ENPD {:.17E}", pupil.diameter_mm)),
+        None => line("FLOA".into()),
+    }
     line(format!("WAVM 1 {:.10E} 1", lens.design_wavelength_um));
     line("PWAV 1".into());
     let mut makers: Vec<String> = Vec::new();
@@ -1024,5 +1030,23 @@ mod tests {
             assert!((s.semi_aperture_mm - expected).abs() < 1e-6, "{}", s.semi_aperture_mm);
         }
         crate::optics::validate::validate(&z.lens).expect("the limited lens is valid");
+    }
+
+    #[test]
+    fn an_entrance_pupil_aperture_exports_as_enpd_and_reads_back() {
+        let z = parse_zmx(ZMX, Path::new("l.zmx")).unwrap().lens;
+        let pupil = z.current_entrance_pupil().expect("ENPD 10 defines the aperture");
+        let text = write_zmx(&z);
+        assert!(text.contains("\nENPD 1.00000000000000000E1\n"), "{text}");
+        assert!(!text.contains("\nFLOA\n"));
+        let back = parse_zmx(&text, Path::new("x.zmx")).unwrap().lens;
+        let again = back.current_entrance_pupil().unwrap();
+        assert!((again.diameter_mm - pupil.diameter_mm).abs() < 1e-12);
+        assert!((again.stop_semi_aperture_mm - pupil.stop_semi_aperture_mm).abs() < 1e-9);
+        // A stop edited away from it exports its own size.
+        let mut edited = back.clone();
+        let stop = edited.stop_index().unwrap();
+        edited.surfaces[stop].semi_aperture_mm *= 0.5;
+        assert!(write_zmx(&edited).contains("\nFLOA\n"));
     }
 }
