@@ -862,3 +862,24 @@ fn the_mtf_tab_says_whether_each_field_is_diffraction_limited() {
         "the axis is diffraction-limited at f/16"
     );
 }
+
+#[test]
+fn the_viewport_says_what_is_in_focus_and_stopping_down_deepens_it() {
+    let mut harness = app();
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.depth_of_field.is_ok()));
+    let wide = harness.state().analysis().unwrap().depth_of_field.clone().unwrap();
+    assert!(wide.near_m < 2.0 && wide.far_m.is_some_and(|f| f > 2.0), "{wide:?}");
+    let (text, reason) = lensbench::app::photo::photo_text(harness.state().analysis().unwrap());
+    assert!(reason.is_none());
+    assert!(harness.query_by_label_contains(&text).is_some(), "shown: {text}");
+    assert!(text.contains("hyperfocal") && text.contains("angle of view"), "{text}");
+    // Stop down: the depth of field grows on both sides.
+    harness.get_by_label("stop down").click();
+    harness.run_steps(2);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.revision == revision));
+    let stopped = harness.state().analysis().unwrap().depth_of_field.clone().unwrap();
+    assert!(stopped.near_m < wide.near_m, "{stopped:?} vs {wide:?}");
+    assert!(stopped.far_m.is_none_or(|f| f > wide.far_m.unwrap()));
+    assert!(stopped.hyperfocal_m < wide.hyperfocal_m);
+}

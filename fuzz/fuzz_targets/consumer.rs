@@ -19,6 +19,7 @@ fuzz_target!(|data: &[u8]| {
         fields_deg: None,
         focus_m: None,
         f_stop: None,
+        coc_mm: None,
     };
     let _ = lensbench::report::analyze(&lens, &options);
     let settings = CameraSettings {

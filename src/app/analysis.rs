@@ -13,6 +13,7 @@ use crate::optics::analysis::{
     Analyzer, chief_of, distortion_curve, max_field_rad, object_point, spot_diagram_of, widest_unvignetted_field_rad,
 };
 use crate::optics::aperture::{stop_down, working_lens};
+use crate::optics::dof::{AngleOfView, DepthOfField, DofLens, angle_of_view, default_coc_mm, depth_of_field};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
@@ -83,6 +84,11 @@ pub struct Analysis {
     pub rays: Vec<DrawnRay>,
     /// The film plane, z mm.
     pub film_z_mm: f64,
+    /// Depth of field at the view's focus and aperture with the film's
+    /// default circle of confusion, or why there is none.
+    pub depth_of_field: Result<DepthOfField, String>,
+    /// The angle of view over the film (real chief rays, infinity focus).
+    pub angle_of_view: AngleOfView,
 }
 
 /// Computes the whole analysis of a request.
@@ -207,6 +213,13 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         })
         .collect();
     let rays = drawn_rays(lens, an, &fields, object, film_z_mm);
+    let depth_of_field = depth_of_field(
+        &DofLens::from_first_order(&an.first),
+        request.view.focus_m,
+        default_coc_mm(lens.film.width_mm, lens.film.height_mm),
+    )
+    .map_err(|e| e.to_string());
+    let angle_of_view = angle_of_view(an, lens.film.width_mm, lens.film.height_mm);
     Ok(Analysis {
         revision: request.revision,
         first: an.first.clone(),
@@ -222,6 +235,8 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         complete: false,
         rays,
         film_z_mm,
+        depth_of_field,
+        angle_of_view,
     })
 }
 

@@ -98,6 +98,7 @@ impl LensbenchApp {
             self.shown_revision = f.revision;
         }
         let action = self.viewport.ui(ui, &view, film, frame.as_deref());
+        super::photo::photo_ui(ui, self.analysis.as_ref());
         self.viewport_px = action.size_px;
         if let Some(next) = action.view {
             let held = ui.input(|i| i.pointer.any_down());

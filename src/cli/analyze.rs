@@ -27,6 +27,10 @@ pub struct AnalyzeArgs {
     /// Working f-number (default: the lens file's, else wide open).
     #[arg(long)]
     pub f_stop: Option<f64>,
+    /// Circle of confusion for the depth of field, mm (default: the film
+    /// diagonal / 1500).
+    #[arg(long)]
+    pub coc_mm: Option<f64>,
 }
 
 /// Runs `analyze`.
@@ -37,6 +41,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         fields_deg: args.fields_deg.clone(),
         focus_m: args.focus_m,
         f_stop: args.f_stop,
+        coc_mm: args.coc_mm,
     };
     let report = analyze(&lens, &options).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     if args.json {
@@ -132,5 +137,20 @@ fn print_table(r: &Report) {
     println!(
         "  focus at {at}: film {:.6} mm behind the last vertex (paraxial {:.6}), magnification {:.5}, working f/{:.4}",
         f.film_distance_mm, f.paraxial_film_distance_mm, f.magnification, f.working_f_number
+    );
+    match (&r.depth_of_field, &r.depth_of_field_reason) {
+        (Some(d), _) => {
+            let far = d.far_m.map_or_else(|| "infinity".to_owned(), |m| format!("{m:.4} m"));
+            println!(
+                "  depth of field {:.4} m to {far} (CoC {:.4} mm), hyperfocal {:.4} m (object plane to film)",
+                d.near_m, d.coc_mm, d.hyperfocal_m
+            );
+        }
+        (None, reason) => println!("  depth of field —: {}", reason.as_deref().unwrap_or("not computed")),
+    }
+    let a = &r.angle_of_view;
+    println!(
+        "  angle of view {:.2} x {:.2} deg, {:.2} deg diagonal (real chief rays, infinity focus)",
+        a.horizontal_deg, a.vertical_deg, a.diagonal_deg
     );
 }

@@ -6,6 +6,7 @@ pub mod aim;
 pub mod analysis;
 pub mod aperture;
 pub mod auto_aperture;
+pub mod dof;
 pub mod error;
 pub mod fast_lens;
 pub mod focus;

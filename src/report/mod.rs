@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
 use crate::optics::aperture::{stop_down, working_lens};
+use crate::optics::dof;
 use crate::optics::focus::focus_with;
 use crate::optics::illumination::illumination_curve;
 use crate::optics::seidel::SeidelSums;
@@ -28,6 +29,9 @@ pub struct AnalyzeOptions {
     pub focus_m: Option<f64>,
     /// Working f-number (None: the lens's own, else wide open).
     pub f_stop: Option<f64>,
+    /// Circle of confusion for the depth of field, mm (None: the film's
+    /// diagonal / 1500).
+    pub coc_mm: Option<f64>,
 }
 
 /// One chief ray in the report.
@@ -75,6 +79,34 @@ pub struct FocusReport {
     pub magnification: f64,
     /// Paraxial working f-number.
     pub working_f_number: f64,
+}
+
+/// Depth of field at the report's focus and aperture.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DepthOfFieldReport {
+    /// The circle of confusion, mm.
+    pub coc_mm: f64,
+    /// Near limit, object plane to film, m.
+    pub near_m: f64,
+    /// Far limit, m; null: infinity (then `far_reason` says so).
+    pub far_m: Option<f64>,
+    /// Why `far_m` is null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub far_reason: Option<&'static str>,
+    /// Hyperfocal distance, object plane to film, m.
+    pub hyperfocal_m: f64,
+}
+
+/// The angle of view over the film, degrees (real chief rays, infinity
+/// focus).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AngleOfViewReport {
+    /// Across the film's width.
+    pub horizontal_deg: f64,
+    /// Across its height.
+    pub vertical_deg: f64,
+    /// Across its diagonal.
+    pub diagonal_deg: f64,
 }
 
 /// One point of the relative-illumination curve.
@@ -162,6 +194,14 @@ pub struct Report {
     /// Relative illumination from the axis to the film corner, at the
     /// focused film, normalised to 1 on axis.
     pub relative_illumination: Vec<IlluminationReport>,
+    /// Depth of field at the focus; null with `depth_of_field_reason`
+    /// where there is none.
+    pub depth_of_field: Option<DepthOfFieldReport>,
+    /// Why `depth_of_field` is null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth_of_field_reason: Option<String>,
+    /// Angle of view over the lens's film.
+    pub angle_of_view: AngleOfViewReport,
 }
 
 /// Builds the report for `lens`.
@@ -197,6 +237,15 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
     let seidel = SeidelSums::compute(lens, &an.model, fo, half_field);
     let focus = focus_with(&an, options.focus_m.or(lens.focus_distance_m))?;
     let relative_illumination = illumination(&an, focus.film_distance_mm, lens.film.half_diagonal_mm());
+    let coc_mm = options
+        .coc_mm
+        .unwrap_or_else(|| dof::default_coc_mm(lens.film.width_mm, lens.film.height_mm));
+    let dof = dof::depth_of_field(
+        &dof::DofLens::from_first_order(fo),
+        focus.distance_m.unwrap_or(f64::INFINITY),
+        coc_mm,
+    );
+    let aov = dof::angle_of_view(&an, lens.film.width_mm, lens.film.height_mm);
     Ok(Report {
         name: lens.name.clone(),
         wavelength_um,
@@ -240,6 +289,22 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
             working_f_number: focus.working_f_number,
         },
         relative_illumination,
+        depth_of_field: dof.as_ref().ok().map(|d| DepthOfFieldReport {
+            coc_mm: d.coc_mm,
+            near_m: d.near_m,
+            far_m: d.far_m,
+            far_reason: d
+                .far_m
+                .is_none()
+                .then_some("infinity: everything beyond the near limit is sharp"),
+            hyperfocal_m: d.hyperfocal_m,
+        }),
+        depth_of_field_reason: dof.err().map(|e| e.to_string()),
+        angle_of_view: AngleOfViewReport {
+            horizontal_deg: aov.horizontal_deg,
+            vertical_deg: aov.vertical_deg,
+            diagonal_deg: aov.diagonal_deg,
+        },
     })
 }
 
