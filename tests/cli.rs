@@ -614,3 +614,62 @@ fn render_nodes_parts_merge_into_the_frame_of_all_their_samples() {
     assert!(!dir.join("x.png").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+fn ghost_json(extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["analyze", "dgauss-50mm", "--json", "--ghosts", "--ghost-rays", "24"];
+    args.extend_from_slice(extra);
+    let out = lensbench(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    json["ghosts"].clone()
+}
+
+#[test]
+fn analyze_ghosts_ranks_every_pair_and_a_coating_dims_them() {
+    let bare = ghost_json(&["--ghost-field-deg", "10"]);
+    assert_eq!(bare["field_deg"], 10.0);
+    assert!(bare["coated_surfaces"].as_array().unwrap().is_empty());
+    let rows = bare["ghosts"].as_array().unwrap();
+    // The double Gauss: 10 glass faces and the stop, so 10 * 9 / 2 pairs.
+    assert_eq!(rows.len(), 45);
+    let rank = |r: &serde_json::Value| {
+        r["irradiance_ratio"]
+            .as_f64()
+            .or_else(|| r["paraxial_irradiance_ratio"].as_f64())
+            .unwrap()
+    };
+    assert!(rows.windows(2).all(|w| rank(&w[0]) >= rank(&w[1])), "strongest first");
+    for r in rows {
+        let s = r["surfaces"].as_array().unwrap();
+        assert!(s[0].as_u64() > s[1].as_u64(), "later surface first: {r}");
+        assert!(r["irradiance_ratio"].is_number() || r["real_reason"].is_string(), "{r}");
+    }
+    let energy = |g: &serde_json::Value| -> f64 {
+        g["ghosts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|r| r["energy_fraction"].as_f64())
+            .sum()
+    };
+    let coated = ghost_json(&["--ghost-field-deg", "10", "--coated", "all"]);
+    assert_eq!(
+        coated["coated_surfaces"].as_array().unwrap().len(),
+        8,
+        "cemented faces stay bare"
+    );
+    assert!(
+        energy(&coated) < 0.5 * energy(&bare),
+        "{} vs {}",
+        energy(&coated),
+        energy(&bare)
+    );
+
+    let table = lensbench(&["analyze", "dgauss-50mm", "--ghosts", "--ghost-rays", "16"]);
+    assert!(table.status.success());
+    assert!(stdout(&table).contains("ghosts of a point source at 0 deg"));
+    assert!(stdout(&table).contains("35 weaker ghosts"));
+    let bad = lensbench(&["analyze", "dgauss-50mm", "--ghosts", "--coated", "3,99"]);
+    assert!(!bad.status.success());
+    assert!(stderr(&bad).contains("surface 99 does not exist"), "{}", stderr(&bad));
+}

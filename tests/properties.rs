@@ -130,7 +130,7 @@ proptest! {
 
     #[test]
     fn the_report_is_finite_or_a_clear_error(lens in lens()) {
-        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_m: None, f_stop: None, coc_mm: None };
+        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_m: None, f_stop: None, coc_mm: None, ghosts: None };
         if let Ok(report) = analyze(&lens, &options) {
             let json = serde_json::to_value(&report).unwrap();
             // serde_json writes NaN and infinities as null: none may appear
@@ -175,7 +175,7 @@ proptest! {
             .collect();
         let lens = Lens::new("junk", surfaces);
         if validate(&lens).is_ok() {
-            let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: Some(1.0), f_stop: None, coc_mm: None });
+            let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: Some(1.0), f_stop: None, coc_mm: None, ghosts: None });
         } else {
             prop_assert!(FirstOrder::compute(&lens, 0.5875618).is_err(), "analyses refuse what validation refuses");
         }
@@ -261,7 +261,7 @@ proptest! {
                 prop_assert!(named, "the refusal names the field: {text}");
             }
             Ok(()) => {
-                let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: None, f_stop: None, coc_mm: None });
+                let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: None, f_stop: None, coc_mm: None, ghosts: None });
                 let settings = lensbench::render::camera::CameraSettings {
                     focus_distance_m: lens.focus_distance_m.or(Some(2.0)),
                     ..Default::default()

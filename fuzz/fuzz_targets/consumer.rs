@@ -20,6 +20,12 @@ fuzz_target!(|data: &[u8]| {
         focus_m: None,
         f_stop: None,
         coc_mm: None,
+        // A coarse ghost analysis: every folded path through whatever
+        // lens the bytes make.
+        ghosts: Some(lensbench::report::ghost::GhostRequest {
+            rays_across: 6,
+            ..Default::default()
+        }),
     };
     let _ = lensbench::report::analyze(&lens, &options);
     let settings = CameraSettings {

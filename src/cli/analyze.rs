@@ -1,6 +1,9 @@
-//! `lensbench analyze LENS [--json] [--wavelength-um W] [--fields-deg A,B,C] [--focus-m D]`.
+//! `lensbench analyze LENS [--json] [--wavelength-um W] [--fields-deg A,B,C] [--focus-m D]
+//! [--ghosts [--ghost-field-deg F] [--coated none|all|S,S..] [--ghost-rays N]]`.
 
+use anyhow::bail;
 use clap::Args;
+use lensbench::report::ghost::{Coated, DEFAULT_GHOST_RAYS, GhostReport, GhostRequest};
 use lensbench::report::{AnalyzeOptions, Report, analyze};
 
 use super::resolve_lens;
@@ -31,6 +34,23 @@ pub struct AnalyzeArgs {
     /// diagonal / 1500).
     #[arg(long)]
     pub coc_mm: Option<f64>,
+    /// Rank every two-bounce ghost for a bright point source (paraxial and
+    /// real rays).
+    #[arg(long)]
+    pub ghosts: bool,
+    /// Field of the point source for --ghosts, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub ghost_field_deg: f64,
+    /// Surfaces with a quarter-wave MgF2 coating for --ghosts: none, all
+    /// (every glass-air face) or surface numbers (1-based), comma separated.
+    #[arg(long, default_value = "none")]
+    pub coated: String,
+    /// Real rays across the entrance beam for --ghosts.
+    #[arg(long, default_value_t = DEFAULT_GHOST_RAYS)]
+    pub ghost_rays: usize,
+    /// Ghosts printed in the table (the JSON has them all).
+    #[arg(long, default_value_t = 10)]
+    pub ghost_rows: usize,
 }
 
 /// Runs `analyze`.
@@ -42,14 +62,108 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         focus_m: args.focus_m,
         f_stop: args.f_stop,
         coc_mm: args.coc_mm,
+        ghosts: ghost_request(args, lens.surfaces.len())?,
     };
     let report = analyze(&lens, &options).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_table(&report);
+        if let Some(g) = &report.ghosts {
+            print_ghosts(g, args.ghost_rows);
+        }
     }
     Ok(())
+}
+
+/// The ghost request from the flags, with `--coated` checked against the
+/// lens's `surfaces`.
+fn ghost_request(args: &AnalyzeArgs, surfaces: usize) -> anyhow::Result<Option<GhostRequest>> {
+    if !args.ghosts {
+        return Ok(None);
+    }
+    if !(2..=4096).contains(&args.ghost_rays) {
+        bail!("--ghost-rays {}: give 2 to 4096 rays across the beam", args.ghost_rays);
+    }
+    if !args.ghost_field_deg.is_finite() || args.ghost_field_deg.abs() >= 90.0 {
+        bail!(
+            "--ghost-field-deg {}: the source must be less than 90 degrees off the axis",
+            args.ghost_field_deg
+        );
+    }
+    Ok(Some(GhostRequest {
+        field_deg: args.ghost_field_deg,
+        coated: parse_coated(&args.coated, surfaces)?,
+        rays_across: args.ghost_rays,
+    }))
+}
+
+/// `none`, `all` or a list of 1-based surface numbers.
+fn parse_coated(text: &str, surfaces: usize) -> anyhow::Result<Coated> {
+    match text.trim() {
+        "none" | "" => return Ok(Coated::None),
+        "all" => return Ok(Coated::AllAirFaces),
+        _ => {}
+    }
+    let mut list = Vec::new();
+    for part in text.split(',') {
+        let Ok(k) = part.trim().parse::<usize>() else {
+            bail!(
+                "--coated: '{}' is not a surface number (give none, all, or numbers like 1,2,5)",
+                part.trim()
+            );
+        };
+        if k == 0 || k > surfaces {
+            bail!("--coated: surface {k} does not exist (the lens has surfaces 1 to {surfaces})");
+        }
+        list.push(k);
+    }
+    Ok(Coated::Surfaces(list))
+}
+
+fn print_ghosts(g: &GhostReport, rows: usize) {
+    println!();
+    let coated = if g.coated_surfaces.is_empty() {
+        "no surface coated".to_owned()
+    } else {
+        format!("MgF2 on surfaces {:?}", g.coated_surfaces)
+    };
+    println!(
+        "  ghosts of a point source at {} deg ({coated}; irradiance relative to the image spread over a {:.4} mm circle)",
+        g.field_deg, g.coc_mm
+    );
+    if let Some(reason) = &g.reason {
+        println!("  —: {reason}");
+        return;
+    }
+    println!(
+        "  {:>9} {:>14} {:>12} {:>12} {:>11} {:>12} {:>11} {:>12}",
+        "surfaces", "focus mm", "parax. r mm", "R1 R2", "energy", "RMS r mm", "centre mm", "irradiance"
+    );
+    let dash = || "—".to_owned();
+    for r in g.ghosts.iter().take(rows) {
+        let focus = r
+            .paraxial_focus_from_film_mm
+            .map_or_else(|| "infinity".to_owned(), |f| format!("{f:+.3}"));
+        println!(
+            "  {:>9} {:>14} {:>12.4} {:>12.3e} {:>11} {:>12} {:>11} {:>12}",
+            format!("{}-{}", r.surfaces[0], r.surfaces[1]),
+            focus,
+            r.paraxial_spot_radius_mm,
+            r.reflectance_product,
+            r.energy_fraction.map_or_else(dash, |e| format!("{e:.3e}")),
+            r.rms_radius_mm.map_or_else(dash, |e| format!("{e:.4}")),
+            r.centroid_y_mm.map_or_else(dash, |e| format!("{e:+.3}")),
+            r.irradiance_ratio.map_or_else(dash, |e| format!("{e:.3e}")),
+        );
+    }
+    let hidden = g.ghosts.len().saturating_sub(rows);
+    if hidden > 0 {
+        println!("  ... {hidden} weaker ghosts (all of them in --json)");
+    }
+    println!(
+        "  focus: paraxial ghost focus from the film (+ behind it); energy: share of the image's power; — : too few real rays follow the path"
+    );
 }
 
 /// A row whose value may be missing: "—" and the reason instead of a

@@ -10,6 +10,7 @@ pub mod dof;
 pub mod error;
 pub mod fast_lens;
 pub mod focus;
+pub mod ghost;
 pub mod illumination;
 pub mod intersect;
 pub mod kernel;

@@ -195,6 +195,19 @@ pub struct SurfaceView {
     pub n_after: f64,
 }
 
+/// The result of [`TraceSystem::interact`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interaction {
+    /// The ray leaving the surface (refracted or reflected).
+    pub ray: Ray,
+    /// Cosine of the angle of incidence, in [0, 1].
+    pub cos_i: f64,
+    /// Index of the medium the ray arrived in.
+    pub n_incident: f64,
+    /// Index on the surface's other side.
+    pub n_other: f64,
+}
+
 /// A lens prepared for exact tracing at one wavelength.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TraceSystem {
@@ -510,6 +523,59 @@ impl TraceSystem {
             (Some(edges), true) => edges.excess_mm(local.x, local.y),
             _ => (local.x * local.x + local.y * local.y - s.semi_aperture2) / (2.0 * s.semi_aperture_mm),
         }
+    }
+
+    /// One step of a path that may fold back: `ray` meets surface `index`
+    /// (0-based) travelling toward +z (`forward`) or -z, and refracts
+    /// through it or, with `reflect`, is reflected back. Returns the new
+    /// ray and the angle and indices of the incidence, so the caller can
+    /// weigh the step with its own reflectance (a coating) — no Fresnel
+    /// factor is applied here. Blocked like [`Self::trace`] with `clip`;
+    /// a refraction past the critical angle is blocked as TIR, a reflection
+    /// never is.
+    pub fn interact(
+        &self,
+        ray: Ray,
+        index: usize,
+        forward: bool,
+        reflect: bool,
+        clip: bool,
+    ) -> Result<Interaction, BlockReason> {
+        let s = &self.surfaces[index];
+        let (n1, n2) = if forward {
+            (s.n_before, s.n_after)
+        } else {
+            (s.n_after, s.n_before)
+        };
+        let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
+        let local = s
+            .shape
+            .intersect(ray.origin - offset, ray.direction)
+            .map_err(|m| match m {
+                Miss::NoHit => BlockReason::Missed,
+                Miss::NoConvergence => BlockReason::NoConvergence,
+            })?;
+        if clip {
+            self.clip(s, local)?;
+        }
+        let normal = s.shape.normal(local);
+        let cos_i = normal.dot(ray.direction).abs().min(1.0);
+        let direction = if reflect {
+            ray.direction - normal * (2.0 * normal.dot(ray.direction))
+        } else {
+            try_refract_eta(ray.direction, normal, n1, n2, n1 / n2, false)
+                .ok_or(BlockReason::TotalInternalReflection)?
+                .direction
+        };
+        Ok(Interaction {
+            ray: Ray {
+                origin: local + offset,
+                direction,
+            },
+            cos_i,
+            n_incident: n1,
+            n_other: n2,
+        })
     }
 
     /// Where `ray` meets surface `index` (0-based), ignoring apertures.

@@ -2,6 +2,7 @@
 //! on-axis spot, colour, Seidel sums and focus, as plain serialisable data.
 //! The CLI prints it; tests compare it with reference numbers.
 
+pub mod ghost;
 pub mod quality;
 
 use serde::Serialize;
@@ -18,7 +19,7 @@ use crate::optics::{Lens, LensError};
 const SPOT_RINGS: usize = 32;
 
 /// What to analyse.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct AnalyzeOptions {
     /// Wavelength, um (None: the lens's design wavelength).
     pub wavelength_um: Option<f64>,
@@ -32,6 +33,9 @@ pub struct AnalyzeOptions {
     /// Circle of confusion for the depth of field, mm (None: the film's
     /// diagonal / 1500).
     pub coc_mm: Option<f64>,
+    /// The ghost analysis, when asked for (it traces every pair of
+    /// surfaces, so it is not run by default).
+    pub ghosts: Option<ghost::GhostRequest>,
 }
 
 /// One chief ray in the report.
@@ -202,6 +206,9 @@ pub struct Report {
     pub depth_of_field_reason: Option<String>,
     /// Angle of view over the lens's film.
     pub angle_of_view: AngleOfViewReport,
+    /// Ghosts for a bright point source, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ghosts: Option<ghost::GhostReport>,
 }
 
 /// Builds the report for `lens`.
@@ -246,6 +253,11 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
         coc_mm,
     );
     let aov = dof::angle_of_view(&an, lens.film.width_mm, lens.film.height_mm);
+    let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
+    let ghosts = options
+        .ghosts
+        .as_ref()
+        .map(|g| ghost::ghost_report(&an, g, focus.object_distance_mm, film_z_mm, coc_mm));
     Ok(Report {
         name: lens.name.clone(),
         wavelength_um,
@@ -305,6 +317,7 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
             vertical_deg: aov.vertical_deg,
             diagonal_deg: aov.diagonal_deg,
         },
+        ghosts,
     })
 }
 

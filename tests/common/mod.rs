@@ -37,6 +37,7 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
         focus_m: None,
         f_stop: None,
         coc_mm: None,
+        ghosts: None,
     };
     let report = analyze(&lens, &options).unwrap_or_else(|e| panic!("{}: {e}", lens_path.display()));
     let got = serde_json::to_value(&report).expect("report serialises");
