@@ -8,6 +8,7 @@ use lensbench::optics::analysis::{
     Analyzer, DistortionMapping, chief_ray, chromatic_aberration, on_axis_rms_spot, spot_diagram,
 };
 use lensbench::optics::focus::focus;
+use lensbench::optics::ghost::{GhostOptions, ghost_analysis, ghost_pairs, ghost_ray_paths, ghost_steps};
 use lensbench::optics::medium::{C_LINE_UM, F_LINE_UM};
 use lensbench::optics::seidel::SeidelSums;
 use lensbench::optics::trace::{Ray, TraceOptions};
@@ -297,4 +298,39 @@ fn the_widest_unvignetted_field_is_the_fisheyes_image_circle() {
     let dg = Analyzer::new(&default_lens(), D).unwrap();
     let dg_corner = max_field_rad(&dg, 21.63);
     assert_eq!(widest_unvignetted_field_rad(&dg, dg_corner, None), dg_corner);
+}
+
+#[test]
+fn a_shipped_lens_has_every_pair_ranked_with_finite_numbers_and_drawable_paths() {
+    let lens = default_lens();
+    let a = Analyzer::new(&lens, 0.5876).unwrap();
+    let o = GhostOptions {
+        field_rad: 10f64.to_radians(),
+        object_distance_mm: None,
+        film_z_mm: a.paraxial_focus_z_mm(),
+        coatings: Vec::new(),
+        rays_across: 24,
+        coc_mm: 0.03,
+    };
+    let result = ghost_analysis(&a, &o).unwrap();
+    let pairs = ghost_pairs(&a).count();
+    assert_eq!(result.ghosts.len(), pairs);
+    let faces = (0..a.system.len())
+        .filter(|&k| a.system.surface_at(k).n_before != a.system.surface_at(k).n_after)
+        .count();
+    assert_eq!(pairs, faces * (faces - 1) / 2);
+    assert!(result.ghosts.windows(2).all(|w| w[0].rank() >= w[1].rank()));
+    for g in &result.ghosts {
+        assert!(g.paraxial.irradiance_ratio.is_finite() && g.paraxial.irradiance_ratio >= 0.0);
+        if let Ok(r) = g.real {
+            assert!(r.energy_fraction > 0.0 && r.energy_fraction < 0.05, "{g:?}");
+            assert!(r.rms_radius_mm.is_finite());
+        }
+    }
+    let top = result.ghosts[0];
+    let paths = ghost_ray_paths(&a, &o, top.later_surface, top.earlier_surface, 9);
+    assert!(!paths.is_empty(), "the strongest ghost reaches the film");
+    let steps = ghost_steps(top.later_surface, top.earlier_surface, a.system.len()).len();
+    assert!(paths.iter().all(|p| p.len() == steps + 2));
+    assert!((paths[0].last().unwrap().z - o.film_z_mm).abs() < 1e-9);
 }

@@ -155,36 +155,6 @@ fn the_folded_path_visits_the_surfaces_in_order() {
 }
 
 #[test]
-fn a_shipped_lens_has_every_pair_ranked_with_finite_numbers_and_drawable_paths() {
-    let lens = crate::io::library::default_lens();
-    let a = Analyzer::new(&lens, 0.5876).unwrap();
-    let mut o = options(&a, None);
-    o.field_rad = 10f64.to_radians();
-    o.rays_across = 24;
-    let result = ghost_analysis(&a, &o).unwrap();
-    let pairs = ghost_pairs(&a).count();
-    assert_eq!(result.ghosts.len(), pairs);
-    let faces = (0..a.system.len())
-        .filter(|&k| a.system.surface_at(k).n_before != a.system.surface_at(k).n_after)
-        .count();
-    assert_eq!(pairs, faces * (faces - 1) / 2);
-    assert!(result.ghosts.windows(2).all(|w| w[0].rank() >= w[1].rank()));
-    for g in &result.ghosts {
-        assert!(g.paraxial.irradiance_ratio.is_finite() && g.paraxial.irradiance_ratio >= 0.0);
-        if let Ok(r) = g.real {
-            assert!(r.energy_fraction > 0.0 && r.energy_fraction < 0.05, "{g:?}");
-            assert!(r.rms_radius_mm.is_finite());
-        }
-    }
-    let top = result.ghosts[0];
-    let paths = ghost_ray_paths(&a, &o, top.later_surface, top.earlier_surface, 9);
-    assert!(!paths.is_empty(), "the strongest ghost reaches the film");
-    let steps = ghost_steps(top.later_surface, top.earlier_surface, a.system.len()).len();
-    assert!(paths.iter().all(|p| p.len() == steps + 2));
-    assert!((paths[0].last().unwrap().z - o.film_z_mm).abs() < 1e-9);
-}
-
-#[test]
 fn bad_options_and_dark_fields_are_refused() {
     let lens = plano_convex(5.0);
     let a = Analyzer::new(&lens, 0.55).unwrap();
