@@ -8,7 +8,7 @@ use lensbench::optics::analysis::{
     Analyzer, DistortionMapping, chief_ray, chromatic_aberration, on_axis_rms_spot, spot_diagram,
 };
 use lensbench::optics::focus::focus;
-use lensbench::optics::ghost::{GhostOptions, ghost_analysis, ghost_pairs, ghost_ray_paths, ghost_steps};
+use lensbench::optics::ghost::{Ghost, GhostOptions, ghost_analysis, ghost_pairs, ghost_ray_paths, ghost_steps};
 use lensbench::optics::medium::{C_LINE_UM, F_LINE_UM};
 use lensbench::optics::seidel::SeidelSums;
 use lensbench::optics::trace::{Ray, TraceOptions};
@@ -319,7 +319,12 @@ fn a_shipped_lens_has_every_pair_ranked_with_finite_numbers_and_drawable_paths()
         .filter(|&k| a.system.surface_at(k).n_before != a.system.surface_at(k).n_after)
         .count();
     assert_eq!(pairs, faces * (faces - 1) / 2);
-    assert!(result.ghosts.windows(2).all(|w| w[0].rank() >= w[1].rank()));
+    assert!(
+        result
+            .ghosts
+            .windows(2)
+            .all(|w| Ghost::stronger_first(&w[0], &w[1]).is_le())
+    );
     for g in &result.ghosts {
         assert!(g.paraxial.irradiance_ratio.is_finite() && g.paraxial.irradiance_ratio >= 0.0);
         if let Ok(r) = g.real {

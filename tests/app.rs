@@ -11,6 +11,7 @@ use lensbench::app::document::ViewSettings;
 use lensbench::app::plots::Tab;
 use lensbench::app::{cross_section, table};
 use lensbench::io::library::default_lens;
+use lensbench::optics::ghost::Ghost;
 
 fn default_analysis() -> lensbench::app::analysis::Analysis {
     compute(&ComputeRequest {
@@ -75,6 +76,7 @@ fn analysis_panel_snapshots() {
         (Tab::FieldCurves, "field_curves"),
         (Tab::ColourFocus, "colour_focus"),
         (Tab::ThroughFocus, "through_focus"),
+        (Tab::Ghosts, "ghosts"),
     ] {
         let a = analysis.clone();
         let mut t = tab;
@@ -882,4 +884,64 @@ fn the_viewport_says_what_is_in_focus_and_stopping_down_deepens_it() {
     assert!(stopped.near_m < wide.near_m, "{stopped:?} vs {wide:?}");
     assert!(stopped.far_m.is_none_or(|f| f > wide.far_m.unwrap()));
     assert!(stopped.hyperfocal_m < wide.hyperfocal_m);
+}
+
+#[test]
+fn the_ghosts_tab_ranks_ghosts_draws_the_selected_one_and_coating_dims_them() {
+    let mut harness = app();
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.ghosts.is_some()));
+    let ghosts = harness.state().analysis().unwrap().ghosts.clone().unwrap();
+    let bare = ghosts.bare.as_ref().unwrap();
+    let coated = ghosts.coated.as_ref().unwrap();
+    assert_eq!(bare.len(), 12, "the twelve strongest");
+    assert!(
+        bare.windows(2)
+            .all(|w| Ghost::stronger_first(&w[0].ghost, &w[1].ghost).is_le())
+    );
+    assert!(bare[0].ghost.real.is_ok(), "real rays carry the strongest");
+    assert!(
+        coated[0].ghost.rank() < 0.5 * bare[0].ghost.rank(),
+        "MgF2 dims the strongest ghost"
+    );
+    harness.get_by_label("Ghosts").click();
+    harness.run_steps(2);
+    let first = &bare[0].ghost;
+    let name = format!("ghost {}-{}", first.later_surface + 1, first.earlier_surface + 1);
+    harness.get_by_label(&name).click();
+    harness.run_steps(2);
+    assert!(
+        harness.query_by_label_contains("drawn in the cross-section").is_some(),
+        "the selection is said"
+    );
+    assert!(!bare[0].paths.is_empty(), "its rays reach the film");
+    // The coated lens's rows replace the bare ones.
+    harness.get_by_label("MgF₂ on every air face").click();
+    harness.run_steps(2);
+    let first_coated = &coated[0].ghost;
+    let energy = format!("{:.2e}", first_coated.real.unwrap().energy_fraction);
+    assert!(
+        harness.query_by_label(&energy).is_some(),
+        "coated energy {energy} shown"
+    );
+}
+
+#[test]
+fn cross_section_with_a_ghost_snapshot() {
+    let lens = default_lens();
+    let analysis = default_analysis();
+    let ghosts = analysis.ghosts.clone().unwrap();
+    let paths = ghosts.bare.as_ref().unwrap()[0].paths.clone();
+    assert!(paths.len() >= 3, "{} rays", paths.len());
+    let mut harness = Harness::builder().with_size([620.0, 360.0]).wgpu().build_ui(move |ui| {
+        cross_section::cross_section_ui_with(
+            ui,
+            &lens,
+            Some(&analysis),
+            None,
+            cross_section::RayColour::ByField,
+            Some(&paths),
+        );
+    });
+    harness.run();
+    harness.snapshot("cross_section_ghost");
 }

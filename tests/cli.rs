@@ -632,11 +632,11 @@ fn analyze_ghosts_ranks_every_pair_and_a_coating_dims_them() {
     let rows = bare["ghosts"].as_array().unwrap();
     // The double Gauss: 10 glass faces and the stop, so 10 * 9 / 2 pairs.
     assert_eq!(rows.len(), 45);
-    let rank = |r: &serde_json::Value| {
-        r["irradiance_ratio"]
-            .as_f64()
-            .or_else(|| r["paraxial_irradiance_ratio"].as_f64())
-            .unwrap()
+    // Strongest first: those real rays carry by their irradiance, then
+    // those the apertures stop by the paraxial estimate.
+    let rank = |r: &serde_json::Value| match r["irradiance_ratio"].as_f64() {
+        Some(v) => (1, v),
+        None => (0, r["paraxial_irradiance_ratio"].as_f64().unwrap()),
     };
     assert!(rows.windows(2).all(|w| rank(&w[0]) >= rank(&w[1])), "strongest first");
     for r in rows {

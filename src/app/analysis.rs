@@ -1,5 +1,5 @@
 //! The analysis worker: first-order data, ray fans, distortion, relative
-//! illumination and the traced rays of the cross-section, computed off the
+//! illumination, image quality, ghosts and the traced rays of the cross-section, computed off the
 //! UI thread for the newest document revision only.
 
 use std::sync::Arc;
@@ -89,6 +89,9 @@ pub struct Analysis {
     pub depth_of_field: Result<DepthOfField, String>,
     /// The angle of view over the film (real chief rays, infinity focus).
     pub angle_of_view: AngleOfView,
+    /// The strongest ghosts for a point source at 0.7 of the field (None
+    /// until `complete`).
+    pub ghosts: Option<Arc<super::ghosts::ViewerGhosts>>,
 }
 
 /// Computes the whole analysis of a request.
@@ -120,21 +123,36 @@ impl Prepared {
     fn complete(&self, mut quick: Analysis) -> Analysis {
         let corner = self.lens.film.half_diagonal_mm();
         let fields = quick.fields_deg.map(f64::to_radians);
-        let (illumination, quality) = rayon::join(
+        let coc_mm = default_coc_mm(self.lens.film.width_mm, self.lens.film.height_mm);
+        let (illumination, (quality, ghosts)) = rayon::join(
             || illumination_curve(&self.an, quick.focus.film_distance_mm, corner, 16, 16),
             || {
-                super::quality::compute(
-                    &self.lens,
-                    &self.an,
-                    &fields,
-                    quick.half_field_rad,
-                    quick.focus.object_distance_mm,
-                    quick.film_z_mm,
+                rayon::join(
+                    || {
+                        super::quality::compute(
+                            &self.lens,
+                            &self.an,
+                            &fields,
+                            quick.half_field_rad,
+                            quick.focus.object_distance_mm,
+                            quick.film_z_mm,
+                        )
+                    },
+                    || {
+                        super::ghosts::compute(
+                            &self.an,
+                            fields[1],
+                            quick.focus.object_distance_mm,
+                            quick.film_z_mm,
+                            coc_mm,
+                        )
+                    },
                 )
             },
         );
         quick.illumination = illumination;
         quick.quality = Some(Arc::new(quality));
+        quick.ghosts = Some(Arc::new(ghosts));
         quick.complete = true;
         quick
     }
@@ -237,6 +255,7 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         film_z_mm,
         depth_of_field,
         angle_of_view,
+        ghosts: None,
     })
 }
 

@@ -106,6 +106,19 @@ pub fn cross_section_ui(
     selected: Option<usize>,
     colour: RayColour,
 ) -> CrossSectionAction {
+    cross_section_ui_with(ui, lens, analysis, selected, colour, None)
+}
+
+/// [`cross_section_ui`] with a ghost's rays (lens frame (z, y), mm) drawn
+/// over the lens.
+pub fn cross_section_ui_with(
+    ui: &mut Ui,
+    lens: &Lens,
+    analysis: Option<&Analysis>,
+    selected: Option<usize>,
+    colour: RayColour,
+    ghost: Option<&[Vec<DVec2>]>,
+) -> CrossSectionAction {
     let size = Vec2::new(
         ui.available_width(),
         (ui.available_width() * 0.55)
@@ -201,6 +214,10 @@ pub fn cross_section_ui(
             };
             painter.add(Shape::line(points, Stroke::new(1.0, colour)));
         }
+    }
+    for path in ghost.unwrap_or_default() {
+        let points: Vec<Pos2> = path.iter().map(|p| view.pos(*p)).collect();
+        painter.add(Shape::line(points, Stroke::new(1.4, super::ghosts::GHOST_COLOUR)));
     }
     if let Some(edit) = handles_ui(ui, lens, &view, &z) {
         return edit;

@@ -10,6 +10,7 @@ pub mod cross_section;
 pub mod document;
 pub mod faults;
 pub mod files;
+pub mod ghosts;
 pub mod photo;
 pub mod picker;
 pub mod plots;

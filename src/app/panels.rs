@@ -32,7 +32,19 @@ impl LensbenchApp {
                 "wavelength (F, d, C)",
             );
         });
-        match cross_section::cross_section_ui(ui, &lens, self.analysis.as_ref(), self.selected, self.ray_colour) {
+        let ghost = self
+            .analysis
+            .as_ref()
+            .filter(|_| self.tab == super::plots::Tab::Ghosts)
+            .and_then(|a| super::ghosts::selected_paths(a, &self.quality_view.ghosts));
+        match cross_section::cross_section_ui_with(
+            ui,
+            &lens,
+            self.analysis.as_ref(),
+            self.selected,
+            self.ray_colour,
+            ghost,
+        ) {
             CrossSectionAction::Select(i) => self.selected = Some(i),
             CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(lens, Some(gesture)),
             CrossSectionAction::None => {}

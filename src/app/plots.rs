@@ -1,5 +1,6 @@
 //! The analysis panel: ray fans for three fields and three wavelengths,
-//! and tabs for distortion, relative illumination and first-order data.
+//! and tabs for distortion, relative illumination, first-order data,
+//! image quality and ghosts.
 //! Everything drawn here was computed in `optics`.
 
 use egui::{Color32, Ui};
@@ -36,6 +37,8 @@ pub enum Tab {
     ColourFocus,
     /// MTF through focus.
     ThroughFocus,
+    /// Two-bounce ghosts of a bright source.
+    Ghosts,
 }
 
 fn wavelength_colour(um: f64) -> Color32 {
@@ -67,6 +70,7 @@ pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>,
         ui.selectable_value(tab, Tab::FieldCurves, "Field curves");
         ui.selectable_value(tab, Tab::ColourFocus, "Colour focus");
         ui.selectable_value(tab, Tab::ThroughFocus, "Through focus");
+        ui.selectable_value(tab, Tab::Ghosts, "Ghosts");
     });
     let Some(a) = analysis else {
         ui.label("computing…");
@@ -123,6 +127,7 @@ pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>,
         Tab::FieldCurves => quality_plots::field_curves_ui(ui, a),
         Tab::ColourFocus => quality_plots::colour_focus_ui(ui, a),
         Tab::ThroughFocus => quality_plots::through_focus_ui(ui, a),
+        Tab::Ghosts => super::ghosts::ghosts_ui(ui, a, &mut view.ghosts),
     }
 }
 

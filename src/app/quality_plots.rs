@@ -17,13 +17,17 @@ const FIELD_COLOURS: [Color32; 3] = [
     Color32::from_rgb(220, 60, 50),
 ];
 
-/// Viewer options and cached images of the quality tabs.
+/// Viewer options and cached images of the analysis tabs (the quality
+/// tabs and the Ghosts tab).
 pub struct QualityView {
     /// PSF on a logarithmic scale.
     pub log_psf: bool,
     /// Wavefront map with tilt removed (the chief-ray reference leaves a
     /// large tilt off axis).
     pub remove_tilt: bool,
+    /// The Ghosts tab's finish and selected row (its rays are drawn in
+    /// the cross-section).
+    pub ghosts: super::ghosts::GhostView,
     /// (revision, options, one texture per field).
     textures: Option<(u64, [bool; 2], Vec<TextureHandle>)>,
 }
@@ -35,6 +39,7 @@ impl Default for QualityView {
         Self {
             log_psf: true,
             remove_tilt: false,
+            ghosts: super::ghosts::GhostView::default(),
             textures: None,
         }
     }

@@ -7,7 +7,8 @@
 //! focuses, how large its disk is on the film) and with real rays over the
 //! filled entrance beam (the share of the source's power it carries, its
 //! centroid and RMS radius on the film), and ranks them by their
-//! irradiance on the film.
+//! irradiance on the film (ghosts whose real rays the apertures stop come
+//! last, ranked by the paraxial estimate).
 //!
 //! The ranking number is the ghost's mean irradiance relative to the
 //! source's own image, with that image taken as spread over the circle of
@@ -37,6 +38,8 @@ use real::{Follower, Moments, entry_grid};
 
 /// Rays a real ghost needs to land before its spot is given.
 const MIN_RAYS: usize = 3;
+/// Meridional rays tried for drawing a ghost.
+const MERIDIONAL_TRIES: usize = 128;
 
 /// One interaction of a folded path.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -154,6 +157,17 @@ impl Ghost {
             .as_ref()
             .map_or(self.paraxial.irradiance_ratio, |r| r.irradiance_ratio)
     }
+
+    /// Strongest-first order: ghosts the real rays carry to the film by
+    /// their irradiance, then those the apertures stop (next to none of
+    /// their rays arrive, whatever the paraxial trace promises) by the
+    /// paraxial estimate.
+    #[must_use]
+    pub fn stronger_first(a: &Self, b: &Self) -> std::cmp::Ordering {
+        (b.real.is_ok(), b.rank())
+            .partial_cmp(&(a.real.is_ok(), a.rank()))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    }
 }
 
 /// Every ghost of a lens, strongest first.
@@ -212,7 +226,7 @@ pub fn ghost_analysis(analyzer: &Analyzer, options: &GhostOptions) -> Result<Gho
             }
         })
         .collect();
-    ghosts.sort_by(|a, b| b.rank().total_cmp(&a.rank()));
+    ghosts.sort_by(Ghost::stronger_first);
     Ok(GhostAnalysis {
         rays_traced: rays.len(),
         direct_rays: direct.rays,
@@ -222,8 +236,9 @@ pub fn ghost_analysis(analyzer: &Analyzer, options: &GhostOptions) -> Result<Gho
 }
 
 /// Real rays of one ghost across the meridional section of the beam, for
-/// drawing: each path holds the start, every hit and the film point; only
-/// rays that reach the film are returned.
+/// drawing: up to `count` of the rays that reach the film, evenly spread
+/// over the part of the beam that does (a ghost often lives in a narrow
+/// zone of it). Each path holds the start, every hit and the film point.
 #[must_use]
 pub fn ghost_ray_paths(
     analyzer: &Analyzer,
@@ -240,15 +255,21 @@ pub fn ghost_ray_paths(
     let object = object_point(analyzer, options.field_rad, options.object_distance_mm);
     let aimer = analyzer.aimer();
     let radius = entry_radius_mm(analyzer);
-    let count = count.max(2);
-    (0..count)
+    let tries = MERIDIONAL_TRIES.max(count);
+    let reached: Vec<Vec<DVec3>> = (0..tries)
         .filter_map(|k| {
-            let y = radius * (2.0 * k as f64 / (count - 1) as f64 - 1.0);
+            let y = radius * (2.0 * k as f64 / (tries - 1) as f64 - 1.0);
             let ray = aimer.ray_through(object, DVec2::new(0.0, y));
             let mut path = vec![ray.origin];
             follower.follow(ray, &steps, Some(&mut path)).map(|_| path)
         })
-        .collect()
+        .collect();
+    if reached.len() <= count {
+        return reached;
+    }
+    let last = reached.len() - 1;
+    let keep = count.max(2);
+    (0..keep).map(|i| reached[i * last / (keep - 1)].clone()).collect()
 }
 
 /// The (later, earlier) surface pairs that can form a ghost.
