@@ -875,6 +875,10 @@ fn the_viewport_says_what_is_in_focus_and_stopping_down_deepens_it() {
     assert!(reason.is_none());
     assert!(harness.query_by_label_contains(&text).is_some(), "shown: {text}");
     assert!(text.contains("hyperfocal") && text.contains("angle of view"), "{text}");
+    assert!(
+        text.contains("at this focus (breathing -"),
+        "focused at 2 m the view narrows: {text}"
+    );
     // Stop down: the depth of field grows on both sides.
     harness.get_by_label("stop down").click();
     harness.run_steps(2);
@@ -884,6 +888,21 @@ fn the_viewport_says_what_is_in_focus_and_stopping_down_deepens_it() {
     assert!(stopped.near_m < wide.near_m, "{stopped:?} vs {wide:?}");
     assert!(stopped.far_m.is_none_or(|f| f > wide.far_m.unwrap()));
     assert!(stopped.hyperfocal_m < wide.hyperfocal_m);
+    // A larger circle of confusion (a smaller print) deepens it too; the
+    // film default comes back with its button.
+    let mut view = harness.state().document().state().view.clone();
+    view.coc_mm = Some(0.06);
+    let revision = harness.state().document().revision();
+    harness.state_mut().edit_view(view);
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.revision > revision));
+    harness.run_steps(2);
+    let loose = harness.state().analysis().unwrap().depth_of_field.clone().unwrap();
+    assert_eq!(loose.coc_mm, 0.06);
+    assert!(loose.hyperfocal_m < stopped.hyperfocal_m);
+    assert!(harness.query_by_label_contains("(CoC 0.060 mm)").is_some());
+    harness.get_by_label("film default").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().view.coc_mm, None);
 }
 
 #[test]
@@ -944,4 +963,43 @@ fn cross_section_with_a_ghost_snapshot() {
     });
     harness.run();
     harness.snapshot("cross_section_ghost");
+}
+
+/// The share of the frame focus peaking marks, from its line.
+fn peaking_percent(harness: &Harness<'_, LensbenchApp>) -> f64 {
+    let node = harness.get_by_label_contains("focus peaking: ");
+    // A label keeps its text in the AccessKit value.
+    let text = node.value().unwrap_or_default();
+    let number = text.trim_start_matches("focus peaking: ").split('%').next().unwrap();
+    number.parse().unwrap()
+}
+
+#[test]
+fn focus_peaking_marks_more_of_the_frame_when_stopped_down() {
+    let mut harness = app();
+    wait(&mut harness, |a| {
+        a.frame().is_some_and(|f| f.picker.is_some()) && a.analysis().is_some_and(|x| x.depth_of_field.is_ok())
+    });
+    assert!(
+        harness.query_by_label_contains("focus peaking: ").is_none(),
+        "off by default"
+    );
+    harness.get_by_label("focus peaking").click();
+    harness.run_steps(2);
+    let wide = peaking_percent(&harness);
+    assert!(
+        wide > 0.0 && wide < 100.0,
+        "focused at 2 m on the default scene: {wide}%"
+    );
+    let mut view = harness.state().document().state().view.clone();
+    view.f_stop = Some(16.0);
+    harness.state_mut().edit_view(view);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| {
+        a.analysis().is_some_and(|x| x.revision == revision)
+            && a.frame().is_some_and(|f| f.revision == revision && f.picker.is_some())
+    });
+    harness.run_steps(2);
+    let stopped = peaking_percent(&harness);
+    assert!(stopped > wide, "f/16 deepens the sharp zone: {stopped}% vs {wide}%");
 }

@@ -68,6 +68,9 @@ fn analyze_json_has_the_documented_keys() {
         .collect();
     assert_eq!(fields, [5.0, 10.5]);
     assert_eq!(json["focus"]["distance_m"], 2.0);
+    // Focused at 2 m the whole lens has moved out: the view narrows.
+    let breathing = json["angle_of_view"]["breathing_percent"].as_f64().unwrap();
+    assert!(breathing < 0.0 && breathing > -5.0, "{breathing}");
 }
 
 #[test]

@@ -13,7 +13,9 @@ use crate::optics::analysis::{
     Analyzer, chief_of, distortion_curve, max_field_rad, object_point, spot_diagram_of, widest_unvignetted_field_rad,
 };
 use crate::optics::aperture::{stop_down, working_lens};
-use crate::optics::dof::{AngleOfView, DepthOfField, DofLens, angle_of_view, default_coc_mm, depth_of_field};
+use crate::optics::dof::{
+    AngleOfView, Breathing, DepthOfField, DofLens, angle_of_view, default_coc_mm, depth_of_field, focus_breathing,
+};
 use crate::optics::focus::{Focus, focus_with};
 use crate::optics::illumination::{IlluminationPoint, illumination_curve};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
@@ -84,11 +86,16 @@ pub struct Analysis {
     pub rays: Vec<DrawnRay>,
     /// The film plane, z mm.
     pub film_z_mm: f64,
-    /// Depth of field at the view's focus and aperture with the film's
-    /// default circle of confusion, or why there is none.
+    /// The circle of confusion the depth of field and the ghost ranking
+    /// use: the view's, else the film's diagonal / 1500, mm.
+    pub coc_mm: f64,
+    /// Depth of field at the view's focus and aperture, or why there is
+    /// none.
     pub depth_of_field: Result<DepthOfField, String>,
     /// The angle of view over the film (real chief rays, infinity focus).
     pub angle_of_view: AngleOfView,
+    /// The diagonal angle of view at the view's focus against infinity.
+    pub breathing: Result<Breathing, String>,
     /// The strongest ghosts for a point source at 0.7 of the field (None
     /// until `complete`).
     pub ghosts: Option<Arc<super::ghosts::ViewerGhosts>>,
@@ -123,7 +130,7 @@ impl Prepared {
     fn complete(&self, mut quick: Analysis) -> Analysis {
         let corner = self.lens.film.half_diagonal_mm();
         let fields = quick.fields_deg.map(f64::to_radians);
-        let coc_mm = default_coc_mm(self.lens.film.width_mm, self.lens.film.height_mm);
+        let coc_mm = quick.coc_mm;
         let (illumination, (quality, ghosts)) = rayon::join(
             || illumination_curve(&self.an, quick.focus.film_distance_mm, corner, 16, 16),
             || {
@@ -231,13 +238,15 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         })
         .collect();
     let rays = drawn_rays(lens, an, &fields, object, film_z_mm);
-    let depth_of_field = depth_of_field(
-        &DofLens::from_first_order(&an.first),
-        request.view.focus_m,
-        default_coc_mm(lens.film.width_mm, lens.film.height_mm),
-    )
-    .map_err(|e| e.to_string());
+    let coc_mm = request
+        .view
+        .coc_mm
+        .unwrap_or_else(|| default_coc_mm(lens.film.width_mm, lens.film.height_mm));
+    let depth_of_field =
+        depth_of_field(&DofLens::from_first_order(&an.first), request.view.focus_m, coc_mm).map_err(|e| e.to_string());
     let angle_of_view = angle_of_view(an, lens.film.width_mm, lens.film.height_mm);
+    let breathing =
+        focus_breathing(an, 2.0 * lens.film.half_diagonal_mm(), object, film_z_mm).map_err(|e| e.to_string());
     Ok(Analysis {
         revision: request.revision,
         first: an.first.clone(),
@@ -253,8 +262,10 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         complete: false,
         rays,
         film_z_mm,
+        coc_mm,
         depth_of_field,
         angle_of_view,
+        breathing,
         ghosts: None,
     })
 }

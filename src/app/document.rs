@@ -35,6 +35,9 @@ pub struct ViewSettings {
     pub scene: SceneChoice,
     /// Render width, pixels.
     pub render_width: usize,
+    /// Circle of confusion for the depth of field and the ghost ranking,
+    /// mm; None is the film's diagonal / 1500.
+    pub coc_mm: Option<f64>,
 }
 
 impl Default for ViewSettings {
@@ -46,6 +49,7 @@ impl Default for ViewSettings {
             exposure_ev: None,
             scene: SceneChoice::Default,
             render_width: 360,
+            coc_mm: None,
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod document;
 pub mod faults;
 pub mod files;
 pub mod ghosts;
+pub mod peaking;
 pub mod photo;
 pub mod picker;
 pub mod plots;

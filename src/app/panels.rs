@@ -109,8 +109,14 @@ impl LensbenchApp {
             self.stats.shown(f.revision, Instant::now());
             self.shown_revision = f.revision;
         }
+        self.viewport.depth_of_field = self.analysis.as_ref().and_then(|a| a.depth_of_field.clone().ok());
         let action = self.viewport.ui(ui, &view, film, frame.as_deref());
-        super::photo::photo_ui(ui, self.analysis.as_ref());
+        if let Some(coc_mm) = super::photo::photo_ui(ui, self.analysis.as_ref(), view.coc_mm) {
+            let mut next = view.clone();
+            next.coc_mm = coc_mm;
+            let held = ui.input(|i| i.pointer.any_down());
+            self.doc.edit_view_in(next, held.then_some(VIEW_DRAG_GESTURE));
+        }
         self.viewport_px = action.size_px;
         if let Some(next) = action.view {
             let held = ui.input(|i| i.pointer.any_down());

@@ -49,6 +49,10 @@ pub struct Viewport {
     pub export_path: String,
     /// The last export's result.
     pub export_message: Option<String>,
+    /// The focus-peaking overlay.
+    pub peaking: super::peaking::FocusPeaking,
+    /// The depth of field the overlay marks (the latest analysis's).
+    pub depth_of_field: Option<crate::optics::dof::DepthOfField>,
 }
 
 impl Viewport {
@@ -76,6 +80,8 @@ impl Viewport {
         ui.horizontal_wrapped(|ui| {
             action.pick_backdrop = scene_controls(ui, &mut next);
             action.film = film_controls(ui, film);
+            ui.checkbox(&mut self.peaking.on, "focus peaking")
+                .on_hover_text("mark what lies within the depth of field");
             // The GPU renders at the viewport's own pixel size.
             if self.render_state.is_none() || frame.is_some_and(|f| f.texture.is_none()) {
                 let label = ui.label("CPU width px");
@@ -144,6 +150,7 @@ impl Viewport {
                 .sense(egui::Sense::click()),
         );
         let picker = f.picker.as_ref()?;
+        self.peaking_line(ui, response.rect, f, picker);
         let uv = |p: egui::Pos2| {
             let r = response.rect;
             DVec2::new(
@@ -165,6 +172,29 @@ impl Viewport {
 }
 
 impl Viewport {
+    /// The focus-peaking marks over the image at `rect`, and the line that
+    /// says how much of the frame is in focus.
+    fn peaking_line(
+        &mut self,
+        ui: &mut Ui,
+        rect: egui::Rect,
+        f: &Frame,
+        picker: &std::sync::Arc<crate::render::pick::DepthPicker>,
+    ) {
+        if !self.peaking.on {
+            return;
+        }
+        let Some(dof) = self.depth_of_field else {
+            ui.label("focus peaking —")
+                .on_hover_text("no depth of field at this focus (see the line below)");
+            return;
+        };
+        let aspect = f.height as f64 / f.width.max(1) as f64;
+        if let Some(share) = self.peaking.paint(ui, rect, f.revision, aspect, picker, &dof) {
+            ui.label(format!("focus peaking: {:.0}% of the frame in focus", 100.0 * share));
+        }
+    }
+
     /// The egui texture of a CPU frame, uploaded when the frame changes.
     fn cpu_texture(&mut self, ui: &Ui, f: &Frame) -> Option<egui::TextureId> {
         if self.shown != Some((f.revision, f.spp)) {

@@ -267,4 +267,11 @@ fn print_table(r: &Report) {
         "  angle of view {:.2} x {:.2} deg, {:.2} deg diagonal (real chief rays, infinity focus)",
         a.horizontal_deg, a.vertical_deg, a.diagonal_deg
     );
+    match (a.diagonal_at_focus_deg, a.breathing_percent) {
+        (Some(d), Some(b)) => println!("  at this focus {d:.2} deg diagonal (focus breathing {b:+.2} %)"),
+        _ => println!(
+            "  focus breathing —: {}",
+            a.breathing_reason.as_deref().unwrap_or("not computed")
+        ),
+    }
 }

@@ -99,6 +99,15 @@ pub struct DepthOfField {
     pub hyperfocal_m: f64,
 }
 
+impl DepthOfField {
+    /// True when an object at `distance_m` (object plane to film) lies
+    /// between the near and far limits.
+    #[must_use]
+    pub fn contains(&self, distance_m: f64) -> bool {
+        distance_m >= self.near_m && self.far_m.is_none_or(|far| distance_m <= far)
+    }
+}
+
 /// Depth of field of `lens` focused at `focus_m` (object plane to film)
 /// with circle of confusion `coc_mm`.
 pub fn depth_of_field(lens: &DofLens, focus_m: f64, coc_mm: f64) -> Result<DepthOfField, DofError> {
@@ -203,6 +212,73 @@ pub fn angle_of_view(an: &super::analysis::Analyzer, width_mm: f64, height_mm: f
     }
 }
 
+/// Focus breathing: how the angle of view changes as the lens focuses
+/// closer (the whole lens moves out, so the film sees a narrower field).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Breathing {
+    /// Diagonal angle of view for objects on the focused plane, degrees:
+    /// twice the field (its angle at the entrance pupil, as
+    /// [`super::analysis::object_point`] defines it) whose real chief ray
+    /// lands on the focused film's corner.
+    pub diagonal_at_focus_deg: f64,
+    /// The same at infinity focus, degrees.
+    pub diagonal_at_infinity_deg: f64,
+    /// 100 (at focus / at infinity - 1).
+    pub change_percent: f64,
+}
+
+/// Focus breathing over a film of diagonal `diagonal_mm` for the object
+/// plane `object_distance_mm` in front of the first vertex (None:
+/// infinity, no breathing) and the film at `film_z_mm`; the infinity
+/// angle is `an`'s own (film at the paraxial focus).
+pub fn focus_breathing(
+    an: &super::analysis::Analyzer,
+    diagonal_mm: f64,
+    object_distance_mm: Option<f64>,
+    film_z_mm: f64,
+) -> Result<Breathing, DofError> {
+    let at_infinity = 2.0 * super::analysis::max_field_rad(an, 0.5 * diagonal_mm).to_degrees();
+    let at_focus = match object_distance_mm {
+        None => at_infinity,
+        Some(d) => 2.0 * field_reaching_rad(an, 0.5 * diagonal_mm, d, film_z_mm)?.to_degrees(),
+    };
+    if at_infinity <= 0.0 {
+        return Err(DofError("no real chief ray reaches the film"));
+    }
+    Ok(Breathing {
+        diagonal_at_focus_deg: at_focus,
+        diagonal_at_infinity_deg: at_infinity,
+        change_percent: 100.0 * (at_focus / at_infinity - 1.0),
+    })
+}
+
+/// The field whose chief ray from the object plane `object_mm` in front
+/// lands at `height_mm` on the plane `film_z_mm` (bisection to 1e-6 rad,
+/// up to 89.9 degrees; the widest field with a chief ray where the film's
+/// corner lies outside the lens's coverage).
+fn field_reaching_rad(
+    an: &super::analysis::Analyzer,
+    height_mm: f64,
+    object_mm: f64,
+    film_z_mm: f64,
+) -> Result<f64, DofError> {
+    let reaches = |field: f64| {
+        super::analysis::chief_of(an, field, Some(object_mm), film_z_mm).is_ok_and(|(_, h)| h.abs() < height_mm)
+    };
+    if !reaches(1e-6) {
+        return Err(DofError("no chief ray from the focused plane reaches the film"));
+    }
+    let (mut lo, mut hi) = (0.0, 89.9f64.to_radians());
+    if reaches(hi) {
+        return Ok(hi);
+    }
+    while hi - lo > 1e-6 {
+        let mid = 0.5 * (lo + hi);
+        if reaches(mid) { lo = mid } else { hi = mid }
+    }
+    Ok(lo)
+}
+
 /// The circle of confusion photographers use by default for a film:
 /// its diagonal over 1500 (0.029 mm for 36 x 24 mm).
 #[must_use]
@@ -297,5 +373,26 @@ mod tests {
         let paraxial = 2.0 * (0.5 * 36f64.hypot(24.0) / an.first.efl_mm).atan().to_degrees();
         assert!((aov.diagonal_deg - paraxial).abs() < 1.5, "{aov:?} vs {paraxial}");
         assert!(aov.horizontal_deg > aov.vertical_deg && aov.diagonal_deg > aov.horizontal_deg);
+    }
+
+    #[test]
+    fn focusing_closer_narrows_the_view_by_the_thin_lens_ratio() {
+        // Unit focusing: at magnification m the film sits f (1 + m) behind
+        // the rear principal plane, so tan(half angle) shrinks by 1 / (1 + m)
+        // to first order (the pupils of the double Gauss are near its
+        // principal planes; 3% slack covers the difference and distortion).
+        let lens = crate::io::library::default_lens();
+        let an = crate::optics::analysis::Analyzer::new(&lens, lens.design_wavelength_um).unwrap();
+        let diagonal = lens.film.half_diagonal_mm() * 2.0;
+        let inf = focus_breathing(&an, diagonal, None, an.paraxial_focus_z_mm()).unwrap();
+        assert_eq!(inf.change_percent, 0.0);
+        let focus = crate::optics::focus::focus_with(&an, Some(0.5)).unwrap();
+        let film_z = an.system.last_vertex_z_mm() + focus.film_distance_mm;
+        let close = focus_breathing(&an, diagonal, focus.object_distance_mm, film_z).unwrap();
+        assert!(close.change_percent < -5.0, "{close:?}");
+        let half = |deg: f64| (0.5 * deg).to_radians().tan();
+        let ratio = half(close.diagonal_at_focus_deg) / half(close.diagonal_at_infinity_deg);
+        let expected = 1.0 / (1.0 + focus.magnification.abs());
+        assert!((ratio / expected - 1.0).abs() < 0.03, "{ratio} vs {expected}");
     }
 }

@@ -53,6 +53,20 @@ impl DepthPicker {
             (hit.point.z > 0.0).then_some(hit.point.z + film_z_m)
         })
     }
+
+    /// [`Self::focus_distance_at`] at the centres of a `columns` x `rows`
+    /// grid over the image, row by row from the top: the depth map focus
+    /// peaking compares with the depth of field.
+    #[must_use]
+    pub fn focus_map(&self, columns: usize, rows: usize) -> Vec<Option<f64>> {
+        (0..rows)
+            .flat_map(|r| (0..columns).map(move |c| (c, r)))
+            .map(|(c, r)| {
+                let uv = DVec2::new((c as f64 + 0.5) / columns as f64, (r as f64 + 0.5) / rows as f64);
+                self.focus_distance_at(uv)
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -93,5 +107,23 @@ mod tests {
         }
         let empty = DepthPicker::new(LensCamera::new(&default_lens(), &settings).unwrap(), wall(-3.0));
         assert_eq!(empty.focus_distance_at(DVec2::splat(0.5)), None);
+    }
+
+    #[test]
+    fn the_focus_map_is_the_picked_distance_at_each_cell_centre() {
+        let settings = CameraSettings {
+            focus_distance_m: Some(1.0),
+            ..CameraSettings::default()
+        };
+        let camera = LensCamera::new(&default_lens(), &settings).unwrap();
+        let scene = crate::render::scenes::default_scene(&camera);
+        let picker = DepthPicker::new(camera, scene);
+        let map = picker.focus_map(6, 4);
+        assert_eq!(map.len(), 24);
+        for (k, d) in map.iter().enumerate() {
+            let uv = DVec2::new(((k % 6) as f64 + 0.5) / 6.0, ((k / 6) as f64 + 0.5) / 4.0);
+            assert_eq!(*d, picker.focus_distance_at(uv), "cell {k}");
+        }
+        assert!(map.iter().any(Option::is_some));
     }
 }

@@ -111,6 +111,14 @@ pub struct AngleOfViewReport {
     pub vertical_deg: f64,
     /// Across its diagonal.
     pub diagonal_deg: f64,
+    /// Across the diagonal for objects on the focused plane (focus
+    /// breathing); null with `breathing_reason` where it cannot be found.
+    pub diagonal_at_focus_deg: Option<f64>,
+    /// 100 (diagonal at focus / at infinity - 1).
+    pub breathing_percent: Option<f64>,
+    /// Why the two above are null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub breathing_reason: Option<String>,
 }
 
 /// One point of the relative-illumination curve.
@@ -254,6 +262,12 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
     );
     let aov = dof::angle_of_view(&an, lens.film.width_mm, lens.film.height_mm);
     let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
+    let breathing = dof::focus_breathing(
+        &an,
+        2.0 * lens.film.half_diagonal_mm(),
+        focus.object_distance_mm,
+        film_z_mm,
+    );
     let ghosts = options
         .ghosts
         .as_ref()
@@ -316,6 +330,9 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
             horizontal_deg: aov.horizontal_deg,
             vertical_deg: aov.vertical_deg,
             diagonal_deg: aov.diagonal_deg,
+            diagonal_at_focus_deg: breathing.as_ref().ok().map(|b| b.diagonal_at_focus_deg),
+            breathing_percent: breathing.as_ref().ok().map(|b| b.change_percent),
+            breathing_reason: breathing.err().map(|e| e.to_string()),
         },
         ghosts,
     })
