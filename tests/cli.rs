@@ -676,3 +676,69 @@ fn analyze_ghosts_ranks_every_pair_and_a_coating_dims_them() {
     assert!(!bad.status.success());
     assert!(stderr(&bad).contains("surface 99 does not exist"), "{}", stderr(&bad));
 }
+
+#[test]
+fn render_compare_puts_two_lenses_side_by_side_exposed_alike() {
+    let dir = temp_dir("compare");
+    let run = |b: &str, extra: &[&str], name: &str| {
+        let out = dir.join(name);
+        let out_s = out.to_str().unwrap().to_owned();
+        let mut args = vec![
+            "render",
+            "--lens",
+            "dgauss-50mm",
+            "--compare",
+            b,
+            "--width",
+            "64",
+            "--spp",
+            "2",
+            "--device",
+            "cpu",
+            "--out",
+            &out_s,
+        ];
+        args.extend_from_slice(extra);
+        let o = lensbench(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        image::open(&out).unwrap().to_rgb8()
+    };
+    // The same lens twice: the same samples, scene and exposure, so the
+    // halves are equal pixel for pixel.
+    let same = run("dgauss-50mm", &[], "same.png");
+    assert_eq!((same.width(), same.height()), (128, 43));
+    for y in 0..same.height() {
+        for x in 0..64 {
+            assert_eq!(same.get_pixel(x, y), same.get_pixel(x + 64, y), "({x}, {y})");
+        }
+    }
+    // A wide angle beside it frames more of the scene; cropped to the
+    // normal lens's angle of view it frames about the same.
+    let half_diff = |img: &image::RgbImage| {
+        let mut d = 0.0;
+        for y in 0..img.height() {
+            for x in 0..64 {
+                let (p, q) = (img.get_pixel(x, y), img.get_pixel(x + 64, y));
+                d += (0..3).map(|c| (f64::from(p[c]) - f64::from(q[c])).abs()).sum::<f64>();
+            }
+        }
+        d / f64::from(64 * img.height())
+    };
+    let wide = run("wide-22mm", &[], "wide.png");
+    let cropped = run("wide-22mm", &["--match-fov"], "cropped.png");
+    assert!(
+        half_diff(&cropped) < 0.6 * half_diff(&wide),
+        "cropped {} vs uncropped {}",
+        half_diff(&cropped),
+        half_diff(&wide)
+    );
+    let json = lensbench(&["analyze", "dgauss-50mm", "--compare", "telephoto-250mm", "--json"]);
+    assert!(json.status.success(), "{}", stderr(&json));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&json)).unwrap();
+    assert_eq!(v["a"]["name"], "Double Gauss 50mm f/2");
+    assert!(v["b"]["efl_mm"].as_f64().unwrap() > 200.0);
+    let table = lensbench(&["analyze", "dgauss-50mm", "--compare", "telephoto-250mm"]);
+    assert!(stdout(&table).contains("angle of view, diagonal deg"));
+    let lonely = lensbench(&["render", "--match-fov", "--out", "x.png"]);
+    assert!(!lonely.status.success(), "--match-fov needs --compare");
+}

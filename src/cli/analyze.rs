@@ -51,6 +51,10 @@ pub struct AnalyzeArgs {
     /// Ghosts printed in the table (the JSON has them all).
     #[arg(long, default_value_t = 10)]
     pub ghost_rows: usize,
+    /// A second lens analysed with the same options: the table puts the
+    /// two side by side, the JSON is {"a": .., "b": ..}.
+    #[arg(long)]
+    pub compare: Option<String>,
 }
 
 /// Runs `analyze`.
@@ -65,6 +69,21 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
         ghosts: ghost_request(args, lens.surfaces.len())?,
     };
     let report = analyze(&lens, &options).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    if let Some(other) = &args.compare {
+        let (source_b, lens_b) = resolve_lens(Some(other))?;
+        let options_b = AnalyzeOptions {
+            ghosts: ghost_request(args, lens_b.surfaces.len())?,
+            ..options
+        };
+        let report_b = analyze(&lens_b, &options_b).map_err(|e| anyhow::anyhow!("{source_b}: {e}"))?;
+        if args.json {
+            let both = serde_json::json!({ "a": report, "b": report_b });
+            println!("{}", serde_json::to_string_pretty(&both)?);
+        } else {
+            super::compare::print_reports(&report, &report_b);
+        }
+        return Ok(());
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -3,6 +3,7 @@
 //! desktop app.
 
 mod analyze;
+mod compare;
 mod merge;
 mod pupil;
 mod quality;

@@ -77,6 +77,16 @@ pub struct RenderArgs {
     /// camera rays/s through the lens alone.
     #[arg(long)]
     pub stats: bool,
+    /// A second lens to render beside the first through the same scene,
+    /// focus distance, f-number, film and exposure: the output holds A on
+    /// the left, B on the right (each --width wide).
+    #[arg(long, conflicts_with = "samples")]
+    pub compare: Option<String>,
+    /// With --compare: crop the wider lens's film to the narrower one's
+    /// diagonal angle of view (each lens otherwise frames the scene by its
+    /// own focal length, as on a real camera).
+    #[arg(long, requires = "compare")]
+    pub match_fov: bool,
     /// Output file, .png or .exr.
     #[arg(long)]
     pub out: PathBuf,
@@ -119,27 +129,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     limits::check_spp(spp)?;
     let (source, lens) = resolve_lens(args.lens.as_deref())?;
-    let focus = args.focus_m.or(lens.focus_distance_m).or(Some(2.0));
-    let settings = CameraSettings {
-        focus_distance_m: focus,
-        f_stop: args.f_stop,
-        ..CameraSettings::default()
-    };
-    let camera = LensCamera::new(&lens, &settings).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
-    let scene = match (&args.backdrop, args.scene.as_str()) {
-        (Some(path), _) => {
-            let image = Arc::new(load_texture(path)?);
-            let distance = args
-                .backdrop_distance_m
-                .unwrap_or_else(|| lensbench::render::scenes::Framing::of(&camera).distance_m);
-            anyhow::ensure!(distance > 0.0, "--backdrop-distance-m must be positive");
-            backdrop(&camera, image, distance)
-        }
-        (None, "default") => default_scene(&camera),
-        (None, "flat-field") => flat_field(),
-        (None, file) if file.ends_with(".ron") => load_scene(std::path::Path::new(file))?,
-        (None, other) => anyhow::bail!("unknown scene {other:?} (a .ron scene file, or built-in: default, flat-field)"),
-    };
+    if args.compare.is_some() {
+        return super::compare::render(args, &source, &lens);
+    }
+    let camera = camera_for(args, &source, &lens, None)?;
+    let scene = scene_for(args, &camera)?;
     let mut render = RenderSettings::for_film(args.width, &camera);
     render.height = args.height.unwrap_or(render.height);
     limits::check(render.width, render.height, spp, available_memory_bytes())?;
@@ -196,6 +190,42 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The camera of `lens` (from `source`) at the arguments' focus and
+/// f-number, on `film` (None: the lens's own).
+pub(super) fn camera_for(
+    args: &RenderArgs,
+    source: &str,
+    lens: &lensbench::optics::Lens,
+    film: Option<lensbench::optics::FilmSize>,
+) -> anyhow::Result<LensCamera> {
+    let focus = args.focus_m.or(lens.focus_distance_m).or(Some(2.0));
+    let settings = CameraSettings {
+        focus_distance_m: focus,
+        f_stop: args.f_stop,
+        film,
+        ..CameraSettings::default()
+    };
+    LensCamera::new(lens, &settings).map_err(|e| anyhow::anyhow!("{source}: {e}"))
+}
+
+/// The scene the arguments name, framed for `camera`.
+pub(super) fn scene_for(args: &RenderArgs, camera: &LensCamera) -> anyhow::Result<Scene> {
+    Ok(match (&args.backdrop, args.scene.as_str()) {
+        (Some(path), _) => {
+            let image = Arc::new(load_texture(path)?);
+            let distance = args
+                .backdrop_distance_m
+                .unwrap_or_else(|| lensbench::render::scenes::Framing::of(camera).distance_m);
+            anyhow::ensure!(distance > 0.0, "--backdrop-distance-m must be positive");
+            backdrop(camera, image, distance)
+        }
+        (None, "default") => default_scene(camera),
+        (None, "flat-field") => flat_field(),
+        (None, file) if file.ends_with(".ron") => load_scene(std::path::Path::new(file))?,
+        (None, other) => anyhow::bail!("unknown scene {other:?} (a .ron scene file, or built-in: default, flat-field)"),
+    })
+}
+
 impl RenderArgs {
     /// The scene as the user named it.
     fn scene_label(&self) -> String {
@@ -225,18 +255,18 @@ fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &Ren
 }
 
 /// A finished frame and where and how fast it was made.
-struct Rendered {
-    image: LinearImage,
+pub(super) struct Rendered {
+    pub(super) image: LinearImage,
     /// "GPU: ..." or "CPU: n threads".
-    device: String,
-    timings: FrameTimings,
+    pub(super) device: String,
+    pub(super) timings: FrameTimings,
     /// The GPU it ran on, for the stats.
     gpu: Option<Arc<GpuContext>>,
 }
 
 /// Refuses an output whose folder is missing, not a folder, or not
 /// writable (found out now, not after the render).
-fn check_output_folder(out: &std::path::Path) -> anyhow::Result<()> {
+pub(super) fn check_output_folder(out: &std::path::Path) -> anyhow::Result<()> {
     let folder = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => std::path::Path::new("."),
@@ -264,7 +294,7 @@ fn check_output_folder(out: &std::path::Path) -> anyhow::Result<()> {
 }
 
 /// Memory the system can give now (Linux: MemAvailable), bytes.
-fn available_memory_bytes() -> Option<u64> {
+pub(super) fn available_memory_bytes() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -272,17 +302,17 @@ fn available_memory_bytes() -> Option<u64> {
 }
 
 /// What to render: the shot and how many samples, and where progress goes.
-struct Job<'a> {
-    camera: &'a LensCamera,
-    scene: &'a Scene,
-    settings: RenderSettings,
-    spp: u32,
-    bar: Option<&'a indicatif::ProgressBar>,
+pub(super) struct Job<'a> {
+    pub(super) camera: &'a LensCamera,
+    pub(super) scene: &'a Scene,
+    pub(super) settings: RenderSettings,
+    pub(super) spp: u32,
+    pub(super) bar: Option<&'a indicatif::ProgressBar>,
 }
 
 /// Renders on the chosen device; a GPU that is missing or fails falls back
 /// to the CPU path with a message on stderr.
-fn render_on(choice: DeviceChoice, job: &Job<'_>) -> Rendered {
+pub(super) fn render_on(choice: DeviceChoice, job: &Job<'_>) -> Rendered {
     if choice != DeviceChoice::Cpu {
         match render_gpu(choice, job) {
             Ok(done) => return done,
@@ -344,7 +374,7 @@ fn render_cpu(job: &Job<'_>) -> Rendered {
 }
 
 /// A progress bar in spp when standard error is a terminal.
-fn progress_bar(spp: u32) -> Option<indicatif::ProgressBar> {
+pub(super) fn progress_bar(spp: u32) -> Option<indicatif::ProgressBar> {
     std::io::stderr().is_terminal().then(|| {
         let bar = indicatif::ProgressBar::new(u64::from(spp));
         bar.set_style(

@@ -279,6 +279,25 @@ fn field_reaching_rad(
     Ok(lo)
 }
 
+/// The film that sees `to_diagonal_deg` through a lens that covers
+/// `from_diagonal_deg` on `film`: the same shape, scaled by
+/// tan(to / 2) / tan(from / 2) (a crop, as a camera's crop mode; the lens's
+/// distortion changes the match by its difference between the two
+/// diagonals). None when the angles are not between 0 and 180 degrees.
+#[must_use]
+pub fn crop_to_angle(film: super::FilmSize, from_diagonal_deg: f64, to_diagonal_deg: f64) -> Option<super::FilmSize> {
+    let ok = |d: f64| d > 0.0 && d < 180.0;
+    if !(ok(from_diagonal_deg) && ok(to_diagonal_deg)) {
+        return None;
+    }
+    let half_tan = |deg: f64| (0.5 * deg).to_radians().tan();
+    let k = half_tan(to_diagonal_deg) / half_tan(from_diagonal_deg);
+    Some(super::FilmSize {
+        width_mm: film.width_mm * k,
+        height_mm: film.height_mm * k,
+    })
+}
+
 /// The circle of confusion photographers use by default for a film:
 /// its diagonal over 1500 (0.029 mm for 36 x 24 mm).
 #[must_use]
@@ -394,5 +413,18 @@ mod tests {
         let ratio = half(close.diagonal_at_focus_deg) / half(close.diagonal_at_infinity_deg);
         let expected = 1.0 / (1.0 + focus.magnification.abs());
         assert!((ratio / expected - 1.0).abs() < 0.03, "{ratio} vs {expected}");
+    }
+
+    #[test]
+    fn a_crop_narrows_the_diagonal_angle_to_the_target() {
+        let film = crate::optics::FilmSize::FULL_FRAME;
+        let crop = crop_to_angle(film, 84.0, 47.0).unwrap();
+        let diag = crop.width_mm.hypot(crop.height_mm);
+        let full = film.width_mm.hypot(film.height_mm);
+        // An ideal (f tan θ) lens: the crop's diagonal subtends 47 degrees.
+        let f = 0.5 * full / 42f64.to_radians().tan();
+        assert!((2.0 * (0.5 * diag / f).atan().to_degrees() - 47.0).abs() < 1e-9);
+        assert!((crop.width_mm / crop.height_mm - 1.5).abs() < 1e-12);
+        assert_eq!(crop_to_angle(film, 0.0, 47.0), None);
     }
 }

@@ -31,6 +31,26 @@ impl LinearImage {
         luminance(self.at(x, y))
     }
 
+    /// This image with `right` to its right (None when their heights
+    /// differ).
+    #[must_use]
+    pub fn beside(&self, right: &Self) -> Option<Self> {
+        if self.height != right.height {
+            return None;
+        }
+        let width = self.width + right.width;
+        let mut pixels = Vec::with_capacity(width * self.height);
+        for y in 0..self.height {
+            pixels.extend_from_slice(&self.pixels[y * self.width..(y + 1) * self.width]);
+            pixels.extend_from_slice(&right.pixels[y * right.width..(y + 1) * right.width]);
+        }
+        Some(Self {
+            width,
+            height: self.height,
+            pixels,
+        })
+    }
+
     /// Every pixel scaled by `k`.
     #[must_use]
     pub fn scaled(&self, k: f64) -> Self {
