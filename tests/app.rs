@@ -1003,3 +1003,85 @@ fn focus_peaking_marks_more_of_the_frame_when_stopped_down() {
     let stopped = peaking_percent(&harness);
     assert!(stopped > wide, "f/16 deepens the sharp zone: {stopped}% vs {wide}%");
 }
+
+#[test]
+fn comparing_two_lenses_renders_b_beside_a_and_swapping_is_one_undo_step() {
+    let mut harness = app();
+    wait(&mut harness, |a| a.analysis().is_some());
+    let a_lens = harness.state().document().state().lens.clone();
+    let wide = lensbench::io::library::find_shipped("wide-22mm")
+        .unwrap()
+        .load()
+        .unwrap();
+    harness.state_mut().compare_with(wide.clone(), "wide-22mm".into());
+    wait(&mut harness, |a| {
+        a.compared()
+            .is_some_and(|c| c.analysis().is_some_and(|x| x.complete) && c.frame().is_some_and(|f| f.spp >= 1))
+    });
+    harness.run_steps(2);
+    assert!(
+        harness.query_by_label(&format!("B: {}", wide.name)).is_some(),
+        "B's column"
+    );
+    assert!(harness.query_by_label("A").is_some(), "A's column");
+    let b = harness.state().compared().unwrap().analysis().unwrap();
+    let a = harness.state().analysis().unwrap();
+    assert!(
+        b.first.efl_mm < 0.6 * a.first.efl_mm,
+        "B is the wide angle: {}",
+        b.first.efl_mm
+    );
+    assert!(b.angle_of_view.diagonal_deg > a.angle_of_view.diagonal_deg);
+    // One scene, focus and film for both.
+    assert_eq!(b.focus.distance_m, a.focus.distance_m);
+    let b_frame = harness.state().compared().unwrap().frame().unwrap();
+    let a_frame = harness.state().frame().unwrap();
+    assert_eq!(
+        b_frame.width as f64 / b_frame.height as f64,
+        a_frame.width as f64 / a_frame.height as f64
+    );
+    // An edit of A re-renders B with the new view.
+    let mut view = harness.state().document().state().view.clone();
+    view.focus_m = 5.0;
+    harness.state_mut().edit_view(view);
+    wait(&mut harness, |a| {
+        a.compared()
+            .is_some_and(|c| c.analysis().is_some_and(|x| x.focus.distance_m == Some(5.0)))
+    });
+    // Swap: B is the document's lens, A is B; undo brings A back.
+    harness.state_mut().swap_compared();
+    assert_eq!(harness.state().document().state().lens.name, wide.name);
+    assert_eq!(harness.state().compared().unwrap().lens.name, a_lens.name);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(1);
+    assert_eq!(harness.state().document().state().lens.name, a_lens.name);
+    harness.state_mut().stop_comparing();
+    harness.run_steps(2);
+    assert!(harness.query_by_label(&format!("B: {}", wide.name)).is_none());
+}
+
+#[test]
+fn ab_overlay_snapshot() {
+    let a = default_analysis();
+    let b = compute(&ComputeRequest {
+        revision: 1,
+        lens: lensbench::io::library::find_shipped("wide-22mm")
+            .unwrap()
+            .load()
+            .unwrap(),
+        view: ViewSettings::default(),
+    })
+    .unwrap();
+    let mut results = egui_kittest::SnapshotResults::new();
+    for (tab, name) in [(Tab::Distortion, "distortion"), (Tab::Illumination, "illumination")] {
+        let (a, b) = (a.clone(), b.clone());
+        let mut t = tab;
+        let mut view = lensbench::app::quality_plots::QualityView::default();
+        let mut harness = Harness::builder()
+            .with_size([480.0, 360.0])
+            .wgpu()
+            .build_ui(move |ui| lensbench::app::plots::analysis_ui_ab(ui, &mut t, Some(&a), Some(&b), &mut view));
+        harness.run();
+        results.add(harness.try_snapshot(format!("ab_{name}")));
+    }
+}

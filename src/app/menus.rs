@@ -53,6 +53,8 @@ impl LensbenchApp {
                         }
                     }
                 }
+                ui.separator();
+                self.compare_menu(ui);
             });
             ui.menu_button("Edit", |ui| {
                 if item(ui, "Undo", Some(&UNDO)) {
@@ -68,6 +70,43 @@ impl LensbenchApp {
                 ui.weak(m.clone());
             }
         });
+    }
+
+    /// A/B: pick lens B, swap, stop.
+    fn compare_menu(&mut self, ui: &mut Ui) {
+        ui.menu_button("Compare with (B)", |ui| {
+            for shipped in &SHIPPED {
+                let clicked = ui
+                    .add(egui::Button::new(format!("B: {}", shipped.id)).shortcut_text(shipped_name(shipped.id)))
+                    .clicked();
+                if clicked {
+                    ui.close();
+                    match shipped.load() {
+                        Ok(lens) => self.compare_with(lens, shipped.id.to_owned()),
+                        Err(e) => self.file_message = Some(e.to_string()),
+                    }
+                }
+            }
+            if item(ui, "B from a file…", None)
+                && let Some(path) = files::open_dialog()
+            {
+                match crate::io::load_lens_in(&path, &self.catalog) {
+                    Ok((lens, warnings)) => {
+                        self.file_message = (!warnings.is_empty()).then(|| warnings.join("\n"));
+                        self.compare_with(lens, path.display().to_string());
+                    }
+                    Err(e) => self.file_message = Some(e.to_string()),
+                }
+            }
+        });
+        if self.compare.is_some() {
+            if item(ui, "Swap A and B", None) {
+                self.swap_compared();
+            }
+            if item(ui, "Stop comparing", None) {
+                self.stop_comparing();
+            }
+        }
     }
 
     fn file_menu(&mut self, ui: &mut Ui) {

@@ -6,6 +6,7 @@
 //! newer ones.
 
 pub mod analysis;
+pub mod compare;
 pub mod cross_section;
 pub mod document;
 pub mod faults;
@@ -65,6 +66,8 @@ pub struct AppOptions {
     pub glass_catalogs: Vec<PathBuf>,
     /// Render the viewport on eframe's wgpu device (None: on the CPU).
     pub gpu: Option<GpuViewport>,
+    /// Start comparing with this lens B (and where it came from).
+    pub compare: Option<(Lens, String)>,
 }
 
 /// eframe's wgpu device, for the GPU viewport.
@@ -139,6 +142,14 @@ pub struct LensbenchApp {
     /// thread (microseconds), so the numbers change in the frame of the
     /// edit; the worker brings the ray-traced analyses.
     first_order: Option<(u64, Result<crate::optics::FirstOrder, String>)>,
+    /// Lens B of an A/B comparison.
+    compare: Option<compare::Comparison>,
+    /// The GPU the viewport renders on (B's renders share it).
+    gpu: Option<Arc<crate::render::gpu::GpuContext>>,
+    /// eframe's wgpu state, for B's image.
+    render_state: Option<eframe::egui_wgpu::RenderState>,
+    /// The context B's workers wake.
+    repaint: egui::Context,
 }
 
 impl LensbenchApp {
@@ -181,10 +192,11 @@ impl LensbenchApp {
         if let Some(g) = &options.gpu {
             viewport = viewport.with_gpu(g.0.clone());
         }
+        let render_state = options.gpu.as_ref().map(|g| g.0.clone());
         let mut app = Self {
             doc,
             analysis_worker: AnalysisWorker::start_with_gate(Some(Arc::clone(&gate)), move || a.request_repaint()),
-            render_worker: RenderWorker::start_on(Some(gate), gpu, move || r.request_repaint()),
+            render_worker: RenderWorker::start_on(Some(gate), gpu.clone(), move || r.request_repaint()),
             analysis: None,
             analysis_error: None,
             edit_error: None,
@@ -209,9 +221,62 @@ impl LensbenchApp {
             viewport_px: None,
             sent_px: None,
             first_order: None,
+            compare: None,
+            gpu,
+            render_state,
+            repaint: ctx.clone(),
         };
         app.send_requests();
+        if let Some((lens, source)) = options.compare.clone() {
+            app.compare_with(lens, source);
+        }
         app
+    }
+
+    /// Starts comparing the document's lens (A) with `lens` (B), from
+    /// `source` (a shipped id or a file).
+    pub fn compare_with(&mut self, lens: Lens, source: String) {
+        let ctx = self.repaint.clone();
+        let mut viewport = Viewport::new("");
+        if let Some(rs) = &self.render_state {
+            viewport = viewport.with_gpu(rs.clone());
+        }
+        self.compare = Some(compare::Comparison::new(
+            lens,
+            source,
+            self.gpu.clone(),
+            viewport,
+            move || {
+                ctx.request_repaint();
+            },
+        ));
+    }
+
+    /// Ends the comparison.
+    pub fn stop_comparing(&mut self) {
+        self.compare = None;
+    }
+
+    /// Swaps A and B: B becomes the document's lens (one undoable edit,
+    /// on A's film) and A becomes B.
+    pub fn swap_compared(&mut self) {
+        let Some(c) = &mut self.compare else { return };
+        let a = self.doc.state().lens.clone();
+        let b = c.lens_beside(self.doc.state());
+        match self.doc.edit_lens_in(b, None) {
+            Ok(()) => {
+                c.lens = a;
+                c.source = "the previous A".to_owned();
+                self.edit_error = None;
+            }
+            Err(e) => self.file_message = Some(format!("B cannot be A: {e}")),
+        }
+    }
+
+    /// Lens B, while comparing (for tests).
+    #[must_use]
+    pub fn compared(&self) -> Option<&compare::Comparison> {
+        self.compare.as_ref()
     }
 
     /// The document (for tests).
@@ -438,11 +503,16 @@ impl eframe::App for LensbenchApp {
                 if let Ok(first) = self.first_order() {
                     ui.label(format!("EFL {:.3} mm   f/{:.2}", first.efl_mm, first.f_number));
                 }
-                plots::analysis_ui_with(ui, &mut self.tab, self.analysis.as_ref(), &mut self.quality_view);
+                let b = self.compare.as_ref().and_then(compare::Comparison::analysis);
+                plots::analysis_ui_ab(ui, &mut self.tab, self.analysis.as_ref(), b, &mut self.quality_view);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_panel(ui));
         self.picker_window(ui);
         self.send_requests();
+        if let Some(c) = &mut self.compare {
+            c.sync(self.doc.state(), self.doc.revision(), self.viewport_px);
+            c.receive();
+        }
         self.stats.frame(start.elapsed(), frame.info().cpu_usage);
         if self.show_stats {
             self.stats.print_every(Duration::from_secs(5));

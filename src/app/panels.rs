@@ -110,7 +110,12 @@ impl LensbenchApp {
             self.shown_revision = f.revision;
         }
         self.viewport.depth_of_field = self.analysis.as_ref().and_then(|a| a.depth_of_field.clone().ok());
-        let action = self.viewport.ui(ui, &view, film, frame.as_deref());
+        let b_frame = self.compare.as_ref().and_then(super::compare::Comparison::frame);
+        let beside = self
+            .compare
+            .as_mut()
+            .map(|c| (&mut c.viewport, b_frame.as_deref(), c.lens.name.as_str()));
+        let action = self.viewport.ui_beside(ui, &view, film, frame.as_deref(), beside);
         if let Some(coc_mm) = super::photo::photo_ui(ui, self.analysis.as_ref(), view.coc_mm) {
             let mut next = view.clone();
             next.coc_mm = coc_mm;

@@ -41,6 +41,47 @@ pub enum Tab {
     Ghosts,
 }
 
+/// The illumination curves of `a` (solid) and `b` (dashed, A/B).
+fn illumination_ui(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
+    ui.weak("on the focused film, for a scene of uniform radiance (cos⁴, pupil area, vignetting, Fresnel)");
+    if !a.complete || b.is_some_and(|b| !b.complete) {
+        ui.weak("computing the illumination curve…");
+    }
+    let curves = |x: &Analysis| -> [Vec<[f64; 2]>; 2] {
+        [
+            x.illumination
+                .iter()
+                .filter_map(|p| Some([p.image_height_mm, p.relative?]))
+                .collect(),
+            x.illumination
+                .iter()
+                .filter_map(|p| Some([p.image_height_mm, p.unvignetted_fraction?]))
+                .collect(),
+        ]
+    };
+    let colours = [Color32::from_rgb(230, 170, 40), Color32::from_rgb(90, 140, 230)];
+    let names = ["relative illumination", "unvignetted fraction"];
+    Plot::new("illumination")
+        .height(220.0)
+        .legend(Legend::default())
+        .x_axis_label("image height (mm)")
+        .show(ui, |p| {
+            let prefix = if b.is_some() { "A: " } else { "" };
+            for (k, curve) in curves(a).into_iter().enumerate() {
+                p.line(Line::new(format!("{prefix}{}", names[k]), curve).color(colours[k]));
+            }
+            if let Some(b) = b {
+                for (k, curve) in curves(b).into_iter().enumerate() {
+                    p.line(
+                        Line::new(format!("B: {} (dashed)", names[k]), curve)
+                            .color(colours[k])
+                            .style(egui_plot::LineStyle::dashed_loose()),
+                    );
+                }
+            }
+        });
+}
+
 fn wavelength_colour(um: f64) -> Color32 {
     if (um - F_LINE_UM).abs() < 1e-6 {
         Color32::from_rgb(70, 110, 240)
@@ -58,6 +99,18 @@ pub fn analysis_ui(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>) {
 
 /// Draws the panel with the quality tabs' options and cached images.
 pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>, view: &mut QualityView) {
+    analysis_ui_ab(ui, tab, analysis, None, view);
+}
+
+/// [`analysis_ui_with`] with lens B's analysis (A/B) overlaid, dashed,
+/// on the distortion and illumination tabs.
+pub fn analysis_ui_ab(
+    ui: &mut Ui,
+    tab: &mut Tab,
+    analysis: Option<&Analysis>,
+    b: Option<&Analysis>,
+    view: &mut QualityView,
+) {
     ui.horizontal_wrapped(|ui| {
         ui.selectable_value(tab, Tab::Fans, "Ray fans");
         ui.selectable_value(tab, Tab::Spots, "Spots");
@@ -89,36 +142,22 @@ pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>,
             ui.weak("object at infinity: real chief-ray heights against f tan θ");
             Plot::new("distortion")
                 .height(220.0)
+                .legend(Legend::default())
                 .x_axis_label("field (deg)")
                 .y_axis_label("distortion (%)")
                 .show(ui, |p| {
-                    p.line(Line::new("f tan θ", a.distortion.clone()).color(Color32::from_rgb(60, 170, 70)));
+                    let name = if b.is_some() { "A" } else { "f tan θ" };
+                    p.line(Line::new(name, a.distortion.clone()).color(Color32::from_rgb(60, 170, 70)));
+                    if let Some(b) = b {
+                        p.line(
+                            Line::new("B (dashed)", b.distortion.clone())
+                                .color(Color32::from_rgb(60, 170, 70))
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
+                    }
                 });
         }
-        Tab::Illumination => {
-            ui.weak("on the focused film, for a scene of uniform radiance (cos⁴, pupil area, vignetting, Fresnel)");
-            if !a.complete {
-                ui.weak("computing the illumination curve…");
-            }
-            let ri: Vec<[f64; 2]> = a
-                .illumination
-                .iter()
-                .filter_map(|p| Some([p.image_height_mm, p.relative?]))
-                .collect();
-            let vig: Vec<[f64; 2]> = a
-                .illumination
-                .iter()
-                .filter_map(|p| Some([p.image_height_mm, p.unvignetted_fraction?]))
-                .collect();
-            Plot::new("illumination")
-                .height(220.0)
-                .legend(Legend::default())
-                .x_axis_label("image height (mm)")
-                .show(ui, |p| {
-                    p.line(Line::new("relative illumination", ri).color(Color32::from_rgb(230, 170, 40)));
-                    p.line(Line::new("unvignetted fraction", vig).color(Color32::from_rgb(90, 140, 230)));
-                });
-        }
+        Tab::Illumination => illumination_ui(ui, a, b),
         Tab::FirstOrder => first_order_ui(ui, a),
         Tab::Spots => spots_ui(ui, a),
         Tab::Mtf => quality_plots::mtf_ui(ui, a),

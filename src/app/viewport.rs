@@ -74,6 +74,20 @@ impl Viewport {
 
     /// Draws the controls and the image.
     pub fn ui(&mut self, ui: &mut Ui, view: &ViewSettings, film: FilmSize, frame: Option<&Frame>) -> ViewportAction {
+        self.ui_beside(ui, view, film, frame, None)
+    }
+
+    /// [`Self::ui`] with a second lens's image beside this one (A/B):
+    /// `beside` is B's viewport, its newest frame and its name. Each half
+    /// gets half the width (and a GPU render half the pixels).
+    pub fn ui_beside(
+        &mut self,
+        ui: &mut Ui,
+        view: &ViewSettings,
+        film: FilmSize,
+        frame: Option<&Frame>,
+        beside: Option<(&mut Viewport, Option<&Frame>, &str)>,
+    ) -> ViewportAction {
         let mut action = ViewportAction::default();
         let mut next = view.clone();
         ui.horizontal_wrapped(|ui| camera_controls(ui, &mut next));
@@ -89,38 +103,31 @@ impl Viewport {
                     .labelled_by(label.id);
             }
         });
+        let halves = if beside.is_some() { 2.0 } else { 1.0 };
         if self.render_state.is_some() {
-            let w = ui.available_width() * ui.ctx().pixels_per_point();
+            let w = ui.available_width() * ui.ctx().pixels_per_point() / halves;
             // Never more than the GPU (and egui) can hold as one texture.
             let max_side = ui.ctx().input(|i| i.max_texture_side);
             action.size_px = Some(viewport_px(w, film.height_mm / film.width_mm, max_side));
         }
-        match frame {
-            Some(f) if f.error.is_some() => {
-                ui.colored_label(
-                    egui::Color32::from_rgb(230, 90, 70),
-                    f.error.clone().unwrap_or_default(),
-                );
-            }
-            Some(f) if f.width > 0 => {
-                if let Some(notice) = &f.notice {
-                    ui.colored_label(egui::Color32::from_rgb(230, 170, 60), notice);
+        let focus = match beside {
+            None => self.frame_ui(ui, frame),
+            Some((b, b_frame, b_name)) => {
+                if view.exposure_ev.is_none() {
+                    ui.weak("auto exposure exposes each half for itself: set an EV to compare brightness");
                 }
-                if let Some(focus_m) = self.image_ui(ui, f) {
-                    next.focus_m = focus_m;
-                }
-                ui.label(format!(
-                    "{}   {}×{}   {} spp   {:.2} M samples/s",
-                    f.device,
-                    f.width,
-                    f.height,
-                    f.spp,
-                    f.samples_per_second / 1e6
-                ));
+                let mut focus = None;
+                ui.columns(2, |columns| {
+                    columns[0].strong("A");
+                    focus = self.frame_ui(&mut columns[0], frame);
+                    columns[1].strong(format!("B: {b_name}"));
+                    focus = focus.or(b.frame_ui(&mut columns[1], b_frame));
+                });
+                focus
             }
-            _ => {
-                ui.label("rendering…");
-            }
+        };
+        if let Some(focus_m) = focus {
+            next.focus_m = focus_m;
         }
         ui.horizontal(|ui| {
             let label = ui.label("export to");
@@ -133,6 +140,39 @@ impl Viewport {
         }
         action.view = (next != *view).then_some(next);
         action
+    }
+
+    /// One frame with its notices and status line; a click on the image
+    /// returns the focus distance there.
+    fn frame_ui(&mut self, ui: &mut Ui, frame: Option<&Frame>) -> Option<f64> {
+        match frame {
+            Some(f) if f.error.is_some() => {
+                ui.colored_label(
+                    egui::Color32::from_rgb(230, 90, 70),
+                    f.error.clone().unwrap_or_default(),
+                );
+                None
+            }
+            Some(f) if f.width > 0 => {
+                if let Some(notice) = &f.notice {
+                    ui.colored_label(egui::Color32::from_rgb(230, 170, 60), notice);
+                }
+                let focus = self.image_ui(ui, f);
+                ui.label(format!(
+                    "{}   {}×{}   {} spp   {:.2} M samples/s",
+                    f.device,
+                    f.width,
+                    f.height,
+                    f.spp,
+                    f.samples_per_second / 1e6
+                ));
+                focus
+            }
+            _ => {
+                ui.label("rendering…");
+                None
+            }
+        }
     }
 
     /// The image; a click focuses on the scene point under the cursor

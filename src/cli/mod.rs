@@ -89,9 +89,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             } else if args.flat_field {
                 view.scene = lensbench::app::document::SceneChoice::FlatField;
             }
+            let compare = args.compare.as_deref().map(|b| resolve_lens(Some(b))).transpose()?;
             let options = lensbench::app::AppOptions {
                 stats: args.stats,
                 glass_catalogs: cli.glass_catalogs,
+                compare: compare.map(|(source, lens)| (lens, source)),
                 ..Default::default()
             };
             lensbench::app::run_with(lens, view, options)
@@ -158,6 +160,9 @@ pub struct AppArgs {
     /// and print them to stderr every 5 s.
     #[arg(long)]
     pub stats: bool,
+    /// Start comparing with a second lens (B): a file or shipped lens id.
+    #[arg(long, value_name = "LENS_B")]
+    pub compare: Option<String>,
 }
 
 /// Loads a lens named on the command line: a file path, else a shipped id;
