@@ -18,17 +18,21 @@ export XDG_CONFIG_HOME XDG_DATA_HOME
 XDG_CONFIG_HOME=$(mktemp -d)
 XDG_DATA_HOME=$XDG_CONFIG_HOME
 
-# shot NAME SECONDS [CLICK_X,CLICK_Y|-] [APP ARGS...]: the window after
-# SECONDS, optionally after a click at (x, y) (xdotool).
+# shot NAME SECONDS [X,Y[;X,Y...]|-] [APP ARGS...]: the window after
+# SECONDS, optionally after clicks at (x, y) in turn (xdotool).
 shot() {
-    local name=$1 seconds=$2 click=$3
+    local name=$1 seconds=$2 clicks=$3
     shift 3
     "$bin" app "$@" >/dev/null 2>&1 &
     local app=$!
     sleep "$seconds"
-    if [ "$click" != "-" ]; then
-        xdotool mousemove "${click%,*}" "${click#*,}" click 1
-        sleep 2
+    if [ "$clicks" != "-" ]; then
+        local click
+        IFS=';' read -ra points <<< "$clicks"
+        for click in "${points[@]}"; do
+            xdotool mousemove "${click%,*}" "${click#*,}" click 1
+            sleep 2
+        done
         xdotool mousemove 1430 850
         sleep 1
     fi
@@ -46,3 +50,8 @@ shot app-bokeh 40 - dgauss-50mm --f-stop 2.8 --focus-m 0.7
 shot app-picker 20 273,362 dgauss-50mm
 # The MTF tab (its button on the analysis panel's first tab row).
 shot app-mtf 30 1411,55 dgauss-50mm --f-stop 5.6
+# The Ghosts tab with the strongest ghost's rays drawn (its row), and
+# focus peaking on (its checkbox above the image).
+shot app-ghosts 30 "1031,101;1041,203;853,89" dgauss-50mm --f-stop 2.8
+# A/B: the double Gauss beside the wide angle.
+shot app-compare 40 - dgauss-50mm --compare wide-22mm --f-stop 4

@@ -1015,8 +1015,10 @@ fn comparing_two_lenses_renders_b_beside_a_and_swapping_is_one_undo_step() {
         .unwrap();
     harness.state_mut().compare_with(wide.clone(), "wide-22mm".into());
     wait(&mut harness, |a| {
-        a.compared()
-            .is_some_and(|c| c.analysis().is_some_and(|x| x.complete) && c.frame().is_some_and(|f| f.spp >= 1))
+        a.frame().is_some_and(|f| f.picker.is_some())
+            && a.compared().is_some_and(|c| {
+                c.analysis().is_some_and(|x| x.complete) && c.frame().is_some_and(|f| f.spp >= 1 && f.picker.is_some())
+            })
     });
     harness.run_steps(2);
     assert!(
@@ -1039,6 +1041,15 @@ fn comparing_two_lenses_renders_b_beside_a_and_swapping_is_one_undo_step() {
     assert_eq!(
         b_frame.width as f64 / b_frame.height as f64,
         a_frame.width as f64 / a_frame.height as f64
+    );
+    // The scene is framed for A: A's chart fills the middle of A's frame,
+    // the wide angle sees past its edge at the same image point.
+    let uv = glam::DVec2::new(0.5, 0.25);
+    let on_chart = a_frame.picker.as_ref().unwrap().focus_distance_at(uv).unwrap();
+    let b_sees = b_frame.picker.as_ref().unwrap().focus_distance_at(uv);
+    assert!(
+        b_sees.is_none_or(|d| (d - on_chart).abs() > 0.1 * on_chart),
+        "B sees the chart at the same point: {b_sees:?} vs {on_chart}"
     );
     // An edit of A re-renders B with the new view.
     let mut view = harness.state().document().state().view.clone();

@@ -175,7 +175,19 @@ proptest! {
             .collect();
         let lens = Lens::new("junk", surfaces);
         if validate(&lens).is_ok() {
-            let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: Some(1.0), f_stop: None, coc_mm: None, ghosts: None });
+            // With a coarse ghost analysis: whatever the lens, every ghost
+            // number is finite and not negative, or absent with a reason.
+            let ghosts = Some(lensbench::report::ghost::GhostRequest { rays_across: 6, field_deg: 5.0, ..Default::default() });
+            if let Ok(report) = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: Some(1.0), f_stop: None, coc_mm: None, ghosts }) {
+                let g = report.ghosts.expect("asked for");
+                prop_assert!(g.reason.is_some() || g.rays_traced.is_some());
+                for row in &g.ghosts {
+                    let values = [Some(row.paraxial_spot_radius_mm), Some(row.reflectance_product), Some(row.paraxial_irradiance_ratio), row.energy_fraction, row.rms_radius_mm, row.irradiance_ratio];
+                    prop_assert!(values.iter().flatten().all(|v| v.is_finite() && *v >= 0.0), "{row:?}");
+                    prop_assert!(row.energy_fraction.is_some() || row.real_reason.is_some());
+                    prop_assert!(row.reflectance_product <= 1.0);
+                }
+            }
         } else {
             prop_assert!(FirstOrder::compute(&lens, 0.5875618).is_err(), "analyses refuse what validation refuses");
         }

@@ -1,7 +1,7 @@
 //! A/B: a second lens ("B") rendered and analysed beside the document's
 //! lens ("A") through the same scene, focus distance, f-number, film
-//! format and exposure, each framing the scene by its own focal length as
-//! on a real camera. B has its own analysis and render workers; it is
+//! format and exposure (the scene framed for A), each lens framing it by
+//! its own focal length as on a real camera. B has its own analysis and render workers; it is
 //! re-requested whenever the document (A's lens or the view) changes.
 //! Swapping makes B the document's lens as one undoable edit, so either
 //! lens can be edited.
@@ -89,6 +89,7 @@ impl Comparison {
             view: a.view.clone(),
             sent_at: Instant::now(),
             size_px,
+            scene_lens: Some(a.lens.clone()),
         });
     }
 

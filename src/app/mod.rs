@@ -398,6 +398,7 @@ impl LensbenchApp {
                     view: state.view,
                     sent_at: Instant::now(),
                     size_px: self.viewport_px,
+                    scene_lens: None,
                 });
             }
             return;
@@ -416,6 +417,7 @@ impl LensbenchApp {
             view: state.view,
             sent_at,
             size_px: self.viewport_px,
+            scene_lens: None,
         });
         // The first request is the start-up, not an edit.
         if self.sent_revision != 0 {

@@ -51,6 +51,9 @@ pub struct RenderRequest {
     /// The viewport's image size in physical pixels: the GPU renders at
     /// that size (None, or on the CPU: `view.render_width` across).
     pub size_px: Option<[usize; 2]>,
+    /// Frame the built-in scene and the backdrop for this lens instead of
+    /// `lens` (A/B: lens B looks at the scene framed for A).
+    pub scene_lens: Option<Lens>,
 }
 
 /// The GPU texture a frame is drawn from; `id` changes with the texture.
@@ -576,8 +579,12 @@ fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Res
         ..CameraSettings::default()
     };
     let camera = LensCamera::new(&request.lens, &settings).map_err(|e| e.to_string())?;
+    let framing = match &request.scene_lens {
+        Some(lens) => LensCamera::new(lens, &settings).map_err(|e| format!("the scene's lens: {e}"))?,
+        None => camera.clone(),
+    };
     let scene = match &view.scene {
-        SceneChoice::Default => default_scene(&camera),
+        SceneChoice::Default => default_scene(&framing),
         SceneChoice::FlatField => flat_field(),
         SceneChoice::Backdrop { path, distance_m } => {
             let image = match textures {
@@ -588,7 +595,7 @@ fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Res
                     image
                 }
             };
-            backdrop(&camera, image, *distance_m)
+            backdrop(&framing, image, *distance_m)
         }
     };
     Ok((camera, scene))
@@ -676,6 +683,7 @@ mod tests {
             },
             sent_at: Instant::now(),
             size_px: None,
+            scene_lens: None,
         }
     }
 
