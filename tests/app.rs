@@ -1096,3 +1096,26 @@ fn ab_overlay_snapshot() {
         results.add(harness.try_snapshot(format!("ab_{name}")));
     }
 }
+
+#[test]
+fn the_lens_menu_groups_the_library_by_family_and_searches_it() {
+    let mut harness = app();
+    harness.run_steps(2);
+    harness.get_by_label("Lens").click();
+    harness.run_steps(3);
+    for family in ["Double Gauss", "Fisheye", "Telephoto", "Tessar"] {
+        assert!(harness.query_by_label(family).is_some(), "{family} heading");
+    }
+    harness.get_by_label("search").focus();
+    harness.run_steps(1);
+    harness.get_by_label("search").type_text("tele");
+    harness.run_steps(3);
+    assert!(harness.query_by_label_contains("telephoto-250mm").is_some());
+    assert!(
+        harness.query_by_label_contains("tessar-100mm").is_none(),
+        "filtered out"
+    );
+    harness.get_by_label_contains("telephoto-250mm").click();
+    harness.run_steps(3);
+    assert!(harness.state().document().state().lens.name.contains("Telephoto"));
+}

@@ -1,5 +1,6 @@
 //! The menu bar: File (open, recent, save, export, glass catalogs), Lens
-//! (the shipped library) and Edit (undo, redo), with their shortcuts.
+//! (the shipped library grouped by family, with a search box, and A/B)
+//! and Edit (undo, redo), with their shortcuts.
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -7,7 +8,7 @@ use std::sync::OnceLock;
 use egui::Ui;
 
 use super::{EXPORT, LensbenchApp, OPEN, REDO, SAVE, SAVE_AS, UNDO, files};
-use crate::io::library::SHIPPED;
+use crate::io::library::{SHIPPED, ShippedLens};
 
 fn item(ui: &mut Ui, text: &str, shortcut: Option<&egui::KeyboardShortcut>) -> bool {
     let mut button = egui::Button::new(text);
@@ -21,19 +22,94 @@ fn item(ui: &mut Ui, text: &str, shortcut: Option<&egui::KeyboardShortcut>) -> b
     clicked
 }
 
-/// The name of a shipped lens, parsed once (the menu is drawn each frame).
+/// The name and focal length (mm, None where it has none) of every
+/// shipped lens, parsed once (the menu is drawn each frame).
+fn shipped_info(id: &str) -> (String, Option<f64>) {
+    static INFO: OnceLock<HashMap<&'static str, (String, Option<f64>)>> = OnceLock::new();
+    INFO.get_or_init(|| {
+        SHIPPED
+            .iter()
+            .map(|s| {
+                let info = s.load().map_or_else(
+                    |e| (format!("(invalid: {e})"), None),
+                    |l| {
+                        let efl = crate::optics::FirstOrder::compute(&l, l.design_wavelength_um)
+                            .ok()
+                            .map(|f| f.efl_mm);
+                        (l.name, efl)
+                    },
+                );
+                (s.id, info)
+            })
+            .collect()
+    })
+    .get(id)
+    .cloned()
+    .unwrap_or_default()
+}
+
 fn shipped_name(id: &str) -> String {
-    static NAMES: OnceLock<HashMap<&'static str, String>> = OnceLock::new();
-    NAMES
-        .get_or_init(|| {
-            SHIPPED
+    shipped_info(id).0
+}
+
+/// The shipped lenses that match `query` (id, name or family, any case),
+/// grouped by family: families in order of their shortest focal length,
+/// lenses by focal length within each.
+#[must_use]
+pub fn library_groups(query: &str) -> Vec<(&'static str, Vec<&'static ShippedLens>)> {
+    let q = query.trim().to_lowercase();
+    let efl = |l: &ShippedLens| shipped_info(l.id).1.unwrap_or(f64::INFINITY);
+    let matches = |l: &ShippedLens| {
+        q.is_empty()
+            || [l.id.to_owned(), shipped_name(l.id), l.family.to_owned()]
                 .iter()
-                .map(|s| (s.id, s.load().map_or_else(|e| format!("(invalid: {e})"), |l| l.name)))
-                .collect()
-        })
-        .get(id)
-        .cloned()
-        .unwrap_or_default()
+                .any(|t| t.to_lowercase().contains(&q))
+    };
+    let mut groups: Vec<(&'static str, Vec<&'static ShippedLens>)> = Vec::new();
+    for lens in SHIPPED.iter().filter(|l| matches(l)) {
+        match groups.iter_mut().find(|(f, _)| *f == lens.family) {
+            Some((_, list)) => list.push(lens),
+            None => groups.push((lens.family, vec![lens])),
+        }
+    }
+    for (_, list) in &mut groups {
+        list.sort_by(|a, b| efl(a).total_cmp(&efl(b)));
+    }
+    groups.sort_by(|a, b| efl(a.1[0]).total_cmp(&efl(b.1[0])));
+    groups
+}
+
+/// The library as menu entries under a search box; the lens clicked.
+fn library_ui(ui: &mut Ui, query: &mut String, prefix: &str) -> Option<&'static ShippedLens> {
+    ui.horizontal(|ui| {
+        let label = ui.label("search");
+        ui.add(
+            egui::TextEdit::singleline(query)
+                .hint_text("name, id or family")
+                .desired_width(160.0),
+        )
+        .labelled_by(label.id);
+    });
+    let groups = library_groups(query);
+    if groups.is_empty() {
+        ui.weak("no lens matches");
+    }
+    let mut clicked = None;
+    for (family, lenses) in groups {
+        ui.label(egui::RichText::new(family).weak());
+        for lens in lenses {
+            let efl = shipped_info(lens.id)
+                .1
+                .map_or_else(String::new, |f| format!("  {f:.0} mm"));
+            let button = egui::Button::new(format!("{prefix}{}", lens.id))
+                .shortcut_text(format!("{}{efl}", shipped_name(lens.id)));
+            if ui.add(button).clicked() {
+                ui.close();
+                clicked = Some(lens);
+            }
+        }
+    }
+    clicked
 }
 
 impl LensbenchApp {
@@ -41,16 +117,10 @@ impl LensbenchApp {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| self.file_menu(ui));
             ui.menu_button("Lens", |ui| {
-                for shipped in &SHIPPED {
-                    let clicked = ui
-                        .add(egui::Button::new(shipped.id).shortcut_text(shipped_name(shipped.id)))
-                        .clicked();
-                    if clicked {
-                        ui.close();
-                        match shipped.load() {
-                            Ok(lens) => self.offer_document(lens, None),
-                            Err(e) => self.file_message = Some(e.to_string()),
-                        }
+                if let Some(shipped) = library_ui(ui, &mut self.lens_search, "") {
+                    match shipped.load() {
+                        Ok(lens) => self.offer_document(lens, None),
+                        Err(e) => self.file_message = Some(e.to_string()),
                     }
                 }
                 ui.separator();
@@ -75,16 +145,10 @@ impl LensbenchApp {
     /// A/B: pick lens B, swap, stop.
     fn compare_menu(&mut self, ui: &mut Ui) {
         ui.menu_button("Compare with (B)", |ui| {
-            for shipped in &SHIPPED {
-                let clicked = ui
-                    .add(egui::Button::new(format!("B: {}", shipped.id)).shortcut_text(shipped_name(shipped.id)))
-                    .clicked();
-                if clicked {
-                    ui.close();
-                    match shipped.load() {
-                        Ok(lens) => self.compare_with(lens, shipped.id.to_owned()),
-                        Err(e) => self.file_message = Some(e.to_string()),
-                    }
+            if let Some(shipped) = library_ui(ui, &mut self.lens_search, "B: ") {
+                match shipped.load() {
+                    Ok(lens) => self.compare_with(lens, shipped.id.to_owned()),
+                    Err(e) => self.file_message = Some(e.to_string()),
                 }
             }
             if item(ui, "B from a file…", None)
@@ -165,5 +229,24 @@ impl LensbenchApp {
                 });
             }
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_library_groups_by_family_in_order_of_focal_length() {
+        let all = library_groups("");
+        assert_eq!(all.iter().map(|(_, l)| l.len()).sum::<usize>(), SHIPPED.len());
+        assert_eq!(all[0].0, "Fisheye", "the shortest focal length first");
+        assert_eq!(all.last().unwrap().0, "Telephoto");
+        let tele = library_groups("TELE");
+        assert_eq!(tele.len(), 1);
+        assert_eq!(tele[0].1[0].id, "telephoto-250mm");
+        // By name too: the Cooke triplet's name says so.
+        assert!(library_groups("cooke").iter().any(|(f, _)| *f == "Triplet"));
+        assert!(library_groups("no such lens").is_empty());
     }
 }

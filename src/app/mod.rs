@@ -150,6 +150,8 @@ pub struct LensbenchApp {
     render_state: Option<eframe::egui_wgpu::RenderState>,
     /// The context B's workers wake.
     repaint: egui::Context,
+    /// The Lens menu's search text.
+    lens_search: String,
 }
 
 impl LensbenchApp {
@@ -225,6 +227,7 @@ impl LensbenchApp {
             gpu,
             render_state,
             repaint: ctx.clone(),
+            lens_search: String::new(),
         };
         app.send_requests();
         if let Some((lens, source)) = options.compare.clone() {

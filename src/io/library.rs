@@ -22,6 +22,8 @@ pub enum ShippedFormat {
 pub struct ShippedLens {
     /// Identifier, e.g. "dgauss-50mm".
     pub id: &'static str,
+    /// The design family the Lens menu groups it under.
+    pub family: &'static str,
     /// The format of lenses/<id>.<ext>.
     pub format: ShippedFormat,
     /// The file's text.
@@ -29,9 +31,10 @@ pub struct ShippedLens {
 }
 
 macro_rules! shipped {
-    ($($id:literal $fmt:ident $ext:literal),* $(,)?) => {
+    ($($id:literal $family:literal $fmt:ident $ext:literal),* $(,)?) => {
         [$(ShippedLens {
             id: $id,
+            family: $family,
             format: ShippedFormat::$fmt,
             text: include_str!(concat!("../../lenses/", $id, ".", $ext)),
         }),*]
@@ -40,15 +43,15 @@ macro_rules! shipped {
 
 /// Every shipped lens, the default first.
 pub const SHIPPED: [ShippedLens; 9] = shipped![
-    "dgauss-50mm" Ron "ron",
-    "wide-22mm" Ron "ron",
-    "fisheye-10mm" Ron "ron",
-    "telephoto-250mm" Ron "ron",
-    "cooke-triplet-50mm" Ron "ron",
-    "tessar-100mm" Ron "ron",
-    "petzval-85mm" Ron "ron",
-    "achromat-100mm" Zmx "zmx",
-    "singlet-50mm" Zmx "zmx",
+    "dgauss-50mm" "Double Gauss" Ron "ron",
+    "wide-22mm" "Wide angle" Ron "ron",
+    "fisheye-10mm" "Fisheye" Ron "ron",
+    "telephoto-250mm" "Telephoto" Ron "ron",
+    "cooke-triplet-50mm" "Triplet" Ron "ron",
+    "tessar-100mm" "Tessar" Ron "ron",
+    "petzval-85mm" "Petzval (portrait)" Ron "ron",
+    "achromat-100mm" "Achromat" Zmx "zmx",
+    "singlet-50mm" "Singlet" Zmx "zmx",
 ];
 
 /// The id of the lens the app and CLI use when none is given.
