@@ -58,3 +58,69 @@ fn zmx_library_lenses_match_the_vendors_focal_data() {
         assert!((fo.bfl_mm - bfl).abs() < 0.15, "{id}: BFL {}", fo.bfl_mm);
     }
 }
+
+/// The focal length in a shipped lens's id ("…-85mm") and the f-number in
+/// its name ("… f/1.9"), where the name gives one.
+fn nominal(id: &str, name: &str) -> (f64, Option<f64>) {
+    let mm = id.rsplit('-').next().unwrap().trim_end_matches("mm").parse().unwrap();
+    let f = name
+        .split_once("f/")
+        .map(|(_, rest)| rest.split_whitespace().next().unwrap().parse().unwrap());
+    (mm, f)
+}
+
+#[test]
+fn every_library_lens_has_the_focal_length_of_its_id_and_the_f_number_of_its_name() {
+    for shipped in &SHIPPED {
+        let lens = shipped.load().unwrap();
+        let (efl, fno) = nominal(shipped.id, &lens.name);
+        let working = lensbench::optics::aperture::working_lens(&lens).unwrap();
+        let fo = FirstOrder::compute(&working, lens.design_wavelength_um).unwrap();
+        assert!(
+            (fo.efl_mm / efl - 1.0).abs() < 0.03,
+            "{}: EFL {}",
+            shipped.id,
+            fo.efl_mm
+        );
+        if let Some(fno) = fno {
+            assert!(
+                (fo.f_number / fno - 1.0).abs() < 0.05,
+                "{}: f/{}",
+                shipped.id,
+                fo.f_number
+            );
+        }
+        assert!(!lens.notes.is_empty(), "{}: its source is cited", shipped.id);
+    }
+}
+
+#[test]
+fn every_library_lens_renders_a_lit_frame_without_nan() {
+    use lensbench::render::camera::{CameraSettings, LensCamera};
+    use lensbench::render::renderer::{RenderSettings, Renderer};
+    for shipped in &SHIPPED {
+        let lens = shipped.load().unwrap();
+        let camera = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
+        let scene = lensbench::render::scenes::default_scene(&camera);
+        let settings = RenderSettings::for_film(24, &camera);
+        let mut renderer = Renderer::new(camera, scene, settings);
+        renderer.render_pass(2);
+        let image = renderer.image();
+        assert!(
+            image.pixels.iter().all(|p| p.is_finite()),
+            "{}: NaN or infinity",
+            shipped.id
+        );
+        let lit = image
+            .pixels
+            .iter()
+            .filter(|p| lensbench::render::film::luminance(**p) > 0.0)
+            .count();
+        assert!(
+            lit * 2 > image.pixels.len(),
+            "{}: {lit} of {} pixels lit",
+            shipped.id,
+            image.pixels.len()
+        );
+    }
+}

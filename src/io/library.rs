@@ -42,7 +42,7 @@ macro_rules! shipped {
 }
 
 /// Every shipped lens, the default first.
-pub const SHIPPED: [ShippedLens; 9] = shipped![
+pub const SHIPPED: [ShippedLens; 20] = shipped![
     "dgauss-50mm" "Double Gauss" Ron "ron",
     "wide-22mm" "Wide angle" Ron "ron",
     "fisheye-10mm" "Fisheye" Ron "ron",
@@ -52,6 +52,17 @@ pub const SHIPPED: [ShippedLens; 9] = shipped![
     "petzval-85mm" "Petzval (portrait)" Ron "ron",
     "achromat-100mm" "Achromat" Zmx "zmx",
     "singlet-50mm" "Singlet" Zmx "zmx",
+    "angenieux-dgauss-85mm" "Double Gauss" Ron "ron",
+    "cooke-speed-panchro-50mm" "Double Gauss" Ron "ron",
+    "zeiss-biotar-58mm" "Double Gauss" Ron "ron",
+    "takumar-50mm" "Double Gauss" Ron "ron",
+    "primoplan-58mm" "Fast prime" Ron "ron",
+    "nikon-fast-50mm" "Fast prime" Ron "ron",
+    "takumar-35mm" "Fast prime" Ron "ron",
+    "canon-35mm" "Fast prime" Ron "ron",
+    "takumar-18mm" "Retrofocus wide" Ron "ron",
+    "kodak-petzval-105mm" "Petzval (portrait)" Ron "ron",
+    "minolta-fisheye-16mm" "Fisheye" Ron "ron",
 ];
 
 /// The id of the lens the app and CLI use when none is given.
