@@ -42,7 +42,7 @@ macro_rules! shipped {
 }
 
 /// Every shipped lens, the default first.
-pub const SHIPPED: [ShippedLens; 20] = shipped![
+pub const SHIPPED: [ShippedLens; 23] = shipped![
     "dgauss-50mm" "Double Gauss" Ron "ron",
     "wide-22mm" "Wide angle" Ron "ron",
     "fisheye-10mm" "Fisheye" Ron "ron",
@@ -63,6 +63,9 @@ pub const SHIPPED: [ShippedLens; 20] = shipped![
     "takumar-18mm" "Retrofocus wide" Ron "ron",
     "kodak-petzval-105mm" "Petzval (portrait)" Ron "ron",
     "minolta-fisheye-16mm" "Fisheye" Ron "ron",
+    "heliar-135mm" "Triplet" Zmx "zmx",
+    "field-corrector-127mm" "Triplet" Zmx "zmx",
+    "laikin-tessar-75mm" "Tessar" Zmx "zmx",
 ];
 
 /// The id of the lens the app and CLI use when none is given.
@@ -79,7 +82,8 @@ impl ShippedLens {
     }
 
     /// Parses this lens (a Zemax one through the importer; its warnings
-    /// are dropped: the shipped files give every aperture they need).
+    /// are dropped: they say which apertures came from real rays and which
+    /// glasses are models, as the file's notes do).
     pub fn load(&self) -> Result<Lens, FileError> {
         let path = self.file_name();
         match self.format {
