@@ -147,11 +147,30 @@ fn gpu_camera_rays_match_the_cpu_f64_trace_on_every_lens() {
             4 * per_wavelength
         );
         assert!(passed > per_wavelength, "{id}: most rays pass ({passed})");
-        assert!(worst[0] < 1e-4, "{id}: origin off by {} mm", worst[0]);
+        // f32 positions lose precision in proportion to the lens's size:
+        // 1e-4 mm for a lens up to 25 mm in semi-aperture, more for a
+        // larger one (the 180 mm f/1.4 Petzval's front element is 66 mm).
+        let size_mm = lens_size_mm(&camera);
+        let origin_tolerance_mm = 1e-4 * (size_mm / 25.0).max(1.0);
+        assert!(
+            worst[0] < origin_tolerance_mm,
+            "{id}: origin off by {} mm (lens {size_mm:.1} mm)",
+            worst[0]
+        );
         assert!(worst[1] < 1e-5, "{id}: direction off by {}", worst[1]);
         assert!(worst[2] < 1e-4, "{id}: weight off by {}", worst[2]);
         assert!(disagree * 1000 < passed, "{id}: {disagree} disagree");
     }
+}
+
+/// The largest clear semi-aperture of the camera's lens, mm.
+fn lens_size_mm(camera: &LensCamera) -> f64 {
+    camera
+        .lens()
+        .surfaces
+        .iter()
+        .map(|s| s.semi_aperture_mm)
+        .fold(0.0, f64::max)
 }
 
 fn settings(width: usize, camera: &LensCamera, seed: u32) -> RenderSettings {

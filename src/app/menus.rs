@@ -244,7 +244,8 @@ mod tests {
         assert_eq!(all.last().unwrap().0, "Telephoto");
         let tele = library_groups("TELE");
         assert_eq!(tele.len(), 1);
-        assert_eq!(tele[0].1[0].id, "telephoto-250mm");
+        let ids: Vec<&str> = tele[0].1.iter().map(|l| l.id).collect();
+        assert_eq!(ids, ["laikin-telephoto-135mm", "telephoto-250mm"], "by focal length");
         // By name too: the Cooke triplet's name says so.
         assert!(library_groups("cooke").iter().any(|(f, _)| *f == "Triplet"));
         assert!(library_groups("no such lens").is_empty());

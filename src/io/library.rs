@@ -42,7 +42,7 @@ macro_rules! shipped {
 }
 
 /// Every shipped lens, the default first.
-pub const SHIPPED: [ShippedLens; 23] = shipped![
+pub const SHIPPED: [ShippedLens; 25] = shipped![
     "dgauss-50mm" "Double Gauss" Ron "ron",
     "wide-22mm" "Wide angle" Ron "ron",
     "fisheye-10mm" "Fisheye" Ron "ron",
@@ -66,6 +66,8 @@ pub const SHIPPED: [ShippedLens; 23] = shipped![
     "heliar-135mm" "Triplet" Zmx "zmx",
     "field-corrector-127mm" "Triplet" Zmx "zmx",
     "laikin-tessar-75mm" "Tessar" Zmx "zmx",
+    "laikin-telephoto-135mm" "Telephoto" Zmx "zmx",
+    "petzval-projection-180mm" "Petzval (portrait)" Zmx "zmx",
 ];
 
 /// The id of the lens the app and CLI use when none is given.
