@@ -1084,7 +1084,12 @@ fn ab_overlay_snapshot() {
     })
     .unwrap();
     let mut results = egui_kittest::SnapshotResults::new();
-    for (tab, name) in [(Tab::Distortion, "distortion"), (Tab::Illumination, "illumination")] {
+    for (tab, name) in [
+        (Tab::Fans, "fans"),
+        (Tab::Distortion, "distortion"),
+        (Tab::Illumination, "illumination"),
+        (Tab::Mtf, "mtf"),
+    ] {
         let (a, b) = (a.clone(), b.clone());
         let mut t = tab;
         let mut view = lensbench::app::quality_plots::QualityView::default();

@@ -102,8 +102,8 @@ pub fn analysis_ui_with(ui: &mut Ui, tab: &mut Tab, analysis: Option<&Analysis>,
     analysis_ui_ab(ui, tab, analysis, None, view);
 }
 
-/// [`analysis_ui_with`] with lens B's analysis (A/B) overlaid, dashed,
-/// on the distortion and illumination tabs.
+/// [`analysis_ui_with`] with lens B's analysis (A/B) overlaid on the fans,
+/// distortion, illumination and MTF tabs.
 pub fn analysis_ui_ab(
     ui: &mut Ui,
     tab: &mut Tab,
@@ -137,7 +137,7 @@ pub fn analysis_ui_ab(
         ui.weak(format!("{object}, on the focused film; F (blue), d (green), C (red)"));
     }
     match tab {
-        Tab::Fans => fans_ui(ui, a),
+        Tab::Fans => fans_ui(ui, a, b),
         Tab::Distortion => {
             ui.weak("object at infinity: real chief-ray heights against f tan θ");
             Plot::new("distortion")
@@ -160,7 +160,7 @@ pub fn analysis_ui_ab(
         Tab::Illumination => illumination_ui(ui, a, b),
         Tab::FirstOrder => first_order_ui(ui, a),
         Tab::Spots => spots_ui(ui, a),
-        Tab::Mtf => quality_plots::mtf_ui(ui, a),
+        Tab::Mtf => quality_plots::mtf_ui_ab(ui, a, b),
         Tab::Psf => quality_plots::psf_ui(ui, a, view),
         Tab::Wavefront => quality_plots::wavefront_ui(ui, a, view),
         Tab::FieldCurves => quality_plots::field_curves_ui(ui, a),
@@ -208,10 +208,18 @@ fn tick_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>)
     format!("{value:.decimals$}")
 }
 
-fn fans_ui(ui: &mut Ui, a: &Analysis) {
+/// The fans of `a` at F, d and C; with `b` (A/B), B's d-line fans at the
+/// same relative fields, dashed.
+fn fans_ui(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
+    if b.is_some() {
+        ui.weak("B dashed (d line), at B's own 0, 0.7 and 1.0 of its field");
+    }
     ui.columns(3, |cols| {
         for (k, col) in cols.iter_mut().enumerate() {
-            col.label(format!("{:.1}°", a.fields_deg[k]));
+            match b {
+                Some(b) => col.label(format!("A {:.1}°  B {:.1}°", a.fields_deg[k], b.fields_deg[k])),
+                None => col.label(format!("{:.1}°", a.fields_deg[k])),
+            };
             for (axis, name) in [(0, "ey vs Py (mm)"), (1, "ex vs Px (mm)")] {
                 Plot::new(("fan", k, axis))
                     .height(120.0)
@@ -221,14 +229,31 @@ fn fans_ui(ui: &mut Ui, a: &Analysis) {
                     .custom_y_axes(vec![short_y_axis().label(name)])
                     .show_axes([axis == 0, true])
                     .show(col, |p| {
+                        let curve = |fan: &crate::optics::analysis::RayFan| -> Vec<[f64; 2]> {
+                            fan.points.iter().filter_map(|q| Some([q.pupil, q.error_mm?])).collect()
+                        };
                         for (field, wavelength, t, s) in &a.fans {
                             if *field != k {
                                 continue;
                             }
                             let fan = if axis == 0 { t } else { s };
-                            let pts: Vec<[f64; 2]> =
-                                fan.points.iter().filter_map(|q| Some([q.pupil, q.error_mm?])).collect();
-                            p.line(Line::new(format!("{wavelength:.4} um"), pts).color(wavelength_colour(*wavelength)));
+                            p.line(
+                                Line::new(format!("{wavelength:.4} um"), curve(fan))
+                                    .color(wavelength_colour(*wavelength)),
+                            );
+                        }
+                        for (field, wavelength, t, s) in b.map_or(&[][..], |b| &b.fans[..]) {
+                            let primary =
+                                (*wavelength - F_LINE_UM).abs() > 1e-6 && (*wavelength - C_LINE_UM).abs() > 1e-6;
+                            if *field != k || !primary {
+                                continue;
+                            }
+                            let fan = if axis == 0 { t } else { s };
+                            p.line(
+                                Line::new("B", curve(fan))
+                                    .color(wavelength_colour(*wavelength))
+                                    .style(egui_plot::LineStyle::dashed_loose()),
+                            );
                         }
                     });
             }

@@ -59,7 +59,13 @@ fn quality_of(ui: &mut Ui, a: &Analysis) -> Option<std::sync::Arc<Result<ViewerQ
 /// The MTF tab: T solid and S dashed for each field, the diffraction
 /// limit, the Strehl verdict per field and the MTF against field.
 pub fn mtf_ui(ui: &mut Ui, a: &Analysis) {
+    mtf_ui_ab(ui, a, None);
+}
+
+/// [`mtf_ui`] with lens B's tangential MTF (A/B) dotted, per field.
+pub fn mtf_ui_ab(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
     let Some(q) = quality_of(ui, a) else { return };
+    let b_quality = b.and_then(|b| b.quality.clone());
     let q = match q.as_ref() {
         Ok(q) => q,
         Err(e) => {
@@ -95,6 +101,24 @@ pub fn mtf_ui(ui: &mut Ui, a: &Analysis) {
                             .style(LineStyle::dashed_dense()),
                     );
                 }
+            }
+            let (Some(b), Some(bq)) = (b, b_quality.as_deref()) else {
+                return;
+            };
+            let Ok(bq) = bq else { return };
+            for (k, f) in bq.fields.iter().enumerate() {
+                let Ok(m) = &f.quality.mtf else { continue };
+                let curve: Vec<[f64; 2]> = m
+                    .frequencies_lpmm
+                    .iter()
+                    .zip(&m.tangential)
+                    .map(|(x, y)| [*x, *y])
+                    .collect();
+                p.line(
+                    Line::new(format!("B {:.1}° T (dotted)", b.fields_deg[k]), curve)
+                        .color(FIELD_COLOURS[k])
+                        .style(LineStyle::dotted_loose()),
+                );
             }
         });
     ui.weak("against field: T solid, S dashed");
