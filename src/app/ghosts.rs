@@ -7,7 +7,7 @@ use egui::{Color32, RichText, Ui};
 use glam::DVec2;
 
 use crate::optics::analysis::Analyzer;
-use crate::optics::ghost::{Coating, Ghost, GhostOptions, ghost_analysis, ghost_ray_paths};
+use crate::optics::ghost::{Ghost, GhostOptions, coatings_where, ghost_analysis, ghost_ray_paths, is_air_face};
 
 use super::analysis::Analysis;
 
@@ -66,17 +66,7 @@ pub fn compute(
     coc_mm: f64,
 ) -> ViewerGhosts {
     let run = |coated: bool| {
-        let coatings = (0..an.system.len())
-            .map(|k| {
-                let s = an.system.surface_at(k);
-                let air_face = s.n_before != s.n_after && (s.n_before == 1.0 || s.n_after == 1.0);
-                if coated && air_face {
-                    Coating::MGF2
-                } else {
-                    Coating::Uncoated
-                }
-            })
-            .collect();
+        let coatings = coatings_where(an, |k| coated && is_air_face(an, k));
         let options = GhostOptions {
             field_rad,
             object_distance_mm,

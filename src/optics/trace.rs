@@ -547,18 +547,7 @@ impl TraceSystem {
         } else {
             (s.n_after, s.n_before)
         };
-        let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
-        let local = s
-            .shape
-            .intersect(ray.origin - offset, ray.direction)
-            .map_err(|m| match m {
-                Miss::NoHit => BlockReason::Missed,
-                Miss::NoConvergence => BlockReason::NoConvergence,
-            })?;
-        if clip {
-            self.clip(s, local)?;
-        }
-        let normal = s.shape.normal(local);
+        let (at, normal) = self.meet(s, ray, clip)?;
         let cos_i = normal.dot(ray.direction).abs().min(1.0);
         let direction = if reflect {
             ray.direction - normal * (2.0 * normal.dot(ray.direction))
@@ -568,10 +557,7 @@ impl TraceSystem {
                 .direction
         };
         Ok(Interaction {
-            ray: Ray {
-                origin: local + offset,
-                direction,
-            },
+            ray: Ray { origin: at, direction },
             cos_i,
             n_incident: n1,
             n_other: n2,
@@ -607,6 +593,22 @@ impl TraceSystem {
         } else {
             (s.n_after, s.n_before, s.eta_reverse)
         };
+        let (at, normal) = self.meet(s, ray, options.clip)?;
+        let refracted = try_refract_eta(ray.direction, normal, n1, n2, eta, options.fresnel)
+            .ok_or(BlockReason::TotalInternalReflection)?;
+        Ok((
+            Ray {
+                origin: at,
+                direction: refracted.direction,
+            },
+            refracted.transmittance,
+        ))
+    }
+
+    /// Where `ray` meets surface `s` (lens frame) and the surface normal
+    /// there, clipped by its opening when `clip`.
+    #[inline(always)]
+    fn meet(&self, s: &Prepared, ray: Ray, clip: bool) -> Result<(DVec3, DVec3), BlockReason> {
         let offset = DVec3::new(0.0, 0.0, s.vertex_z_mm);
         let local = s
             .shape
@@ -615,19 +617,10 @@ impl TraceSystem {
                 Miss::NoHit => BlockReason::Missed,
                 Miss::NoConvergence => BlockReason::NoConvergence,
             })?;
-        if options.clip {
+        if clip {
             self.clip(s, local)?;
         }
-        let normal = s.shape.normal(local);
-        let refracted = try_refract_eta(ray.direction, normal, n1, n2, eta, options.fresnel)
-            .ok_or(BlockReason::TotalInternalReflection)?;
-        Ok((
-            Ray {
-                origin: local + offset,
-                direction: refracted.direction,
-            },
-            refracted.transmittance,
-        ))
+        Ok((local + offset, s.shape.normal(local)))
     }
 
     #[inline(always)]

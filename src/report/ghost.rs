@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use crate::optics::analysis::Analyzer;
-use crate::optics::ghost::{Coating, Ghost, GhostOptions, ghost_analysis, ghost_pairs};
+use crate::optics::ghost::{Coating, Ghost, GhostOptions, coatings_where, ghost_analysis, ghost_pairs, is_air_face};
 
 /// Real rays across the beam unless asked otherwise.
 pub const DEFAULT_GHOST_RAYS: usize = 48;
@@ -154,21 +154,11 @@ pub fn ghost_report(
 /// no surface are ignored here (the CLI checks them first).
 #[must_use]
 pub fn coatings(analyzer: &Analyzer, coated: &Coated) -> Vec<Coating> {
-    let n = analyzer.system.len();
-    let air_face = |k: usize| {
-        let s = analyzer.system.surface_at(k);
-        s.n_before != s.n_after && (s.n_before == 1.0 || s.n_after == 1.0)
-    };
-    (0..n)
-        .map(|k| {
-            let on = match coated {
-                Coated::None => false,
-                Coated::AllAirFaces => air_face(k),
-                Coated::Surfaces(list) => list.contains(&(k + 1)),
-            };
-            if on { Coating::MGF2 } else { Coating::Uncoated }
-        })
-        .collect()
+    coatings_where(analyzer, |k| match coated {
+        Coated::None => false,
+        Coated::AllAirFaces => is_air_face(analyzer, k),
+        Coated::Surfaces(list) => list.contains(&(k + 1)),
+    })
 }
 
 /// How many ghosts the lens has (pairs of reflecting surfaces).

@@ -213,10 +213,11 @@ pub fn ghost_analysis(analyzer: &Analyzer, options: &GhostOptions) -> Result<Gho
         return Err(GhostError::NoLight);
     }
     let floor = diffraction_radius_mm(analyzer, options);
+    let z: Vec<f64> = (0..n).map(|k| analyzer.system.vertex_z_mm(k)).collect();
     let mut ghosts: Vec<Ghost> = ghost_pairs(analyzer)
         .map(|(later, earlier)| {
             let steps = ghost_steps(later, earlier, n);
-            let paraxial = paraxial_ghost(analyzer, options, &steps, (later, earlier), floor);
+            let paraxial = paraxial_ghost(analyzer, options, &z, &steps, (later, earlier), floor);
             let m = moments(&follower, &rays, &steps);
             Ghost {
                 later_surface: later,
@@ -282,6 +283,23 @@ pub fn ghost_pairs(analyzer: &Analyzer) -> impl Iterator<Item = (usize, usize)> 
     (1..n)
         .filter(move |&j| reflects(j))
         .flat_map(move |j| (0..j).filter(move |&i| reflects(i)).map(move |i| (j, i)))
+}
+
+/// True for a surface between air and glass (one that reflects and could
+/// carry an anti-reflection coating; cemented faces are never coated).
+#[must_use]
+pub fn is_air_face(analyzer: &Analyzer, surface: usize) -> bool {
+    let s = analyzer.system.surface_at(surface);
+    s.n_before != s.n_after && (s.n_before == 1.0 || s.n_after == 1.0)
+}
+
+/// The finish of every surface (0-based): the MgF2 layer where `coat(k)`,
+/// bare glass elsewhere.
+#[must_use]
+pub fn coatings_where(analyzer: &Analyzer, coat: impl Fn(usize) -> bool) -> Vec<Coating> {
+    (0..analyzer.system.len())
+        .map(|k| if coat(k) { Coating::MGF2 } else { Coating::Uncoated })
+        .collect()
 }
 
 fn check(options: &GhostOptions) -> Result<(), GhostError> {
@@ -362,14 +380,12 @@ fn diffraction_radius_mm(analyzer: &Analyzer, options: &GhostOptions) -> f64 {
 fn paraxial_ghost(
     analyzer: &Analyzer,
     options: &GhostOptions,
+    z: &[f64],
     steps: &[Step],
     (later, earlier): (usize, usize),
     floor_mm: f64,
 ) -> ParaxialGhost {
     let model = &analyzer.model;
-    let z: Vec<f64> = (0..analyzer.system.len())
-        .map(|k| analyzer.system.vertex_z_mm(k))
-        .collect();
     let z_last = analyzer.system.last_vertex_z_mm();
     let n_image = model.indices[model.len()];
     let to_stop = model.matrix_to_stop();
@@ -380,13 +396,13 @@ fn paraxial_ghost(
             (d * u, u)
         }
     };
-    let marginal = paraxial::trace(model, &z, steps, y0, nu0);
+    let marginal = paraxial::trace(model, z, steps, y0, nu0);
     let to_film = options.film_z_mm - z_last;
     let spot_radius_mm = (marginal.y_mm + to_film * marginal.nu / n_image).abs();
     let focus_from_film_mm = (marginal.nu.abs() > 1e-12 * marginal.y_mm.abs().max(1.0))
         .then(|| z_last - marginal.y_mm * n_image / marginal.nu - options.film_z_mm);
     let u = options.field_rad.tan();
-    let chief = paraxial::trace(model, &z, steps, -analyzer.first.entrance_pupil_position_mm * u, u);
+    let chief = paraxial::trace(model, z, steps, -analyzer.first.entrance_pupil_position_mm * u, u);
     let normal = |k: usize| {
         let s = analyzer.system.surface_at(k);
         let coating = options.coatings.get(k).copied().unwrap_or(Coating::Uncoated);
