@@ -245,9 +245,23 @@ mod tests {
         let tele = library_groups("TELE");
         assert_eq!(tele.len(), 1);
         let ids: Vec<&str> = tele[0].1.iter().map(|l| l.id).collect();
-        assert_eq!(ids, ["laikin-telephoto-135mm", "telephoto-250mm"], "by focal length");
+        assert_eq!(
+            ids,
+            ["laikin-telephoto-135mm", "telephoto-250mm", "canon-fd-300mm"],
+            "by focal length"
+        );
         // By name too: the Cooke triplet's name says so.
         assert!(library_groups("cooke").iter().any(|(f, _)| *f == "Triplet"));
         assert!(library_groups("no such lens").is_empty());
+        // The families the photographers' issue names are all there.
+        for family in [
+            "Sonnar",
+            "Biogon (symmetric wide)",
+            "Macro",
+            "Tessar",
+            "Retrofocus wide",
+        ] {
+            assert!(all.iter().any(|(f, _)| *f == family), "{family}");
+        }
     }
 }

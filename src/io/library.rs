@@ -42,7 +42,7 @@ macro_rules! shipped {
 }
 
 /// Every shipped lens, the default first.
-pub const SHIPPED: [ShippedLens; 25] = shipped![
+pub const SHIPPED: [ShippedLens; 30] = shipped![
     "dgauss-50mm" "Double Gauss" Ron "ron",
     "wide-22mm" "Wide angle" Ron "ron",
     "fisheye-10mm" "Fisheye" Ron "ron",
@@ -68,6 +68,11 @@ pub const SHIPPED: [ShippedLens; 25] = shipped![
     "laikin-tessar-75mm" "Tessar" Zmx "zmx",
     "laikin-telephoto-135mm" "Telephoto" Zmx "zmx",
     "petzval-projection-180mm" "Petzval (portrait)" Zmx "zmx",
+    "zeiss-sonnar-50mm" "Sonnar" Zmx "zmx",
+    "zeiss-biogon-21mm" "Biogon (symmetric wide)" Zmx "zmx",
+    "zeiss-biogon-35mm" "Biogon (symmetric wide)" Zmx "zmx",
+    "micro-nikkor-105mm" "Macro" Ron "ron",
+    "canon-fd-300mm" "Telephoto" Ron "ron",
 ];
 
 /// The id of the lens the app and CLI use when none is given.

@@ -55,10 +55,14 @@ pub struct PupilRegion {
     pub area_mm2: f64,
     /// Cumulative sector areas divided by the total, for sampling.
     cdf: [f64; DIRECTIONS],
+    /// The apertures that bound the region, one bit per surface (index
+    /// mod 64): where neighbouring entries differ the boundary changes
+    /// shape between them, and the table checks the interpolation there.
+    limits: u64,
 }
 
 impl PupilRegion {
-    fn new(center_mm: f64, scale_mm: DVec2, radii: [f64; DIRECTIONS]) -> Self {
+    fn new(center_mm: f64, scale_mm: DVec2, radii: [f64; DIRECTIONS], limits: u64) -> Self {
         let half_sin = 0.5 * (std::f64::consts::TAU / DIRECTIONS as f64).sin();
         let mut cdf = [0.0; DIRECTIONS];
         let mut total = 0.0;
@@ -76,6 +80,7 @@ impl PupilRegion {
             radii,
             area_mm2: total * scale_mm.x * scale_mm.y,
             cdf,
+            limits,
         }
     }
 
@@ -132,6 +137,7 @@ impl PupilRegion {
             self.center_mm + (other.center_mm - self.center_mm) * t,
             self.scale_mm + (other.scale_mm - self.scale_mm) * t,
             radii,
+            self.limits | other.limits,
         )
     }
 }
@@ -462,21 +468,25 @@ const REFINE_AREA_CHANGE: f64 = 0.08;
 /// How many times a step may be halved.
 const REFINE_DEPTH: usize = 4;
 
-/// Inserts midpoint entries where the region changes fast.
+/// Inserts midpoint entries where the region changes fast, and where the
+/// apertures bounding it change and light passes outside the interpolated
+/// region halfway (a boundary that turns a corner between two entries is
+/// not the blend of their polygons).
 fn refine(finder: &mut Finder<'_>, radii: &mut Vec<f64>, regions: &mut Vec<Option<PupilRegion>>) {
     let mut i = 0;
     let min_step = radii.last().copied().unwrap_or(0.0) / (radii.len().max(2) - 1) as f64 / (1 << REFINE_DEPTH) as f64;
     while i + 1 < radii.len() {
-        let fast = match (&regions[i], &regions[i + 1]) {
-            (Some(a), Some(b)) => (a.area_mm2 - b.area_mm2).abs() > REFINE_AREA_CHANGE * a.area_mm2.max(b.area_mm2),
-            _ => false,
-        };
-        if fast && radii[i + 1] - radii[i] > 1.5 * min_step {
+        if radii[i + 1] - radii[i] > 1.5 * min_step
+            && let (Some(a), Some(b)) = (&regions[i], &regions[i + 1])
+        {
+            let fast = (a.area_mm2 - b.area_mm2).abs() > REFINE_AREA_CHANGE * a.area_mm2.max(b.area_mm2);
             let mid = 0.5 * (radii[i] + radii[i + 1]);
-            let region = finder.region(mid, regions[i].as_ref());
-            radii.insert(i + 1, mid);
-            regions.insert(i + 1, region);
-            continue; // look at the first half again
+            if fast || (a.limits != b.limits && finder.light_outside(mid, &a.lerp(b, 0.5))) {
+                let region = finder.region(mid, Some(a));
+                radii.insert(i + 1, mid);
+                regions.insert(i + 1, region);
+                continue; // look at the first half again
+            }
         }
         i += 1;
     }
@@ -622,7 +632,11 @@ impl Finder<'_> {
         radii.iter_mut().for_each(|x| *x *= grow);
         self.cover_corners(r, &frame, &mut radii, &limits);
         self.cover_midpoints(r, &frame, g_center, &mut radii, &limits);
-        Some(PupilRegion::new(center, frame.scale, radii))
+        let mask = limits
+            .iter()
+            .filter(|l| **l != NO_LIMIT)
+            .fold(0u64, |m, l| m | 1u64 << (l.1 % 64));
+        Some(PupilRegion::new(center, frame.scale, radii, mask))
     }
 
     /// The boundary distance along `dir` of the stretched frame, in that
@@ -679,6 +693,19 @@ impl Finder<'_> {
             let q = mid * (self.boundary_in(r, frame, mid, Some(along), g_center) * (1.0 + MARGIN));
             push_out(radii, k, q);
         }
+    }
+
+    /// True when light from film radius `r` passes just outside `region`:
+    /// at any vertex or edge midpoint, pushed out by the margin.
+    fn light_outside(&mut self, r: f64, region: &PupilRegion) -> bool {
+        let c = region.center();
+        (0..=DIRECTIONS / 2).any(|k| {
+            let (v, w) = (region.vertex(k), region.vertex(k + 1));
+            [v, 0.5 * (v + w)].into_iter().any(|p| {
+                let out = c + (p - c) * (1.0 + MARGIN);
+                self.clearance(r, out).is_some_and(|g| g < 0.0)
+            })
+        })
     }
 
     /// A point on the radial axis where light passes, or None.
