@@ -1124,3 +1124,32 @@ fn the_lens_menu_groups_the_library_by_family_and_searches_it() {
     harness.run_steps(3);
     assert!(harness.state().document().state().lens.name.contains("Telephoto"));
 }
+
+#[test]
+fn the_sampler_menu_switches_the_render_to_stratified_points() {
+    use lensbench::render::sampling::SamplerKind;
+    let mut harness = app();
+    wait(&mut harness, |a| a.frame().is_some_and(|f| f.spp > 0));
+    harness.get_by_label("sampler").click();
+    harness.run_steps(2);
+    harness.get_by_label("stratified").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().view.sampler, SamplerKind::Stratified);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| {
+        a.frame().is_some_and(|f| f.revision == revision && f.spp > 0)
+    });
+    let frame = harness.state().frame().unwrap();
+    assert!(frame.linear.pixels.iter().all(|p| p.is_finite()));
+    assert!(
+        frame
+            .linear
+            .pixels
+            .iter()
+            .any(|p| lensbench::render::film::luminance(*p) > 0.0)
+    );
+    // One undo step brings Sobol back.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.step();
+    assert_eq!(harness.state().document().state().view.sampler, SamplerKind::Sobol);
+}

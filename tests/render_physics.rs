@@ -441,3 +441,68 @@ fn lateral_colour(path: &Path) {
     let none = channel(&flat, 0) - channel(&flat, 2);
     assert!(none.length() < 0.1, "without dispersion: {none}");
 }
+
+/// Luminance RMS error of `camera` through `scene` at `spp` with `sampler`
+/// (seed 1) against `reference`.
+fn sampler_rmse(
+    camera: &LensCamera,
+    scene: &Scene,
+    reference: &LinearImage,
+    sampler: lensbench::render::sampling::SamplerKind,
+    spp: u32,
+) -> f64 {
+    let mut settings = RenderSettings::for_film(reference.width, camera);
+    settings.sampler = sampler;
+    settings.strata = lensbench::render::sampling::strata_side(spp);
+    let mut r = Renderer::new(camera.clone(), scene.clone(), settings);
+    r.render_pass(spp);
+    let img = r.image();
+    let n = img.pixels.len() as f64;
+    (img.pixels
+        .iter()
+        .zip(&reference.pixels)
+        .map(|(a, b)| (luminance(*a) - luminance(*b)).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt()
+}
+
+/// A high-spp Sobol reference under another seed than the renders it
+/// judges, so its own error is independent of theirs.
+fn sampler_reference(camera: &LensCamera, scene: &Scene, width: usize, spp: u32) -> LinearImage {
+    let mut settings = RenderSettings::for_film(width, camera);
+    settings.seed = 977;
+    let mut r = Renderer::new(camera.clone(), scene.clone(), settings);
+    r.render_pass(spp);
+    r.image()
+}
+
+#[test]
+fn sobol_beats_stratified_beats_random_at_equal_spp() {
+    use lensbench::render::sampling::SamplerKind;
+    let camera = focused(&default_lens(), 2.0);
+    // The default scene without its bokeh lamps (rare, very bright hits
+    // would swamp a small image's error), and the flat field.
+    let mut scene = default_scene(&camera);
+    scene
+        .objects
+        .retain(|o| !matches!(o.material, Material::Emissive { strength, .. } if strength > 100.0));
+    for (name, scene) in [("flat field", flat_field()), ("default scene", scene)] {
+        let reference = sampler_reference(&camera, &scene, 48, 2048);
+        let errors: Vec<f64> = [SamplerKind::Sobol, SamplerKind::Stratified, SamplerKind::Random]
+            .into_iter()
+            .map(|k| sampler_rmse(&camera, &scene, &reference, k, 16))
+            .collect();
+        eprintln!(
+            "{name}, 16 spp, luminance rmse: sobol {:.4e} stratified {:.4e} random {:.4e}",
+            errors[0], errors[1], errors[2]
+        );
+        assert!(
+            errors[0] < errors[1] && errors[1] < errors[2],
+            "{name}: sobol {} stratified {} random {}",
+            errors[0],
+            errors[1],
+            errors[2]
+        );
+    }
+}

@@ -29,6 +29,8 @@ pub struct ViewSettings {
     pub f_stop: Option<f64>,
     /// Per-wavelength lens tracing.
     pub dispersion: bool,
+    /// Which sample points the render draws.
+    pub sampler: crate::render::sampling::SamplerKind,
     /// Exposure compensation (stops); None is auto.
     pub exposure_ev: Option<f64>,
     /// What to render.
@@ -46,6 +48,7 @@ impl Default for ViewSettings {
             focus_m: 2.0,
             f_stop: None,
             dispersion: true,
+            sampler: crate::render::sampling::SamplerKind::Sobol,
             exposure_ev: None,
             scene: SceneChoice::Default,
             render_width: 360,

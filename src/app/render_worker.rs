@@ -486,7 +486,7 @@ impl Worker {
             }
         }
         let mut render = RenderSettings::for_film(request.view.render_width.max(16), &camera);
-        render.dispersion = request.view.dispersion;
+        apply_view(&mut render, &request.view);
         Ok((Engine::Cpu(Box::new(Renderer::new(camera, scene, render))), picker))
     }
 
@@ -505,7 +505,7 @@ impl Worker {
             }
             None => RenderSettings::for_film(request.view.render_width.max(16), camera),
         };
-        render.dispersion = request.view.dispersion;
+        apply_view(&mut render, &request.view);
         // The photo's texels stay on the GPU from one request to the next.
         let previous = self.last_scene.take();
         let scene = Arc::new(GpuScene::reusing(ctx, scene, previous.as_deref())?);
@@ -601,12 +601,21 @@ fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Res
     Ok((camera, scene))
 }
 
+/// The view's sampling choices in `render`: dispersion and the sampler
+/// (stratified in blocks of 4 x 4, since a progressive render has no
+/// final spp to stratify for).
+fn apply_view(render: &mut RenderSettings, view: &super::document::ViewSettings) {
+    render.dispersion = view.dispersion;
+    render.sampler = view.sampler;
+    render.strata = 4;
+}
+
 /// The CPU renderer of a request (tests).
 #[cfg(test)]
 fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Renderer, String> {
     let (camera, scene) = camera_and_scene(request, textures)?;
     let mut render = RenderSettings::for_film(request.view.render_width.max(16), &camera);
-    render.dispersion = request.view.dispersion;
+    apply_view(&mut render, &request.view);
     Ok(Renderer::new(camera, scene, render))
 }
 

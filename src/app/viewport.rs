@@ -305,6 +305,15 @@ fn camera_controls(ui: &mut Ui, next: &mut ViewSettings) {
         next.f_stop = None;
     }
     ui.checkbox(&mut next.dispersion, "dispersion");
+    egui::ComboBox::from_label("sampler")
+        .selected_text(next.sampler.name())
+        .show_ui(ui, |ui| {
+            for kind in crate::render::sampling::SamplerKind::ALL {
+                ui.selectable_value(&mut next.sampler, kind, kind.name());
+            }
+        })
+        .response
+        .on_hover_text("sample points: Sobol (default), jittered strata with film and pupil stratified independently, or independent random points; the GPU draws Sobol points only");
     let mut auto = next.exposure_ev.is_none();
     ui.checkbox(&mut auto, "auto exposure");
     if auto {

@@ -37,8 +37,7 @@ pub fn render(args: &RenderArgs, source: &str, lens: &Lens) -> anyhow::Result<()
     let mut render = RenderSettings::for_film(args.width, &camera_a);
     render.height = args.height.unwrap_or(render.height);
     limits::check(2 * render.width, render.height, args.spp, available_memory_bytes())?;
-    render.seed = args.seed;
-    render.dispersion = !args.no_dispersion;
+    args.apply_sampling(&mut render, args.spp);
     let mut halves = Vec::new();
     for (camera, name) in [(&camera_a, source), (&camera_b, source_b.as_str())] {
         let bar = progress_bar(args.spp);

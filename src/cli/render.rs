@@ -17,6 +17,7 @@ use lensbench::render::gpu::renderer::{FrameTimings, render_frame};
 use lensbench::render::gpu::{DeviceChoice, GpuContext, GpuError};
 use lensbench::render::limits;
 use lensbench::render::renderer::{RenderSettings, Renderer};
+use lensbench::render::sampling::{SamplerKind, strata_side};
 use lensbench::render::scene::Scene;
 use lensbench::render::scenes::{backdrop, default_scene, flat_field};
 
@@ -65,6 +66,13 @@ pub struct RenderArgs {
     /// Trace one wavelength through the lens (no chromatic aberration).
     #[arg(long)]
     pub no_dispersion: bool,
+    /// Sample points: `sobol` (Owen-scrambled Sobol), `stratified`
+    /// (jittered n x n strata with n^2 <= spp, film and pupil stratified
+    /// independently; a part of --samples uses 4 x 4 blocks, so every
+    /// node's blocks line up) or `random`. The GPU draws Sobol points only:
+    /// another sampler renders on the CPU.
+    #[arg(long, default_value = "sobol", value_parser = clap::value_parser!(SamplerKind))]
+    pub sampler: SamplerKind,
     /// Manual exposure compensation in stops (default: auto exposure).
     #[arg(long, allow_hyphen_values = true)]
     pub exposure_ev: Option<f64>,
@@ -137,8 +145,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let mut render = RenderSettings::for_film(args.width, &camera);
     render.height = args.height.unwrap_or(render.height);
     limits::check(render.width, render.height, spp, available_memory_bytes())?;
-    render.seed = args.seed;
-    render.dispersion = !args.no_dispersion;
+    args.apply_sampling(&mut render, spp);
     render.first_sample = first_sample;
     let bar = progress_bar(spp);
     let job = Job {
@@ -227,6 +234,14 @@ pub(super) fn scene_for(args: &RenderArgs, camera: &LensCamera) -> anyhow::Resul
 }
 
 impl RenderArgs {
+    /// Seed, dispersion and sampler into `render` for a frame of `spp`.
+    pub(super) fn apply_sampling(&self, render: &mut RenderSettings, spp: u32) {
+        render.seed = self.seed;
+        render.dispersion = !self.no_dispersion;
+        render.sampler = self.sampler;
+        render.strata = if self.samples.is_some() { 4 } else { strata_side(spp) };
+    }
+
     /// The scene as the user named it.
     fn scene_label(&self) -> String {
         match &self.backdrop {
@@ -251,6 +266,10 @@ fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &Ren
         height: render.height,
         seed: render.seed,
         dispersion: render.dispersion,
+        sampler: match render.sampler {
+            SamplerKind::Stratified => format!("stratified {0}x{0}", render.strata),
+            other => other.name().to_owned(),
+        },
     })
 }
 

@@ -47,6 +47,14 @@ pub struct Shot {
     pub seed: u32,
     /// Whether each wavelength is traced with its own indices.
     pub dispersion: bool,
+    /// The sampler and its strata, e.g. "sobol", "stratified 4x4" (parts
+    /// written before samplers were a choice are Sobol's).
+    #[serde(default = "sobol")]
+    pub sampler: String,
+}
+
+fn sobol() -> String {
+    "sobol".to_owned()
 }
 
 /// A part: its shot and its samples, `first_sample..first_sample + samples`.
@@ -346,6 +354,7 @@ mod tests {
             height: 2,
             seed: 1,
             dispersion: true,
+            sampler: "sobol".into(),
         }
     }
 

@@ -16,7 +16,7 @@ use super::camera::{CameraRay, CameraSample, LensCamera};
 use super::film::{Film, LinearImage};
 use super::integrator::{Integrator, PathSettings};
 use super::pick::{DepthPicker, film_point_for_uv};
-use super::sampling::{Pcg32, SobolSampler, dims, hash};
+use super::sampling::{Pcg32, PixelSampler, SamplerKind, dims, hash};
 use super::scene::Scene;
 use super::spectrum::{WAVELENGTHS, Wavelengths, cie_xyz};
 
@@ -38,6 +38,11 @@ pub struct RenderSettings {
     /// samples A..B starts at A, so parts of 0..N merge into the frame of
     /// N samples.
     pub first_sample: u32,
+    /// Which sample points (film, pupil, wavelength).
+    pub sampler: SamplerKind,
+    /// Side n of the stratified sampler's n x n blocks (see
+    /// [`crate::render::sampling::strata_side`]); other samplers ignore it.
+    pub strata: u32,
 }
 
 impl RenderSettings {
@@ -53,6 +58,8 @@ impl RenderSettings {
             dispersion: true,
             path: PathSettings::default(),
             first_sample: 0,
+            sampler: SamplerKind::Sobol,
+            strata: 4,
         }
     }
 }
@@ -142,7 +149,11 @@ impl Renderer {
     /// One row's XYZ sums for samples first..first + spp.
     fn render_row(&self, y: usize, first: u32, spp: u32) -> Vec<DVec3> {
         let s = &self.settings;
-        let sampler = SobolSampler { seed: s.seed };
+        let sampler = PixelSampler {
+            kind: s.sampler,
+            seed: s.seed,
+            strata: s.strata,
+        };
         let design = self.camera.lens().design_wavelength_um;
         let per_sample = if s.dispersion { WAVELENGTHS } else { 1 };
         let mut requests = Vec::with_capacity(s.width * spp as usize * per_sample);

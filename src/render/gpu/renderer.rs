@@ -327,6 +327,9 @@ impl RenderParams {
 /// Refuses sizes the GPU cannot address or hold.
 fn check_size(ctx: &GpuContext, s: &RenderSettings, tile: &Tile) -> Result<(), GpuError> {
     let too_big = |what: String| Err(GpuError::Unsupported(what));
+    if s.sampler != crate::render::sampling::SamplerKind::Sobol {
+        return too_big(format!("the {} sampler (the GPU draws Sobol points)", s.sampler.name()));
+    }
     if s.width == 0 || s.height == 0 || tile.width == 0 || tile.height == 0 {
         return too_big("an empty image".into());
     }

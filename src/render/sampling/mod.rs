@@ -1,9 +1,14 @@
 //! Sample generation: Owen-scrambled Sobol points (sobol_burley) with each
-//! pixel's sequence scrambled by its own seed, stratified jittered points,
-//! and the Shirley-Chiu concentric square-to-disc map. Everything is a pure
+//! pixel's sequence scrambled by its own seed, the other samplers a render
+//! may choose ([`pixel`]), and the Shirley-Chiu concentric square-to-disc
+//! map (the thick-lens camera's pupil). Everything is a pure
 //! function of (seed, pixel, sample index), so renders are deterministic.
 
 use glam::DVec2;
+
+pub mod pixel;
+
+pub use pixel::{PixelSampler, SamplerKind, strata_side};
 
 /// What a sample dimension is for. Each purpose draws from the first two
 /// Sobol dimensions (a (0, 2)-sequence, stratified at every power of two)
@@ -69,17 +74,6 @@ pub fn hash(mut x: u32) -> u32 {
     x
 }
 
-/// Point `index` of an n x n jittered stratification of the unit square,
-/// jittered by a hash of `seed` (a stratified sampler).
-#[must_use]
-pub fn stratified(index: u32, n: u32, seed: u32) -> DVec2 {
-    let n = n.max(1);
-    let (i, j) = (index % n, (index / n) % n);
-    let h = hash(seed ^ hash(index));
-    let jitter = DVec2::new(f64::from(h & 0xffff) / 65536.0, f64::from(h >> 16) / 65536.0);
-    (DVec2::new(f64::from(i), f64::from(j)) + jitter) / f64::from(n)
-}
-
 /// Shirley and Chiu's concentric map of the unit square onto the unit disc:
 /// area-preserving (uniform in, uniform out) with low distortion, so
 /// stratification survives.
@@ -136,10 +130,15 @@ mod tests {
         // Stratified points stay uniform on the disc: each of 8 equal-area
         // rings and sectors gets its share.
         let n = 64;
+        let grid = PixelSampler {
+            kind: SamplerKind::Stratified,
+            seed: 3,
+            strata: n,
+        };
         let mut rings = [0u32; 8];
         let mut sectors = [0u32; 8];
         for i in 0..n * n {
-            let p = concentric_disk(stratified(i, n, 3));
+            let p = concentric_disk(grid.get_2d(0, i, dims::PUPIL));
             assert!(p.length() <= 1.0 + 1e-12);
             rings[((p.length_squared() * 8.0) as usize).min(7)] += 1;
             let a = p.y.atan2(p.x).rem_euclid(std::f64::consts::TAU);
