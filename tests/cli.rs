@@ -749,13 +749,28 @@ fn render_takes_a_sampler_and_names_the_choices_when_it_is_unknown() {
     for kind in ["stratified", "random"] {
         let out = dir.join(format!("{kind}.png"));
         let o = lensbench(&[
-            "render", "--sampler", kind, "--width", "32", "--spp", "4", "--device", "cpu", "--out",
+            "render",
+            "--sampler",
+            kind,
+            "--width",
+            "32",
+            "--spp",
+            "4",
+            "--device",
+            "cpu",
+            "--out",
             out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{kind}: {}", stderr(&o));
         assert!(out.exists());
     }
-    let o = lensbench(&["render", "--sampler", "halton", "--out", dir.join("h.png").to_str().unwrap()]);
+    let o = lensbench(&[
+        "render",
+        "--sampler",
+        "halton",
+        "--out",
+        dir.join("h.png").to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("sobol, stratified or random"), "{}", stderr(&o));
     assert!(!dir.join("h.png").exists());

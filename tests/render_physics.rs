@@ -166,17 +166,7 @@ fn error_falls_at_least_as_fast_as_one_over_root_spp() {
         .objects
         .retain(|o| !matches!(o.material, Material::Emissive { strength, .. } if strength > 100.0));
     let reference = render(&camera, scene.clone(), 32, 512, true);
-    let rmse = |spp: u32| {
-        let img = render(&camera, scene.clone(), 32, spp, true);
-        let n = img.pixels.len() as f64;
-        (img.pixels
-            .iter()
-            .zip(&reference.pixels)
-            .map(|(a, b)| (luminance(*a) - luminance(*b)).powi(2))
-            .sum::<f64>()
-            / n)
-            .sqrt()
-    };
+    let rmse = |spp: u32| luminance_rmse(&render(&camera, scene.clone(), 32, spp, true), &reference);
     let (e4, e16, e64) = (rmse(4), rmse(16), rmse(64));
     // 1/sqrt(spp) halves it per 4x; allow for the reference's own noise.
     assert!(
@@ -456,7 +446,11 @@ fn sampler_rmse(
     settings.strata = lensbench::render::sampling::strata_side(spp);
     let mut r = Renderer::new(camera.clone(), scene.clone(), settings);
     r.render_pass(spp);
-    let img = r.image();
+    luminance_rmse(&r.image(), reference)
+}
+
+/// The RMS luminance difference of two images of one size.
+fn luminance_rmse(img: &LinearImage, reference: &LinearImage) -> f64 {
     let n = img.pixels.len() as f64;
     (img.pixels
         .iter()
