@@ -29,6 +29,14 @@ fn samples() -> Vec<CameraSample> {
         .collect()
 }
 
+/// How many of `batch` pass, one `generate_ray` at a time.
+fn passing(camera: &LensCamera, batch: &[CameraSample]) -> usize {
+    batch
+        .iter()
+        .filter(|s| camera.generate_ray(s.film_mm, s.pupil, s.wavelength_um).is_some())
+        .count()
+}
+
 fn camera_rays(c: &mut Criterion) {
     let camera = LensCamera::new(&default_lens(), &CameraSettings::default()).expect("valid");
     let batch = samples();
@@ -48,13 +56,7 @@ fn camera_rays(c: &mut Criterion) {
         });
     });
     group.bench_function("dgauss_f64_exact_one_core", |b| {
-        b.iter(|| {
-            let passed = batch
-                .iter()
-                .filter(|s| camera.generate_ray(s.film_mm, s.pupil, s.wavelength_um).is_some())
-                .count();
-            black_box(passed)
-        });
+        b.iter(|| black_box(passing(&camera, &batch)));
     });
     group.finish();
 }
@@ -108,5 +110,43 @@ fn fast_trace(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, camera_rays, fast_trace);
+/// The lens models side by side: the same samples through the exact f64
+/// trace, the ray table (trilinear and Catmull-Rom) and the thick lens,
+/// one ray at a time on one core; and the table's build per edit.
+fn lens_models(c: &mut Criterion) {
+    use lensbench::render::camera::LensModel;
+    use lensbench::render::camera::table::TableInterpolation;
+    let batch = samples();
+    let mut group = c.benchmark_group("lens_models");
+    group.throughput(Throughput::Elements(RAYS as u64));
+    let models = [
+        ("exact", LensModel::Exact),
+        ("table", LensModel::RayTable(TableInterpolation::Linear)),
+        ("table_cubic", LensModel::RayTable(TableInterpolation::Cubic)),
+        ("thick", LensModel::ThickLens),
+    ];
+    for (name, model) in models {
+        let settings = CameraSettings {
+            focus_distance_m: Some(2.0),
+            model,
+            ..CameraSettings::default()
+        };
+        let camera = LensCamera::new(&default_lens(), &settings).expect("valid");
+        group.bench_function(format!("dgauss_{name}_one_core"), |b| {
+            b.iter(|| black_box(passing(&camera, &batch)));
+        });
+    }
+    group.finish();
+    let settings = CameraSettings {
+        focus_distance_m: Some(2.0),
+        model: LensModel::RayTable(TableInterpolation::Linear),
+        ..CameraSettings::default()
+    };
+    let camera = LensCamera::new(&default_lens(), &settings).expect("valid");
+    c.bench_function("ray_table_build_dgauss_one_core", |b| {
+        b.iter(|| black_box(camera.rebuild_model()))
+    });
+}
+
+criterion_group!(benches, camera_rays, fast_trace, lens_models);
 criterion_main!(benches);

@@ -2,7 +2,7 @@
 //! that focus, deterministic and thread-independent sampling, agreement of
 //! the f32 batch path with the exact path, and no light where none falls.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use lensbench::io::library::{SHIPPED, default_lens, find_shipped};
 use lensbench::optics::illumination::irradiance;
 use lensbench::optics::pupil_check::coverage;
@@ -185,6 +185,7 @@ fn settings_set_film_focus_and_aperture() {
         film: Some(small),
         focus_distance_m: Some(3.0),
         fresnel: false,
+        model: lensbench::render::camera::LensModel::Exact,
     };
     let camera = LensCamera::new(&lens, &settings).unwrap();
     assert_eq!(camera.film(), small);
@@ -240,4 +241,60 @@ fn no_light_beyond_the_fisheye_image_circle() {
             .is_none()
     );
     assert!(camera.generate_ray(DVec2::ZERO, DVec2::splat(0.5), 0.55).is_some());
+}
+
+#[test]
+fn the_ray_table_lands_within_half_a_pixel_of_the_exact_trace() {
+    use lensbench::render::camera::LensModel;
+    use lensbench::render::camera::accuracy::model_accuracy;
+    use lensbench::render::camera::table::TableInterpolation;
+    let settings = CameraSettings {
+        focus_distance_m: Some(2.0),
+        ..CameraSettings::default()
+    };
+    for (id, rms_px) in [("dgauss-50mm", 0.5), ("wide-22mm", 0.5), ("telephoto-250mm", 0.5)] {
+        let lens = find_shipped(id).unwrap().load().unwrap();
+        for interpolation in [TableInterpolation::Linear, TableInterpolation::Cubic] {
+            let a = model_accuracy(&lens, &settings, LensModel::RayTable(interpolation)).unwrap();
+            let rms = a.rms_error_px_1920.unwrap();
+            assert!(rms < rms_px, "{id} {interpolation:?}: rms {rms} px at 1920 wide");
+            assert!(a.max_error_px_1920.unwrap() < 4.0, "{id}: {a:?}");
+            assert!(a.misclassified_fraction < 0.06, "{id}: {a:?}");
+            assert!(a.rays_compared > a.samples / 2, "{id}: {a:?}");
+        }
+    }
+    // The thick lens, with no aberrations and no vignetting, is far off.
+    let thick = model_accuracy(&default_lens(), &settings, LensModel::ThickLens).unwrap();
+    assert!(thick.rms_error_px_1920.unwrap() > 2.0, "{thick:?}");
+}
+
+#[test]
+fn the_thick_lens_model_images_a_point_where_the_thick_lens_formula_says() {
+    use lensbench::render::camera::{LensModel, camera_from_lens};
+    let settings = CameraSettings {
+        focus_distance_m: Some(2.0),
+        model: LensModel::ThickLens,
+        ..CameraSettings::default()
+    };
+    let camera = LensCamera::new(&default_lens(), &settings).unwrap();
+    let thick = camera.thick();
+    // A point of the focused object plane, off axis.
+    let object_z_mm = -camera.focus().object_distance_mm.unwrap();
+    let object = DVec3::new(120.0, -80.0, object_z_mm);
+    let image = thick.thick.image_of(object).unwrap();
+    assert!(
+        (image.z - thick.film_z_mm).abs() < 1e-6,
+        "the film is where the formula images the plane"
+    );
+    let target = camera_from_lens(object);
+    let s = SobolSampler { seed: 2 };
+    for i in 0..64 {
+        let ray = camera
+            .generate_ray(image.truncate(), s.get_2d(0, i, dims::PUPIL), 0.55)
+            .expect("the ideal lens passes every pupil point");
+        // Every ray from the image point passes through the object point.
+        let miss = (target - ray.origin_m).cross(ray.direction).length();
+        assert!(miss < 1e-7, "sample {i}: misses by {miss} m");
+        assert!(ray.direction.z > 0.0, "into the scene");
+    }
 }

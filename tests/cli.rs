@@ -776,3 +776,65 @@ fn render_takes_a_sampler_and_names_the_choices_when_it_is_unknown() {
     assert!(!dir.join("h.png").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn lens_model_reports_what_each_model_costs() {
+    let o = lensbench(&["lens-model", "dgauss-50mm", "--model", "table", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in [
+        "model",
+        "rms_error_mm",
+        "max_error_mm",
+        "rms_error_px_1920",
+        "misclassified_fraction",
+        "rays_per_s",
+        "exact_rays_per_s",
+        "build_ms",
+    ] {
+        assert!(v.get(key).is_some(), "{key} in {v}");
+    }
+    assert_eq!(v["model"], "table");
+    assert!(v["rms_error_px_1920"].as_f64().unwrap() < 0.5);
+    // Every model in a table, and at infinity the millimetres are absent
+    // with a reason.
+    let o = lensbench(&["lens-model", "--focus-m", "inf", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let models = v["models"].as_array().unwrap();
+    assert_eq!(models.len(), 3);
+    for m in models {
+        assert!(m["rms_error_mm"].is_null(), "{m}");
+        assert!(m["rms_error_px_1920"].as_f64().is_some(), "{m}");
+        assert!(m["note"].as_str().unwrap().contains("infinity"), "{m}");
+    }
+    let o = lensbench(&["lens-model", "--model", "exact"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("reference"), "{}", stderr(&o));
+    // A model the GPU does not trace renders on the CPU, saying so.
+    let dir = temp_dir("lens-model");
+    let out = dir.join("thick.png");
+    let o = lensbench(&[
+        "render",
+        "--lens-model",
+        "thick",
+        "--device",
+        "gpu",
+        "--width",
+        "32",
+        "--spp",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.exists());
+    assert!(stderr(&o).contains("on CPU"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+    let o = lensbench(&["render", "--lens-model", "pinhole", "--out", "x.png"]);
+    assert!(
+        stderr(&o).contains("exact, table, table-cubic or thick"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -223,6 +223,7 @@ fn bokeh(path: &Path, stop: StopShape) -> (LinearImage, f64, f64) {
         f_stop: Some(2.8),
         fresnel: false,
         film: Some(film),
+        ..CameraSettings::default()
     };
     let camera = LensCamera::new(&lens, &settings).unwrap();
     let an = Analyzer::new(camera.lens(), lens.design_wavelength_um).unwrap();

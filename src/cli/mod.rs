@@ -4,6 +4,7 @@
 
 mod analyze;
 mod compare;
+mod lens_model;
 mod merge;
 mod pupil;
 mod quality;
@@ -54,6 +55,9 @@ pub enum Command {
     Quality(quality::QualityArgs),
     /// Exit-pupil bounds per film radius: area, survival, coverage.
     Pupil(pupil::PupilArgs),
+    /// What the ray-table and thick-lens models cost against the exact
+    /// trace: ray errors, misclassified rays, speed.
+    LensModel(lens_model::LensModelArgs),
     /// List the shipped lenses.
     Lenses,
     /// Convert a lens to another format, chosen by the output's extension:
@@ -70,6 +74,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Pupil(args)) => pupil::run(&args),
+        Some(Command::LensModel(args)) => lens_model::run(&args),
         Some(Command::Quality(args)) => quality::run(&args),
         Some(Command::App(args)) => {
             let (_, lens) = resolve_lens(args.lens.as_deref())?;

@@ -71,7 +71,8 @@ pub fn run(args: &QualityArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn cell(v: Option<f64>, digits: usize) -> String {
+/// A value to `digits` decimals, or "—" where it is absent.
+pub(super) fn cell(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "—".to_owned(), |v| format!("{v:.digits$}"))
 }
 

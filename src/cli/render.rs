@@ -11,7 +11,7 @@ use clap::Args;
 use lensbench::io::image_io::{FrameFormat, load_texture, write_frame};
 use lensbench::io::part::{PART_FORMAT, PartInfo, Shot, fingerprint, scene_fingerprint, write_part};
 use lensbench::io::scene_ron::load_scene;
-use lensbench::render::camera::{CameraSettings, LensCamera};
+use lensbench::render::camera::{CameraSettings, LensCamera, LensModel};
 use lensbench::render::film::{Exposure, LinearImage};
 use lensbench::render::gpu::renderer::{FrameTimings, render_frame};
 use lensbench::render::gpu::{DeviceChoice, GpuContext, GpuError};
@@ -73,6 +73,12 @@ pub struct RenderArgs {
     /// another sampler renders on the CPU.
     #[arg(long, default_value = "sobol", value_parser = clap::value_parser!(SamplerKind))]
     pub sampler: SamplerKind,
+    /// The model of the lens: `exact` (every ray traced), `table` or
+    /// `table-cubic` (rays interpolated from a traced grid) or `thick`
+    /// (the ideal thick lens: no aberrations, no vignetting). The GPU
+    /// traces the exact lens only: another model renders on the CPU.
+    #[arg(long, default_value = "exact", value_parser = clap::value_parser!(LensModel))]
+    pub lens_model: LensModel,
     /// Manual exposure compensation in stops (default: auto exposure).
     #[arg(long, allow_hyphen_values = true)]
     pub exposure_ev: Option<f64>,
@@ -210,6 +216,7 @@ pub(super) fn camera_for(
         focus_distance_m: focus,
         f_stop: args.f_stop,
         film,
+        model: args.lens_model,
         ..CameraSettings::default()
     };
     LensCamera::new(lens, &settings).map_err(|e| anyhow::anyhow!("{source}: {e}"))
@@ -256,7 +263,11 @@ fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &Ren
     let lens = camera.lens();
     let ron = lensbench::io::ron_lens::write_ron_lens(lens)?;
     let focus = camera.focus();
-    let described = format!("{ron}\nfilm distance {:?} mm", focus.film_distance_mm);
+    let described = format!(
+        "{ron}\nfilm distance {:?} mm\nlens model {}",
+        focus.film_distance_mm,
+        camera.model().name()
+    );
     Ok(Shot {
         lens: lens.name.clone(),
         lens_fingerprint: fingerprint(described.as_bytes()),

@@ -169,6 +169,12 @@ pub fn bind_group(
 impl GpuLens {
     /// Uploads `camera`'s lens.
     pub fn new(ctx: &GpuContext, camera: &LensCamera) -> Result<Self, GpuError> {
+        if camera.model() != crate::render::camera::LensModel::Exact {
+            return Err(GpuError::Unsupported(format!(
+                "the {} lens model (the GPU traces the exact lens)",
+                camera.model().name()
+            )));
+        }
         let data = LensData::new(camera)?;
         let pipelines = ctx.pipelines()?;
         let film = camera.film();

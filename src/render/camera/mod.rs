@@ -19,6 +19,13 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
+pub mod accuracy;
+pub mod table;
+pub mod thick;
+
+use table::{RayTable, TableInterpolation};
+use thick::ThickCamera;
+
 use crate::optics::analysis::Analyzer;
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::fast_lens::{FastLens, Outcome32, Ray32};
@@ -30,6 +37,51 @@ use crate::optics::{FilmSize, Lens, LensError};
 /// The edges of the wavelength bands with pupil bounds of their own, um;
 /// the camera renders 0.38-0.78 um.
 pub const BAND_EDGES_UM: [f64; 4] = [0.38, 0.48, 0.60, 0.78];
+
+/// Which model of the lens turns film samples into scene rays (Kolb,
+/// Mitchell and Hanrahan's exact trace and its two approximations).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LensModel {
+    /// Every ray traced through every surface (the default).
+    #[default]
+    Exact,
+    /// The ideal lens of the cardinal points ([`thick`]).
+    ThickLens,
+    /// Rays interpolated from a traced grid ([`table`]).
+    RayTable(TableInterpolation),
+}
+
+impl LensModel {
+    /// Every model, in menu order.
+    pub const ALL: [Self; 4] = [
+        Self::Exact,
+        Self::RayTable(TableInterpolation::Linear),
+        Self::RayTable(TableInterpolation::Cubic),
+        Self::ThickLens,
+    ];
+
+    /// The name the CLI and the menu use.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::ThickLens => "thick",
+            Self::RayTable(TableInterpolation::Linear) => "table",
+            Self::RayTable(TableInterpolation::Cubic) => "table-cubic",
+        }
+    }
+}
+
+impl std::str::FromStr for LensModel {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(text.trim()))
+            .ok_or_else(|| format!("unknown lens model {text:?} (exact, table, table-cubic or thick)"))
+    }
+}
 
 /// How the camera is set up; None fields take the lens file's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,6 +95,8 @@ pub struct CameraSettings {
     pub fresnel: bool,
     /// Film (sensor) size (None: the lens's, by default 36 x 24 mm).
     pub film: Option<FilmSize>,
+    /// Which model of the lens makes the rays.
+    pub model: LensModel,
 }
 
 impl Default for CameraSettings {
@@ -52,6 +106,7 @@ impl Default for CameraSettings {
             f_stop: None,
             fresnel: true,
             film: None,
+            model: LensModel::Exact,
         }
     }
 }
@@ -89,6 +144,9 @@ pub struct LensCamera {
     pupils: Vec<ExitPupil>,
     focus: Focus,
     fresnel: bool,
+    model: LensModel,
+    thick: ThickCamera,
+    table: Option<RayTable>,
 }
 
 /// Scene space from the lens frame: mm to m, z mirrored (the one place
@@ -128,7 +186,7 @@ impl LensCamera {
             .map(|&l| TraceSystem::new(&lens, l).with_round_stop())
             .collect();
         // The bands are independent: one per rayon thread.
-        let pupils = edges
+        let pupils: Vec<ExitPupil> = edges
             .par_windows(2)
             .map(|pair| {
                 ExitPupil::for_film_multi(
@@ -140,14 +198,63 @@ impl LensCamera {
                 )
             })
             .collect();
+        let thick = ThickCamera::new(&an.first, &focus);
+        let options = TraceOptions {
+            clip: true,
+            fresnel: settings.fresnel,
+        };
+        let table = match settings.model {
+            LensModel::RayTable(interpolation) => Some(build_table(&lens, &pupils, corner, options, interpolation)),
+            _ => None,
+        };
         Ok(Self {
             fast: FastLens::new(&lens),
             system: an.system,
             pupils,
             focus,
             fresnel: settings.fresnel,
+            model: settings.model,
+            thick,
+            table,
             lens,
         })
+    }
+
+    /// The model of the lens this camera traces with.
+    #[must_use]
+    pub fn model(&self) -> LensModel {
+        self.model
+    }
+
+    /// The thick-lens model of this lens at this focus.
+    #[must_use]
+    pub fn thick(&self) -> &ThickCamera {
+        &self.thick
+    }
+
+    /// Sets the model up again as an edit would (for timing it): the ray
+    /// table's grid, or the thick lens's first-order data and matrix;
+    /// returns the rays traced.
+    #[must_use]
+    pub fn rebuild_model(&self) -> usize {
+        match self.model {
+            LensModel::Exact => 0,
+            LensModel::ThickLens => {
+                let first = crate::optics::FirstOrder::compute(&self.lens, self.lens.design_wavelength_um);
+                std::hint::black_box(first.map(|f| ThickCamera::new(&f, &self.focus)).is_ok());
+                0
+            }
+            LensModel::RayTable(interpolation) => {
+                let corner = self.lens.film.half_diagonal_mm();
+                build_table(&self.lens, &self.pupils, corner, self.options(), interpolation).rays_traced
+            }
+        }
+    }
+
+    /// The ray table, for the ray-table model.
+    #[must_use]
+    pub fn table(&self) -> Option<&RayTable> {
+        self.table.as_ref()
     }
 
     /// The film size, mm.
@@ -165,8 +272,12 @@ impl LensCamera {
     /// The pupil bounds used at `wavelength_um`.
     #[must_use]
     pub fn pupil(&self, wavelength_um: f64) -> &ExitPupil {
-        let band = BAND_EDGES_UM[1..BAND_EDGES_UM.len() - 1].partition_point(|&e| e <= wavelength_um);
-        &self.pupils[band]
+        &self.pupils[self.band(wavelength_um)]
+    }
+
+    /// The band ([`BAND_EDGES_UM`]) `wavelength_um` falls in.
+    fn band(&self, wavelength_um: f64) -> usize {
+        BAND_EDGES_UM[1..BAND_EDGES_UM.len() - 1].partition_point(|&e| e <= wavelength_um)
     }
 
     /// The pupil table of every band ([`BAND_EDGES_UM`]), in order.
@@ -218,9 +329,29 @@ impl LensCamera {
     /// The narrow call the renderer uses: the ray through the lens from
     /// `film_mm` (mm, film centre at the origin) for the unit-square
     /// `pupil_sample` at `wavelength_um`, or None when it is blocked (or no
-    /// light reaches that film point at all). Exact f64 trace.
+    /// light reaches that film point at all), by this camera's model. The
+    /// exact model traces in f64 with the f32 tables' refractive indices
+    /// (the same indices as the batch and GPU paths).
     #[must_use]
     pub fn generate_ray(&self, film_mm: DVec2, pupil_sample: DVec2, wavelength_um: f64) -> Option<CameraRay> {
+        match self.model {
+            LensModel::Exact => self.exact_ray(film_mm, pupil_sample, wavelength_um),
+            LensModel::ThickLens => {
+                let ray = self.thick.generate(film_mm, pupil_sample)?;
+                Some(CameraRay {
+                    origin_m: camera_from_lens(ray.origin_mm),
+                    direction: camera_from_lens_direction(ray.direction),
+                    weight: ray.weight,
+                    wavelength_um,
+                })
+            }
+            LensModel::RayTable(_) => self.table_ray(film_mm, pupil_sample, wavelength_um),
+        }
+    }
+
+    /// [`Self::generate_ray`] through the exact trace, whatever the model.
+    #[must_use]
+    pub fn exact_ray(&self, film_mm: DVec2, pupil_sample: DVec2, wavelength_um: f64) -> Option<CameraRay> {
         let (ray, area) = self.film_ray(film_mm, pupil_sample, wavelength_um)?;
         let indices = self.fast.indices(wavelength_um);
         match self
@@ -240,11 +371,41 @@ impl LensCamera {
         }
     }
 
+    /// The ray-table model's ray: the exact camera's pupil sample, its ray
+    /// computed from the table at the film point's radius and turned to
+    /// its azimuth.
+    fn table_ray(&self, film_mm: DVec2, pupil_sample: DVec2, wavelength_um: f64) -> Option<CameraRay> {
+        let table = self.table.as_ref()?;
+        let r = film_mm.length();
+        let bounds = self.pupil(wavelength_um);
+        let sample = bounds.sample(DVec2::new(r, 0.0), pupil_sample)?;
+        let band = self.band(wavelength_um);
+        let ray = table.lookup(band, wavelength_um, r, sample.point_mm.truncate())?;
+        let film = DVec3::new(r, 0.0, bounds.film_z_mm);
+        let cos_z = (sample.point_mm - film).normalize().z;
+        let rot = if r > 0.0 { film_mm / r } else { DVec2::X };
+        let turn = |v: DVec3| DVec3::new(v.x * rot.x - v.y * rot.y, v.x * rot.y + v.y * rot.x, v.z);
+        Some(CameraRay {
+            origin_m: camera_from_lens(turn(ray.origin_mm)),
+            direction: camera_from_lens_direction(turn(ray.direction)),
+            weight: self.weight(cos_z, sample.area_mm2, ray.transmittance),
+            wavelength_um,
+        })
+    }
+
     /// Many rays at once through the fast f32 path, on this thread; one
     /// entry per sample in `out` (cleared first).
     pub fn generate_rays(&self, samples: &[CameraSample], out: &mut Vec<Option<CameraRay>>) {
         out.clear();
         out.reserve(samples.len());
+        if self.model != LensModel::Exact {
+            out.extend(
+                samples
+                    .iter()
+                    .map(|s| self.generate_ray(s.film_mm, s.pupil, s.wavelength_um)),
+            );
+            return;
+        }
         let mut rays = Vec::with_capacity(samples.len());
         let mut meta = Vec::with_capacity(samples.len());
         for s in samples {
@@ -296,4 +457,25 @@ impl LensCamera {
         out.clear();
         out.extend(parts.into_iter().flatten());
     }
+}
+
+/// The ray table of `lens` (its stop made round) over the camera's pupil
+/// tables, two grids per band at the band's edges.
+fn build_table(
+    lens: &Lens,
+    pupils: &[ExitPupil],
+    corner_mm: f64,
+    options: TraceOptions,
+    interpolation: TableInterpolation,
+) -> RayTable {
+    let mut round = lens.clone();
+    round.stop_shape = crate::optics::StopShape::Circular;
+    RayTable::build(
+        &FastLens::new(&round),
+        pupils,
+        &BAND_EDGES_UM,
+        corner_mm,
+        options,
+        interpolation,
+    )
 }
