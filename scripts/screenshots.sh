@@ -52,6 +52,8 @@ shot app-picker 20 273,362 dgauss-50mm
 shot app-mtf 30 1411,55 dgauss-50mm --f-stop 5.6
 # The Ghosts tab with the strongest ghost's rays drawn (its row), and
 # focus peaking on (its checkbox above the image).
-shot app-ghosts 30 "1031,101;1041,203;853,89" dgauss-50mm --f-stop 2.8
+shot app-ghosts 30 "1031,101;1041,203;861,112" dgauss-50mm --f-stop 2.8
+# The split view: the wide angle's exact trace beside its thick lens.
+shot app-split 40 - wide-22mm --split-with thick
 # A/B: the double Gauss beside the wide angle.
 shot app-compare 40 - dgauss-50mm --compare wide-22mm --f-stop 4

@@ -1153,3 +1153,46 @@ fn the_sampler_menu_switches_the_render_to_stratified_points() {
     harness.step();
     assert_eq!(harness.state().document().state().view.sampler, SamplerKind::Sobol);
 }
+
+#[test]
+fn the_split_view_sets_a_second_lens_model_beside_the_first_with_a_draggable_divider() {
+    use lensbench::render::camera::LensModel;
+    let mut harness = app();
+    wait(&mut harness, |a| a.frame().is_some_and(|f| f.spp > 0));
+    harness.get_by_label("split view").click();
+    harness.run_steps(2);
+    let split = harness.state().document().state().view.split.expect("split on");
+    assert_eq!(
+        split.right,
+        LensModel::ThickLens,
+        "exact on the left, the thick lens on the right"
+    );
+    assert_eq!(split.divider, 0.5);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| {
+        a.frame().is_some_and(|f| f.revision == revision && f.spp > 0)
+    });
+    // Drag the divider from the middle to about three quarters.
+    let image = harness.get_by_label("rendered frame").rect();
+    let middle = image.center();
+    let to = egui::pos2(image.left() + 0.75 * image.width(), middle.y);
+    harness.hover_at(middle);
+    harness.step();
+    harness.drag_at(middle);
+    harness.step();
+    for t in [0.25, 0.5, 0.75, 1.0] {
+        harness.hover_at(middle + (to - middle) * t);
+        harness.step();
+    }
+    harness.drop_at(to);
+    harness.run_steps(2);
+    let moved = harness.state().document().state().view.split.unwrap();
+    assert!((moved.divider - 0.75).abs() < 0.02, "{moved:?}");
+    assert!(harness.state().document().revision() > revision, "the drop is one edit");
+    // The other model on the right can be chosen; split off keeps the
+    // left's model.
+    harness.get_by_label("split view").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().document().state().view.split, None);
+    assert_eq!(harness.state().document().state().view.lens_model, LensModel::Exact);
+}

@@ -186,6 +186,7 @@ fn settings_set_film_focus_and_aperture() {
         focus_distance_m: Some(3.0),
         fresnel: false,
         model: lensbench::render::camera::LensModel::Exact,
+        split: None,
     };
     let camera = LensCamera::new(&lens, &settings).unwrap();
     assert_eq!(camera.film(), small);
@@ -297,4 +298,53 @@ fn the_thick_lens_model_images_a_point_where_the_thick_lens_formula_says() {
         assert!(miss < 1e-7, "sample {i}: misses by {miss} m");
         assert!(ray.direction.z > 0.0, "into the scene");
     }
+}
+
+#[test]
+fn a_split_camera_uses_each_model_on_its_side_with_the_same_samples() {
+    use lensbench::render::camera::{LensModel, ModelSplit};
+    let base = CameraSettings {
+        focus_distance_m: Some(2.0),
+        ..CameraSettings::default()
+    };
+    let lens = default_lens();
+    let exact = LensCamera::new(&lens, &base).unwrap();
+    let thick = LensCamera::new(
+        &lens,
+        &CameraSettings {
+            model: LensModel::ThickLens,
+            ..base
+        },
+    )
+    .unwrap();
+    let split = LensCamera::new(
+        &lens,
+        &CameraSettings {
+            split: Some(ModelSplit {
+                right: LensModel::ThickLens,
+                divider_film_x_mm: 2.0,
+            }),
+            ..base
+        },
+    )
+    .unwrap();
+    assert!(!split.is_exact());
+    let u = DVec2::new(0.3, 0.6);
+    for film in [DVec2::new(5.0, 3.0), DVec2::new(-5.0, 3.0), DVec2::new(1.0, -8.0)] {
+        let expected = if film.x < 2.0 { &thick } else { &exact };
+        assert_eq!(
+            split.generate_ray(film, u, 0.55),
+            expected.generate_ray(film, u, 0.55),
+            "{film}"
+        );
+    }
+    // The batch path follows the split too.
+    let samples = [CameraSample {
+        film_mm: DVec2::new(-5.0, 3.0),
+        pupil: u,
+        wavelength_um: 0.55,
+    }];
+    let mut out = Vec::new();
+    split.generate_rays(&samples, &mut out);
+    assert_eq!(out[0], thick.generate_ray(samples[0].film_mm, u, 0.55));
 }

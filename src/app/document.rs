@@ -20,6 +20,17 @@ pub enum SceneChoice {
     },
 }
 
+/// The viewport split between two lens models: the picture's right part
+/// (right of `divider`, a fraction of its width from the left) through
+/// `right`, the rest through the view's model, with the same samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SplitView {
+    /// The model of the right part.
+    pub right: crate::render::camera::LensModel,
+    /// Where the divider sits, 0 (left edge) to 1 (right edge).
+    pub divider: f64,
+}
+
 /// Camera and render settings the user edits beside the lens.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewSettings {
@@ -31,6 +42,10 @@ pub struct ViewSettings {
     pub dispersion: bool,
     /// Which sample points the render draws.
     pub sampler: crate::render::sampling::SamplerKind,
+    /// The model of the lens the render traces (left of a split).
+    pub lens_model: crate::render::camera::LensModel,
+    /// The picture split between two models, with a divider.
+    pub split: Option<SplitView>,
     /// Exposure compensation (stops); None is auto.
     pub exposure_ev: Option<f64>,
     /// What to render.
@@ -49,6 +64,8 @@ impl Default for ViewSettings {
             f_stop: None,
             dispersion: true,
             sampler: crate::render::sampling::SamplerKind::Sobol,
+            lens_model: crate::render::camera::LensModel::Exact,
+            split: None,
             exposure_ev: None,
             scene: SceneChoice::Default,
             render_width: 360,

@@ -578,10 +578,22 @@ fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Res
         f_stop: view.f_stop,
         ..CameraSettings::default()
     };
-    let camera = LensCamera::new(&request.lens, &settings).map_err(|e| e.to_string())?;
+    // The picture's fraction u lies at film x = (0.5 - u) w (mirrored).
+    let film_width_mm = request.lens.film.width_mm;
+    let modelled = CameraSettings {
+        model: view.lens_model,
+        split: view.split.map(|s| crate::render::camera::ModelSplit {
+            right: s.right,
+            divider_film_x_mm: (0.5 - s.divider) * film_width_mm,
+        }),
+        ..settings
+    };
+    let camera = LensCamera::new(&request.lens, &modelled).map_err(|e| e.to_string())?;
+    // The scene is framed for the exact lens whatever the model.
     let framing = match &request.scene_lens {
         Some(lens) => LensCamera::new(lens, &settings).map_err(|e| format!("the scene's lens: {e}"))?,
-        None => camera.clone(),
+        None if camera.is_exact() => camera.clone(),
+        None => LensCamera::new(&request.lens, &settings).map_err(|e| e.to_string())?,
     };
     let scene = match &view.scene {
         SceneChoice::Default => default_scene(&framing),

@@ -5,7 +5,7 @@
 use egui::{ColorImage, TextureHandle, TextureOptions, Ui};
 use glam::DVec2;
 
-use super::document::{SceneChoice, ViewSettings};
+use super::document::{SceneChoice, SplitView, ViewSettings};
 use super::render_worker::Frame;
 use crate::optics::FilmSize;
 
@@ -53,6 +53,12 @@ pub struct Viewport {
     pub peaking: super::peaking::FocusPeaking,
     /// The depth of field the overlay marks (the latest analysis's).
     pub depth_of_field: Option<crate::optics::dof::DepthOfField>,
+    /// The split the image shows (the view's), for the divider.
+    split: Option<(crate::render::camera::LensModel, SplitView)>,
+    /// Where the divider is being dragged to, a fraction of the width.
+    dragging: Option<f64>,
+    /// A divider dropped this frame: the view's new split.
+    dropped: Option<f64>,
 }
 
 impl Viewport {
@@ -91,6 +97,8 @@ impl Viewport {
         let mut action = ViewportAction::default();
         let mut next = view.clone();
         ui.horizontal_wrapped(|ui| camera_controls(ui, &mut next));
+        ui.horizontal_wrapped(|ui| model_controls(ui, &mut next));
+        self.split = view.split.map(|s| (view.lens_model, s));
         ui.horizontal_wrapped(|ui| {
             action.pick_backdrop = scene_controls(ui, &mut next);
             action.film = film_controls(ui, film);
@@ -128,6 +136,9 @@ impl Viewport {
         };
         if let Some(focus_m) = focus {
             next.focus_m = focus_m;
+        }
+        if let (Some(d), Some(split)) = (self.dropped.take(), next.split.as_mut()) {
+            split.divider = d;
         }
         ui.horizontal(|ui| {
             let label = ui.label("export to");
@@ -189,6 +200,7 @@ impl Viewport {
                 .alt_text("rendered frame")
                 .sense(egui::Sense::click()),
         );
+        self.divider_ui(ui, response.rect);
         let picker = f.picker.as_ref()?;
         self.peaking_line(ui, response.rect, f, picker);
         let uv = |p: egui::Pos2| {
@@ -212,6 +224,49 @@ impl Viewport {
 }
 
 impl Viewport {
+    /// A split view's divider over the image at `rect`, each part labelled
+    /// with its model; dragging moves it, and where it is dropped becomes
+    /// the view's split (one edit, so the render restarts once).
+    fn divider_ui(&mut self, ui: &mut Ui, rect: egui::Rect) {
+        let Some((left, split)) = self.split else {
+            self.dragging = None;
+            return;
+        };
+        let at = self.dragging.unwrap_or(split.divider).clamp(0.0, 1.0);
+        let x = rect.left() + rect.width() * at as f32;
+        let grip = egui::Rect::from_x_y_ranges(x - 6.0..=x + 6.0, rect.y_range());
+        let response = ui
+            .interact(grip, ui.scope_id().with("split divider"), egui::Sense::drag())
+            .on_hover_cursor(egui::CursorIcon::ResizeHorizontal)
+            .on_hover_text("drag to move the divider");
+        if let Some(p) = response.interact_pointer_pos().filter(|_| response.dragged()) {
+            self.dragging = Some(f64::from((p.x - rect.left()) / rect.width()).clamp(0.0, 1.0));
+        }
+        if response.drag_stopped() {
+            self.dropped = self.dragging.take();
+        }
+        let painter = ui.painter_at(rect);
+        let line = egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 210, 60));
+        painter.vline(x, rect.y_range(), line);
+        let font = egui::FontId::proportional(13.0);
+        let colour = egui::Color32::from_rgb(255, 230, 140);
+        let top = rect.top() + 4.0;
+        painter.text(
+            egui::pos2(x - 6.0, top),
+            egui::Align2::RIGHT_TOP,
+            left.name(),
+            font.clone(),
+            colour,
+        );
+        painter.text(
+            egui::pos2(x + 6.0, top),
+            egui::Align2::LEFT_TOP,
+            split.right.name(),
+            font,
+            colour,
+        );
+    }
+
     /// The focus-peaking marks over the image at `rect`, and the line that
     /// says how much of the frame is in focus.
     fn peaking_line(
@@ -329,6 +384,42 @@ fn camera_controls(ui: &mut Ui, next: &mut ViewSettings) {
         )
         .labelled_by(label.id);
         next.exposure_ev = Some(ev);
+    }
+}
+
+/// The lens model, and a split view setting it against a second one.
+fn model_controls(ui: &mut Ui, next: &mut ViewSettings) {
+    use crate::render::camera::LensModel;
+    let pick = |ui: &mut Ui, label: &str, model: &mut LensModel| {
+        egui::ComboBox::from_label(label)
+            .selected_text(model.name())
+            .show_ui(ui, |ui| {
+                for m in LensModel::ALL {
+                    ui.selectable_value(model, m, m.name());
+                }
+            })
+            .response
+    };
+    pick(ui, "lens model", &mut next.lens_model).on_hover_text(
+        "exact: every ray traced; table: rays interpolated from a traced grid; thick: the ideal thick lens (no aberrations, no vignetting); the GPU traces the exact lens only",
+    );
+    let mut split = next.split.is_some();
+    ui.checkbox(&mut split, "split view")
+        .on_hover_text("the picture's right part through a second model, same samples, with a draggable divider");
+    next.split = match (split, next.split) {
+        (false, _) => None,
+        (true, Some(s)) => Some(s),
+        (true, None) => Some(SplitView {
+            right: if next.lens_model == LensModel::Exact {
+                LensModel::ThickLens
+            } else {
+                LensModel::Exact
+            },
+            divider: 0.5,
+        }),
+    };
+    if let Some(s) = next.split.as_mut() {
+        pick(ui, "right part", &mut s.right);
     }
 }
 

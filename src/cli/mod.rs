@@ -85,6 +85,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(d) = args.focus_m {
                 view.focus_m = d;
             }
+            view.lens_model = args.lens_model.unwrap_or_default();
+            view.split = args
+                .split_with
+                .map(|right| lensbench::app::document::SplitView { right, divider: 0.5 });
             if let Some(photo) = &args.backdrop {
                 anyhow::ensure!(photo.exists(), "--backdrop {}: no such file", photo.display());
                 view.scene = lensbench::app::document::SceneChoice::Backdrop {
@@ -168,6 +172,12 @@ pub struct AppArgs {
     /// Start comparing with a second lens (B): a file or shipped lens id.
     #[arg(long, value_name = "LENS_B")]
     pub compare: Option<String>,
+    /// Start on this model of the lens: exact, table, table-cubic, thick.
+    #[arg(long, value_parser = clap::value_parser!(lensbench::render::camera::LensModel))]
+    pub lens_model: Option<lensbench::render::camera::LensModel>,
+    /// Start with the picture split: its right half through this model.
+    #[arg(long, value_name = "MODEL", value_parser = clap::value_parser!(lensbench::render::camera::LensModel))]
+    pub split_with: Option<lensbench::render::camera::LensModel>,
 }
 
 /// Loads a lens named on the command line: a file path, else a shipped id;

@@ -97,6 +97,20 @@ pub struct CameraSettings {
     pub film: Option<FilmSize>,
     /// Which model of the lens makes the rays.
     pub model: LensModel,
+    /// A second model for the right part of the picture (a split view).
+    pub split: Option<ModelSplit>,
+}
+
+/// The picture split between two models: film points right of the
+/// divider in the upright picture (film x below `divider_film_x_mm`, the
+/// picture being mirrored on the film) use `right`, the rest the camera's
+/// model. Both halves draw the same samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelSplit {
+    /// The model of the picture's right part.
+    pub right: LensModel,
+    /// The divider, film x, mm (film centre at 0).
+    pub divider_film_x_mm: f64,
 }
 
 impl Default for CameraSettings {
@@ -107,6 +121,7 @@ impl Default for CameraSettings {
             fresnel: true,
             film: None,
             model: LensModel::Exact,
+            split: None,
         }
     }
 }
@@ -145,6 +160,7 @@ pub struct LensCamera {
     focus: Focus,
     fresnel: bool,
     model: LensModel,
+    split: Option<ModelSplit>,
     thick: ThickCamera,
     table: Option<RayTable>,
 }
@@ -203,10 +219,10 @@ impl LensCamera {
             clip: true,
             fresnel: settings.fresnel,
         };
-        let table = match settings.model {
-            LensModel::RayTable(interpolation) => Some(build_table(&lens, &pupils, corner, options, interpolation)),
-            _ => None,
-        };
+        let uses_table = [Some(settings.model), settings.split.map(|s| s.right)]
+            .iter()
+            .any(|m| matches!(m, Some(LensModel::RayTable(_))));
+        let table = uses_table.then(|| build_table(&lens, &pupils, corner, options));
         Ok(Self {
             fast: FastLens::new(&lens),
             system: an.system,
@@ -214,16 +230,38 @@ impl LensCamera {
             focus,
             fresnel: settings.fresnel,
             model: settings.model,
+            split: settings.split,
             thick,
             table,
             lens,
         })
     }
 
-    /// The model of the lens this camera traces with.
+    /// The model of the lens this camera traces with (left of a split).
     #[must_use]
     pub fn model(&self) -> LensModel {
         self.model
+    }
+
+    /// The split between two models, if the picture has one.
+    #[must_use]
+    pub fn split(&self) -> Option<ModelSplit> {
+        self.split
+    }
+
+    /// True when every film point uses the exact trace.
+    #[must_use]
+    pub fn is_exact(&self) -> bool {
+        self.model == LensModel::Exact && self.split.is_none_or(|s| s.right == LensModel::Exact)
+    }
+
+    /// The model that makes the rays of film point `film_mm`.
+    #[must_use]
+    pub fn model_at(&self, film_mm: DVec2) -> LensModel {
+        match self.split {
+            Some(s) if film_mm.x < s.divider_film_x_mm => s.right,
+            _ => self.model,
+        }
     }
 
     /// The thick-lens model of this lens at this focus.
@@ -238,15 +276,19 @@ impl LensCamera {
     #[must_use]
     pub fn rebuild_model(&self) -> usize {
         match self.model {
-            LensModel::Exact => 0,
+            LensModel::Exact if self.table.is_none() => 0,
+            LensModel::Exact => {
+                let corner = self.lens.film.half_diagonal_mm();
+                build_table(&self.lens, &self.pupils, corner, self.options()).rays_traced
+            }
             LensModel::ThickLens => {
                 let first = crate::optics::FirstOrder::compute(&self.lens, self.lens.design_wavelength_um);
                 std::hint::black_box(first.map(|f| ThickCamera::new(&f, &self.focus)).is_ok());
                 0
             }
-            LensModel::RayTable(interpolation) => {
+            LensModel::RayTable(_) => {
                 let corner = self.lens.film.half_diagonal_mm();
-                build_table(&self.lens, &self.pupils, corner, self.options(), interpolation).rays_traced
+                build_table(&self.lens, &self.pupils, corner, self.options()).rays_traced
             }
         }
     }
@@ -334,7 +376,7 @@ impl LensCamera {
     /// (the same indices as the batch and GPU paths).
     #[must_use]
     pub fn generate_ray(&self, film_mm: DVec2, pupil_sample: DVec2, wavelength_um: f64) -> Option<CameraRay> {
-        match self.model {
+        match self.model_at(film_mm) {
             LensModel::Exact => self.exact_ray(film_mm, pupil_sample, wavelength_um),
             LensModel::ThickLens => {
                 let ray = self.thick.generate(film_mm, pupil_sample)?;
@@ -345,7 +387,7 @@ impl LensCamera {
                     wavelength_um,
                 })
             }
-            LensModel::RayTable(_) => self.table_ray(film_mm, pupil_sample, wavelength_um),
+            LensModel::RayTable(interpolation) => self.table_ray(interpolation, film_mm, pupil_sample, wavelength_um),
         }
     }
 
@@ -374,13 +416,19 @@ impl LensCamera {
     /// The ray-table model's ray: the exact camera's pupil sample, its ray
     /// computed from the table at the film point's radius and turned to
     /// its azimuth.
-    fn table_ray(&self, film_mm: DVec2, pupil_sample: DVec2, wavelength_um: f64) -> Option<CameraRay> {
+    fn table_ray(
+        &self,
+        interpolation: TableInterpolation,
+        film_mm: DVec2,
+        pupil_sample: DVec2,
+        wavelength_um: f64,
+    ) -> Option<CameraRay> {
         let table = self.table.as_ref()?;
         let r = film_mm.length();
         let bounds = self.pupil(wavelength_um);
         let sample = bounds.sample(DVec2::new(r, 0.0), pupil_sample)?;
         let band = self.band(wavelength_um);
-        let ray = table.lookup(band, wavelength_um, r, sample.point_mm.truncate())?;
+        let ray = table.lookup(interpolation, band, wavelength_um, r, sample.point_mm.truncate())?;
         let film = DVec3::new(r, 0.0, bounds.film_z_mm);
         let cos_z = (sample.point_mm - film).normalize().z;
         let rot = if r > 0.0 { film_mm / r } else { DVec2::X };
@@ -398,7 +446,7 @@ impl LensCamera {
     pub fn generate_rays(&self, samples: &[CameraSample], out: &mut Vec<Option<CameraRay>>) {
         out.clear();
         out.reserve(samples.len());
-        if self.model != LensModel::Exact {
+        if !self.is_exact() {
             out.extend(
                 samples
                     .iter()
@@ -461,21 +509,8 @@ impl LensCamera {
 
 /// The ray table of `lens` (its stop made round) over the camera's pupil
 /// tables, two grids per band at the band's edges.
-fn build_table(
-    lens: &Lens,
-    pupils: &[ExitPupil],
-    corner_mm: f64,
-    options: TraceOptions,
-    interpolation: TableInterpolation,
-) -> RayTable {
+fn build_table(lens: &Lens, pupils: &[ExitPupil], corner_mm: f64, options: TraceOptions) -> RayTable {
     let mut round = lens.clone();
     round.stop_shape = crate::optics::StopShape::Circular;
-    RayTable::build(
-        &FastLens::new(&round),
-        pupils,
-        &BAND_EDGES_UM,
-        corner_mm,
-        options,
-        interpolation,
-    )
+    RayTable::build(&FastLens::new(&round), pupils, &BAND_EDGES_UM, corner_mm, options)
 }

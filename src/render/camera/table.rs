@@ -93,8 +93,6 @@ pub struct RayTable {
     film_step_mm: f64,
     film_z_mm: f64,
     plane_z_mm: f64,
-    /// How rays are computed from the nodes.
-    pub interpolation: TableInterpolation,
     /// Rays traced to build it.
     pub rays_traced: usize,
 }
@@ -111,7 +109,6 @@ impl RayTable {
         band_edges_um: &[f64],
         max_film_radius_mm: f64,
         options: TraceOptions,
-        interpolation: TableInterpolation,
     ) -> Self {
         let film_step_mm = max_film_radius_mm.max(1e-9) / FILM_STEPS as f64;
         let (film_z_mm, plane_z_mm) = (pupils[0].film_z_mm, pupils[0].plane_z_mm);
@@ -144,7 +141,6 @@ impl RayTable {
             film_step_mm,
             film_z_mm,
             plane_z_mm,
-            interpolation,
             rays_traced,
         }
     }
@@ -152,10 +148,17 @@ impl RayTable {
     /// The ray from the film point at `film_radius_mm` on +x through the
     /// sampling-plane point `plane_mm` (same frame), in band `band` at
     /// `wavelength_um` (its two grids blended linearly in 1/λ^2, as the
-    /// indices nearly are); None where the interpolated pass indicator is
-    /// below 1/2.
+    /// indices nearly are) by `interpolation`; None where the interpolated
+    /// pass indicator is below 1/2.
     #[must_use]
-    pub fn lookup(&self, band: usize, wavelength_um: f64, film_radius_mm: f64, plane_mm: DVec2) -> Option<TableRay> {
+    pub fn lookup(
+        &self,
+        interpolation: TableInterpolation,
+        band: usize,
+        wavelength_um: f64,
+        film_radius_mm: f64,
+        plane_mm: DVec2,
+    ) -> Option<TableRay> {
         let table = &self.bands[band.min(self.bands.len() - 1)];
         let s = (film_radius_mm / self.film_step_mm).clamp(0.0, FILM_STEPS as f64);
         let i = (s.floor() as usize).min(FILM_STEPS - 1);
@@ -183,7 +186,7 @@ impl RayTable {
                     continue;
                 }
                 let slab = &grid[row * NODES * NODES..(row + 1) * NODES * NODES];
-                let cubic = self.interpolation == TableInterpolation::Cubic && cubic_into(slab, g, w, &mut acc);
+                let cubic = interpolation == TableInterpolation::Cubic && cubic_into(slab, g, w, &mut acc);
                 if !cubic {
                     bilinear_into(slab, g, w, &mut acc);
                 }

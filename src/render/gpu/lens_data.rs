@@ -169,10 +169,13 @@ pub fn bind_group(
 impl GpuLens {
     /// Uploads `camera`'s lens.
     pub fn new(ctx: &GpuContext, camera: &LensCamera) -> Result<Self, GpuError> {
-        if camera.model() != crate::render::camera::LensModel::Exact {
+        if !camera.is_exact() {
+            let name = match camera.split() {
+                Some(s) if camera.model() == crate::render::camera::LensModel::Exact => s.right.name(),
+                _ => camera.model().name(),
+            };
             return Err(GpuError::Unsupported(format!(
-                "the {} lens model (the GPU traces the exact lens)",
-                camera.model().name()
+                "the {name} lens model (the GPU traces the exact lens)"
             )));
         }
         let data = LensData::new(camera)?;
