@@ -190,6 +190,7 @@ fn points_scene(points: &[(DVec3, f64)]) -> Scene {
             })
             .collect(),
         environment: Environment::Constant(DVec3::ZERO),
+        pose: None,
     }
 }
 
@@ -501,3 +502,72 @@ fn sobol_beats_stratified_beats_random_at_equal_spp() {
         );
     }
 }
+
+/// The same scene twice: laid out in camera space, and moved into a
+/// world where a camera pose stands at (2, 1, 0) looking down -x.
+fn posed_pair() -> (Scene, Scene) {
+    use lensbench::render::pose::{CameraPose, WorldFromCamera};
+    let pose = WorldFromCamera::of(&CameraPose {
+        position_m: DVec3::new(2.0, 1.0, 0.0),
+        look_at_m: DVec3::new(-5.0, 1.0, 0.0),
+        up: DVec3::Y,
+    })
+    .unwrap();
+    let lamp = |center: DVec3, rgb: DVec3| Object {
+        shape: Shape::Sphere { center, radius: 0.12 },
+        material: Material::Emissive {
+            texture: Texture::Constant(rgb),
+            strength: 3.0,
+        },
+    };
+    let camera_space = [
+        (DVec3::new(0.0, 0.0, 2.0), DVec3::new(1.0, 0.3, 0.2)),
+        (DVec3::new(0.35, 0.2, 2.5), DVec3::new(0.2, 1.0, 0.3)),
+    ];
+    let scene = |objects: Vec<Object>, pose| Scene {
+        name: "posed".into(),
+        objects,
+        environment: Environment::Constant(DVec3::splat(0.05)),
+        pose,
+    };
+    let plain = scene(camera_space.iter().map(|&(c, rgb)| lamp(c, rgb)).collect(), None);
+    let world = camera_space
+        .iter()
+        .map(|&(c, rgb)| lamp(pose.ray(c, DVec3::Z).0, rgb))
+        .collect();
+    (plain, scene(world, Some(pose)))
+}
+
+fn a_camera_pose_sees_the_world_from_where_it_stands(path: &Path) {
+    let camera = focused(&default_lens(), 2.0);
+    let (plain, posed) = posed_pair();
+    let a = path.render(&camera, plain.clone(), 48, 16, false);
+    let b = path.render(&camera, posed.clone(), 48, 16, false);
+    let worst = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .map(|(p, q)| (*p - *q).abs().max_element())
+        .fold(0.0, f64::max);
+    let peak = a.pixels.iter().map(|p| p.max_element()).fold(0.0, f64::max);
+    assert!(peak > 0.01, "the lamps are in view");
+    assert!(worst < 1e-3 * peak, "the posed render differs by {worst} (peak {peak})");
+    // The depth picker measures depth along the camera's axis, not the
+    // world's z.
+    let (pa, pb) = (
+        lensbench::render::pick::DepthPicker::new(camera.clone(), plain),
+        lensbench::render::pick::DepthPicker::new(camera, posed),
+    );
+    let centre = DVec2::splat(0.5);
+    let (da, db) = (
+        pa.focus_distance_at(centre).unwrap(),
+        pb.focus_distance_at(centre).unwrap(),
+    );
+    assert!((da - db).abs() < 1e-9, "{da} vs {db}");
+}
+
+on_both_paths!(
+    a_camera_pose_sees_the_world_from_where_it_stands,
+    a_posed_scene_renders_as_its_camera_space_twin_on_the_cpu,
+    a_posed_scene_renders_as_its_camera_space_twin_on_the_gpu
+);

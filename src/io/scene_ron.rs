@@ -1,6 +1,8 @@
 //! Scene files (RON, version 1): shapes, materials, textures, environment,
-//! in metres in the camera's space (+z forward, +y up, +x right, the first
-//! lens vertex at the origin). Image paths are relative to the scene file
+//! in metres in the world's frame, and optionally where the camera stands
+//! in it (`camera: Some((position, look_at, up))`, up +y when left out).
+//! Without a camera the world is the camera's space: +z forward, +y up, +x
+//! right, the first lens vertex at the origin. Image paths are relative to the scene file
 //! and must stay inside its folder; every number is checked (finite,
 //! colours not negative, sizes positive) so a scene cannot put NaN in a
 //! frame.
@@ -16,6 +18,7 @@
 //!         (shape: Plane(point: (0.0, -0.5, 0.0), normal: (0.0, 1.0, 0.0)), material: Mirror((0.9, 0.9, 0.9))),
 //!         (shape: Sphere(center: (1.0, 2.0, 4.0), radius: 0.1), material: Emissive(texture: Constant((1.0, 1.0, 1.0)), strength: 50.0)),
 //!     ],
+//!     camera: Some((position: (0.5, 0.2, -1.0), look_at: (0.0, 0.0, 3.0), up: (0.0, 1.0, 0.0))),
 //! )
 //! ```
 
@@ -27,6 +30,7 @@ use serde::Deserialize;
 
 use super::error::FileError;
 use super::image_io::load_texture;
+use crate::render::pose::{CameraPose, WorldFromCamera};
 use crate::render::scene::{Environment, Material, Object, Scene, Shape};
 use crate::render::texture::Texture;
 
@@ -44,6 +48,22 @@ struct SceneDoc {
     environment: EnvironmentDoc,
     #[serde(default)]
     objects: Vec<ObjectDoc>,
+    /// Where the camera stands (None: the origin, looking down +z).
+    #[serde(default)]
+    camera: Option<CameraDoc>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraDoc {
+    position: V3,
+    look_at: V3,
+    #[serde(default = "up_y")]
+    up: V3,
+}
+
+fn up_y() -> V3 {
+    (0.0, 1.0, 0.0)
 }
 
 #[derive(Deserialize)]
@@ -135,6 +155,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
         });
     }
     let environment = reader.environment(doc.environment)?;
+    let pose = doc.camera.map(|c| reader.pose(c)).transpose()?;
     let name = if doc.name.is_empty() {
         path.file_stem()
             .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
@@ -145,6 +166,7 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
         name,
         objects,
         environment,
+        pose,
     })
 }
 
@@ -186,6 +208,17 @@ impl SceneReader<'_> {
             return Err(self.bad(what, "the strength must be a finite number, 0 or more"));
         }
         Ok(s)
+    }
+
+    /// The camera's pose: finite points, a view direction and an up that
+    /// is not along it.
+    fn pose(&self, c: CameraDoc) -> Result<WorldFromCamera, FileError> {
+        let pose = CameraPose {
+            position_m: self.point(c.position, "camera position")?,
+            look_at_m: self.point(c.look_at, "camera look_at")?,
+            up: self.point(c.up, "camera up")?,
+        };
+        WorldFromCamera::of(&pose).map_err(|e| self.bad("camera", &e.to_string()))
     }
 
     fn shape(&self, shape: ShapeDoc, what: &str) -> Result<Shape, FileError> {
@@ -331,6 +364,38 @@ mod tests {
         assert_eq!(scene.objects.len(), 4);
         assert_eq!(scene.lights(), vec![3]);
         assert!(matches!(scene.objects[2].shape, Shape::Plane { normal, .. } if (normal - DVec3::Y).length() < 1e-12));
+    }
+
+    #[test]
+    fn a_camera_pose_is_read_and_checked() {
+        let posed = SCENE.replacen(
+            "objects:",
+            "camera: Some((position: (1.0, 0.5, -2.0), look_at: (0.0, 0.5, 3.0))),\n    objects:",
+            1,
+        );
+        let scene = parse_scene(&posed, Path::new("s.ron")).unwrap();
+        let pose = scene.pose.expect("a pose");
+        assert_eq!(pose.translation_m, DVec3::new(1.0, 0.5, -2.0));
+        let forward = pose.rotation * DVec3::Z;
+        assert!((forward - DVec3::new(-1.0, 0.0, 5.0).normalize()).length() < 1e-12);
+        assert!(parse_scene(SCENE, Path::new("s.ron")).unwrap().pose.is_none());
+        let blind = SCENE.replacen(
+            "objects:",
+            "camera: Some((position: (1.0, 0.0, 0.0), look_at: (1.0, 0.0, 0.0))),\n    objects:",
+            1,
+        );
+        let e = parse_scene(&blind, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(
+            e.contains("s.ron") && e.contains("camera") && e.contains("own position"),
+            "{e}"
+        );
+        let rolled = SCENE.replacen(
+            "objects:",
+            "camera: Some((position: (0.0, 0.0, 0.0), look_at: (0.0, 2.0, 0.0))),\n    objects:",
+            1,
+        );
+        let e = parse_scene(&rolled, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(e.contains("up"), "{e}");
     }
 
     #[test]

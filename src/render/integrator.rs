@@ -66,7 +66,7 @@ impl Integrator {
     /// (that is, seen looking along unit `dir`).
     #[must_use]
     pub fn radiance(&self, origin: DVec3, dir: DVec3, nm: f64, rng: &mut Pcg32) -> f64 {
-        let (mut o, mut d) = (origin, dir);
+        let (mut o, mut d) = self.scene.world_ray(origin, dir);
         let mut throughput = 1.0;
         let mut total = 0.0;
         // pdf (solid angle) of the diffuse sample that made this segment;
@@ -186,6 +186,7 @@ mod tests {
                 material: Material::Diffuse(Texture::Constant(DVec3::splat(a))),
             }],
             environment: Environment::Constant(DVec3::ONE),
+            pose: None,
         };
         let integrator = Integrator::new(scene, PathSettings { max_bounces: 2 });
         let mut rng = Pcg32::new(1);
@@ -227,6 +228,7 @@ mod tests {
                 },
             ],
             environment: Environment::Constant(DVec3::ZERO),
+            pose: None,
         };
         let integrator = Integrator::new(scene, PathSettings { max_bounces: 0 });
         let mut rng = Pcg32::new(3);

@@ -7,6 +7,7 @@ pub mod gpu;
 pub mod integrator;
 pub mod limits;
 pub mod pick;
+pub mod pose;
 pub mod renderer;
 pub mod sampling;
 pub mod scene;

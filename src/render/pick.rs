@@ -48,9 +48,12 @@ impl DepthPicker {
         let film_z_m = self.camera.pupil(design).film_z_mm * 1e-3;
         PUPIL_TRIES.iter().find_map(|p| {
             let ray = self.camera.generate_ray(film_mm, DVec2::from_array(*p), design)?;
-            let hit = self.scene.intersect(ray.origin_m, ray.direction, f64::INFINITY)?;
-            // Scene z is the distance in front of the first vertex.
-            (hit.point.z > 0.0).then_some(hit.point.z + film_z_m)
+            let (o, d) = self.scene.world_ray(ray.origin_m, ray.direction);
+            let hit = self.scene.intersect(o, d, f64::INFINITY)?;
+            // Camera-space z is the distance in front of the first vertex
+            // (the pose is rigid: the hit is as far along the ray).
+            let z = ray.origin_m.z + hit.t * ray.direction.z;
+            (z > 0.0).then_some(z + film_z_m)
         })
     }
 

@@ -113,6 +113,20 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// The environment.
     pub environment: Environment,
+    /// Where the camera stands (None: at the world origin looking down
+    /// +z, the frame built-in scenes are laid out in).
+    pub pose: Option<super::pose::WorldFromCamera>,
+}
+
+impl Scene {
+    /// A camera-space ray (origin m, unit direction) in this scene's world.
+    #[must_use]
+    pub fn world_ray(&self, origin_m: DVec3, direction: DVec3) -> (DVec3, DVec3) {
+        match &self.pose {
+            Some(pose) => pose.ray(origin_m, direction),
+            None => (origin_m, direction),
+        }
+    }
 }
 
 /// A ray-surface hit.

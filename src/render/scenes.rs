@@ -163,6 +163,7 @@ pub fn default_scene(camera: &LensCamera) -> Scene {
             horizon: DVec3::new(0.9, 0.92, 0.95),
             zenith: DVec3::new(0.35, 0.5, 0.85),
         },
+        pose: None,
     }
 }
 
@@ -174,6 +175,7 @@ pub fn flat_field() -> Scene {
         name: "flat field".into(),
         objects: Vec::new(),
         environment: Environment::Constant(DVec3::ONE),
+        pose: None,
     }
 }
 
@@ -201,5 +203,6 @@ pub fn backdrop(camera: &LensCamera, image: Arc<ImageTexture>, distance_m: f64) 
             },
         )],
         environment: Environment::Constant(DVec3::ZERO),
+        pose: None,
     }
 }

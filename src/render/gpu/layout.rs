@@ -67,6 +67,12 @@ pub struct SceneHeader {
     pub env_texture: u32,
     pub env_a: [f32; 4],
     pub env_b: [f32; 4],
+    /// The camera pose's rotation columns (right, up, forward; w unused)
+    /// and position (w unused): identity and zero without a pose.
+    pub pose_right: [f32; 4],
+    pub pose_up: [f32; 4],
+    pub pose_forward: [f32; 4],
+    pub pose_position: [f32; 4],
 }
 
 /// `Object` (scene.wgsl); the fields' meaning per shape is written there.
@@ -184,7 +190,7 @@ mod tests {
         assert_eq!(size_of::<LensHeader>(), 96 + 16 * MAX_STOP_EDGES / 2);
         assert_eq!(size_of::<GpuSurface>(), 64);
         assert_eq!(size_of::<GpuRegion>(), 128);
-        assert_eq!(size_of::<SceneHeader>(), 48);
+        assert_eq!(size_of::<SceneHeader>(), 112);
         assert_eq!(size_of::<GpuObject>(), 96);
         assert_eq!(size_of::<GpuTexture>(), 48);
         assert_eq!(size_of::<RenderParams>(), 80);

@@ -31,6 +31,18 @@ pub struct SceneData {
     pub images: Vec<Arc<ImageTexture>>,
 }
 
+/// A header holding only `pose` (identity without one).
+fn pose_rows(pose: Option<&crate::render::pose::WorldFromCamera>) -> SceneHeader {
+    let (m, t) = pose.map_or((glam::DMat3::IDENTITY, DVec3::ZERO), |p| (p.rotation, p.translation_m));
+    SceneHeader {
+        pose_right: v4(m.x_axis, 0.0),
+        pose_up: v4(m.y_axis, 0.0),
+        pose_forward: v4(m.z_axis, 0.0),
+        pose_position: v4(t, 0.0),
+        ..SceneHeader::default()
+    }
+}
+
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
 }
@@ -94,6 +106,7 @@ impl SceneData {
             env_texture,
             env_a,
             env_b,
+            ..pose_rows(scene.pose.as_ref())
         };
         let bytes = data.texels.len() as u64 * 4;
         if bytes > max_binding_bytes {

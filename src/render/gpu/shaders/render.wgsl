@@ -58,7 +58,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             if (ray.weight > 0.0) {
                 var rng = rng_new(hash32(path_seed + j));
-                let l = radiance(ray.origin_m, ray.direction, smits_bin(nm), params.max_bounces, &rng);
+                let l = radiance(world_point(ray.origin_m), world_direction(ray.direction), smits_bin(nm), params.max_bounces, &rng);
                 sum += cie_xyz(nm) * (l * ray.weight * scale);
             }
         }

@@ -13,6 +13,21 @@ struct SceneHeader {
     env_a: vec4<f32>,
     // Zenith (rgb).
     env_b: vec4<f32>,
+    // The camera pose (render::pose): rotation columns and position.
+    pose_right: vec4<f32>,
+    pose_up: vec4<f32>,
+    pose_forward: vec4<f32>,
+    pose_position: vec4<f32>,
+}
+
+// A camera-space direction in the world (Scene::world_ray).
+fn world_direction(d: vec3<f32>) -> vec3<f32> {
+    return scene.pose_right.xyz * d.x + scene.pose_up.xyz * d.y + scene.pose_forward.xyz * d.z;
+}
+
+// A camera-space point in the world.
+fn world_point(p: vec3<f32>) -> vec3<f32> {
+    return world_direction(p) + scene.pose_position.xyz;
 }
 
 const SHAPE_SPHERE: u32 = 0u;
