@@ -33,9 +33,10 @@ shot() {
             xdotool mousemove "${click%,*}" "${click#*,}" click 1
             sleep 2
         done
-        xdotool mousemove 1430 850
-        sleep 1
     fi
+    # The pointer off the image, so no hover text shows.
+    xdotool mousemove 1430 850
+    sleep 1
     import -window root -crop 1440x860+0+0 "screenshots/$name.png"
     kill "$app"
     wait "$app" 2>/dev/null || true

@@ -1152,6 +1152,13 @@ fn the_sampler_menu_switches_the_render_to_stratified_points() {
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     harness.step();
     assert_eq!(harness.state().document().state().view.sampler, SamplerKind::Sobol);
+    // Pupil importance sampling renders on the CPU, with a notice.
+    harness.get_by_label("pupil importance").click();
+    harness.run_steps(2);
+    assert!(harness.state().document().state().view.pupil_importance);
+    let revision = harness.state().document().revision();
+    wait(&mut harness, |a| a.frame().is_some_and(|f| f.revision == revision && f.spp > 0));
+    assert!(harness.state().frame().unwrap().device.starts_with("CPU"));
 }
 
 #[test]

@@ -187,6 +187,7 @@ fn settings_set_film_focus_and_aperture() {
         fresnel: false,
         model: lensbench::render::camera::LensModel::Exact,
         split: None,
+        pupil_importance: false,
     };
     let camera = LensCamera::new(&lens, &settings).unwrap();
     assert_eq!(camera.film(), small);
@@ -347,4 +348,66 @@ fn a_split_camera_uses_each_model_on_its_side_with_the_same_samples() {
     let mut out = Vec::new();
     split.generate_rays(&samples, &mut out);
     assert_eq!(out[0], thick.generate_ray(samples[0].film_mm, u, 0.55));
+}
+
+#[test]
+fn pupil_importance_sampling_is_unbiased_and_quieter_at_the_wide_angles_corner() {
+    use lensbench::render::sampling::{PixelSampler, SamplerKind};
+    let lens = find_shipped("wide-22mm").unwrap().load().unwrap();
+    let uniform = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
+    let importance = LensCamera::new(
+        &lens,
+        &CameraSettings {
+            pupil_importance: true,
+            ..CameraSettings::default()
+        },
+    )
+    .unwrap();
+    let design = lens.design_wavelength_um;
+    let system = TraceSystem::new(uniform.lens(), design);
+    let corner = uniform.film().half_diagonal_mm();
+    let estimate = |camera: &LensCamera, r: f64, kind: SamplerKind, seed: u32, n: u32| {
+        let s = PixelSampler { kind, seed, strata: 8 };
+        (0..n)
+            .map(|i| {
+                camera
+                    .generate_ray(DVec2::new(r, 0.0), s.get_2d(0, i, dims::PUPIL), design)
+                    .map_or(0.0, |c| c.weight)
+            })
+            .sum::<f64>()
+            / f64::from(n)
+    };
+    // Unbiased: many samples give the irradiance, on the axis, halfway
+    // and at the corner.
+    for f in [0.0, 0.6, 0.95] {
+        let r = f * corner;
+        let e = irradiance(&system, uniform.pupil(design), r, 64, true);
+        let long = estimate(&importance, r, SamplerKind::Sobol, 3, 16_384);
+        assert!((long / e - 1.0).abs() < 0.01, "at {r:.2} mm: {long} vs irradiance {e}");
+    }
+    // The spread of 64-sample estimates over 64 seeds at 0.95 of the
+    // corner.
+    let r = 0.95 * corner;
+    let spread = |camera: &LensCamera, kind: SamplerKind| {
+        let e: Vec<f64> = (0..64).map(|seed| estimate(camera, r, kind, seed + 10, 64)).collect();
+        let mean = e.iter().sum::<f64>() / e.len() as f64;
+        (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (e.len() - 1) as f64).sqrt() / mean
+    };
+    let mut lines = Vec::new();
+    for kind in [SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Sobol] {
+        let (u, i) = (spread(&uniform, kind), spread(&importance, kind));
+        lines.push(format!("{}: uniform {u:.4} importance {i:.4}", kind.name()));
+        if kind == SamplerKind::Random {
+            // Independent points: fewer land where the bounds' margin or a
+            // second aperture blocks them. (Stratified and Sobol points
+            // already spread evenly over a nearly constant integrand; the
+            // density's steps cost them more than it saves: measured, in
+            // README.)
+            assert!(i < 0.85 * u, "{}: importance {i} vs uniform {u}", kind.name());
+        }
+    }
+    eprintln!(
+        "relative spread of 64-sample estimates at the wide angle's corner: {}",
+        lines.join("; ")
+    );
 }

@@ -46,6 +46,8 @@ pub struct ViewSettings {
     pub lens_model: crate::render::camera::LensModel,
     /// The picture split between two models, with a divider.
     pub split: Option<SplitView>,
+    /// Pupil points drawn with density following the ray weight.
+    pub pupil_importance: bool,
     /// Exposure compensation (stops); None is auto.
     pub exposure_ev: Option<f64>,
     /// What to render.
@@ -66,6 +68,7 @@ impl Default for ViewSettings {
             sampler: crate::render::sampling::SamplerKind::Sobol,
             lens_model: crate::render::camera::LensModel::Exact,
             split: None,
+            pupil_importance: false,
             exposure_ev: None,
             scene: SceneChoice::Default,
             render_width: 360,

@@ -586,6 +586,7 @@ fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Res
             right: s.right,
             divider_film_x_mm: (0.5 - s.divider) * film_width_mm,
         }),
+        pupil_importance: view.pupil_importance,
         ..settings
     };
     let camera = LensCamera::new(&request.lens, &modelled).map_err(|e| e.to_string())?;

@@ -421,6 +421,9 @@ fn model_controls(ui: &mut Ui, next: &mut ViewSettings) {
     if let Some(s) = next.split.as_mut() {
         pick(ui, "right part", &mut s.right);
     }
+    ui.checkbox(&mut next.pupil_importance, "pupil importance").on_hover_text(
+        "draw pupil points with density following the ray weight (unbiased; quieter with random points, not with Sobol); renders on the CPU",
+    );
 }
 
 /// The scene menu; true when the user asked for a backdrop photo.

@@ -79,6 +79,12 @@ pub struct RenderArgs {
     /// traces the exact lens only: another model renders on the CPU.
     #[arg(long, default_value = "exact", value_parser = clap::value_parser!(LensModel))]
     pub lens_model: LensModel,
+    /// Draw pupil points with density following the ray weight (cos^4,
+    /// transmission, vignetting) instead of uniformly over the pupil
+    /// bounds; unbiased, quieter with `--sampler random`, not with
+    /// stratified or Sobol points (README). Renders on the CPU.
+    #[arg(long)]
+    pub pupil_importance: bool,
     /// Manual exposure compensation in stops (default: auto exposure).
     #[arg(long, allow_hyphen_values = true)]
     pub exposure_ev: Option<f64>,
@@ -217,6 +223,7 @@ pub(super) fn camera_for(
         f_stop: args.f_stop,
         film,
         model: args.lens_model,
+        pupil_importance: args.pupil_importance,
         ..CameraSettings::default()
     };
     LensCamera::new(lens, &settings).map_err(|e| anyhow::anyhow!("{source}: {e}"))
@@ -264,9 +271,10 @@ fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &Ren
     let ron = lensbench::io::ron_lens::write_ron_lens(lens)?;
     let focus = camera.focus();
     let described = format!(
-        "{ron}\nfilm distance {:?} mm\nlens model {}",
+        "{ron}\nfilm distance {:?} mm\nlens model {}\npupil importance {}",
         focus.film_distance_mm,
-        camera.model().name()
+        camera.model().name(),
+        camera.pupil_importance()
     );
     Ok(Shot {
         lens: lens.name.clone(),

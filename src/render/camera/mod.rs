@@ -20,6 +20,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 pub mod accuracy;
+pub mod importance;
 pub mod table;
 pub mod thick;
 
@@ -99,6 +100,9 @@ pub struct CameraSettings {
     pub model: LensModel,
     /// A second model for the right part of the picture (a split view).
     pub split: Option<ModelSplit>,
+    /// Draw pupil points with density following the ray weight (from the
+    /// ray table's cells) instead of uniformly over the pupil bounds.
+    pub pupil_importance: bool,
 }
 
 /// The picture split between two models: film points right of the
@@ -122,6 +126,7 @@ impl Default for CameraSettings {
             film: None,
             model: LensModel::Exact,
             split: None,
+            pupil_importance: false,
         }
     }
 }
@@ -161,6 +166,7 @@ pub struct LensCamera {
     fresnel: bool,
     model: LensModel,
     split: Option<ModelSplit>,
+    importance: Option<importance::PupilImportance>,
     thick: ThickCamera,
     table: Option<RayTable>,
 }
@@ -222,6 +228,9 @@ impl LensCamera {
         let uses_table = [Some(settings.model), settings.split.map(|s| s.right)]
             .iter()
             .any(|m| matches!(m, Some(LensModel::RayTable(_))));
+        let importance = settings
+            .pupil_importance
+            .then(|| build_importance(&lens, &pupils, options));
         let table = uses_table.then(|| build_table(&lens, &pupils, corner, options));
         Ok(Self {
             fast: FastLens::new(&lens),
@@ -231,6 +240,7 @@ impl LensCamera {
             fresnel: settings.fresnel,
             model: settings.model,
             split: settings.split,
+            importance,
             thick,
             table,
             lens,
@@ -247,6 +257,12 @@ impl LensCamera {
     #[must_use]
     pub fn split(&self) -> Option<ModelSplit> {
         self.split
+    }
+
+    /// True when pupil points follow the ray weight (importance sampling).
+    #[must_use]
+    pub fn pupil_importance(&self) -> bool {
+        self.importance.is_some()
     }
 
     /// True when every film point uses the exact trace.
@@ -353,13 +369,18 @@ impl LensCamera {
         }
     }
 
-    /// The film-side ray for a film point and pupil sample, and the area it
-    /// was drawn from; None where no light reaches the film point.
+    /// The film-side ray for a film point and pupil sample, and 1 / the
+    /// density it was drawn with (mm^2: the bounds' area when uniform);
+    /// None where no light reaches the film point.
     fn film_ray(&self, film_mm: DVec2, pupil: DVec2, wavelength_um: f64) -> Option<(Ray, f64)> {
         let bounds = self.pupil(wavelength_um);
-        let sample = bounds.sample(film_mm, pupil)?;
         let film = DVec3::new(film_mm.x, film_mm.y, bounds.film_z_mm);
-        Some((Ray::new(film, sample.point_mm - film), sample.area_mm2))
+        let (u, density) = match &self.importance {
+            Some(i) => i.sample(self.band(wavelength_um), film_mm.length(), pupil),
+            None => (pupil, 1.0),
+        };
+        let sample = bounds.sample(film_mm, u)?;
+        Some((Ray::new(film, sample.point_mm - film), sample.area_mm2 / density))
     }
 
     /// All bands share the film and the sampling plane.
@@ -513,4 +534,12 @@ fn build_table(lens: &Lens, pupils: &[ExitPupil], corner_mm: f64, options: Trace
     let mut round = lens.clone();
     round.stop_shape = crate::optics::StopShape::Circular;
     RayTable::build(&FastLens::new(&round), pupils, &BAND_EDGES_UM, corner_mm, options)
+}
+
+/// The pupil importance densities of `lens` (its stop made round, as the
+/// bounds are) over the camera's pupil tables.
+fn build_importance(lens: &Lens, pupils: &[ExitPupil], options: TraceOptions) -> importance::PupilImportance {
+    let mut round = lens.clone();
+    round.stop_shape = crate::optics::StopShape::Circular;
+    importance::PupilImportance::build(&FastLens::new(&round), pupils, &BAND_EDGES_UM, options)
 }

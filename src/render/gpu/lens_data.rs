@@ -178,6 +178,11 @@ impl GpuLens {
                 "the {name} lens model (the GPU traces the exact lens)"
             )));
         }
+        if camera.pupil_importance() {
+            return Err(GpuError::Unsupported(
+                "pupil importance sampling (the GPU samples the pupil bounds uniformly)".into(),
+            ));
+        }
         let data = LensData::new(camera)?;
         let pipelines = ctx.pipelines()?;
         let film = camera.film();
