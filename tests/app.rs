@@ -1157,7 +1157,9 @@ fn the_sampler_menu_switches_the_render_to_stratified_points() {
     harness.run_steps(2);
     assert!(harness.state().document().state().view.pupil_importance);
     let revision = harness.state().document().revision();
-    wait(&mut harness, |a| a.frame().is_some_and(|f| f.revision == revision && f.spp > 0));
+    wait(&mut harness, |a| {
+        a.frame().is_some_and(|f| f.revision == revision && f.spp > 0)
+    });
     assert!(harness.state().frame().unwrap().device.starts_with("CPU"));
 }
 
