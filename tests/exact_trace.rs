@@ -322,3 +322,17 @@ fn batch_trace_handles_conics_aspheres_polygons_and_tir() {
     let block = Lens::new("block", vec![entry, Surface::spherical(-12.0, 0.0, Medium::Air, 11.0)]);
     check_batch(&block, &fan_of_rays(29, 11.0));
 }
+
+#[test]
+#[should_panic(expected = "one index per medium")]
+fn tracing_with_too_few_indices_is_refused_not_half_done() {
+    use lensbench::optics::trace::Direction;
+    let lens = default_lens();
+    let system = TraceSystem::new(&lens, D);
+    let ray = Ray::new(DVec3::new(0.0, 0.0, -10.0), DVec3::Z);
+    let options = TraceOptions {
+        clip: true,
+        fresnel: false,
+    };
+    let _ = system.trace_with_indices(ray, options, Direction::ObjectToFilm, &[1.0, 1.5]);
+}

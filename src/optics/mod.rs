@@ -1,5 +1,6 @@
 //! The optics core: prescriptions, media, paraxial and exact tracing, focus
-//! and analyses. Pure f64 math: no UI, GPU, files or threads, so every
+//! and analyses. Pure math in f64 (with one f32 lane path, `fast_lens`, for
+//! the renderer's camera rays): no UI, GPU, files or threads, so every
 //! number the app shows can be computed and tested headless.
 
 pub mod aim;

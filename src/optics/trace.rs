@@ -307,6 +307,11 @@ impl TraceSystem {
     /// Traces in `direction` with the media indices given (`indices[0]`
     /// object space, `indices[i + 1]` after surface i) instead of this
     /// system's wavelength: one system serves every wavelength.
+    ///
+    /// # Panics
+    /// When `indices` does not hold one index per medium (surfaces + 1):
+    /// a caller's bug, which would otherwise trace part of the lens and
+    /// call the ray passed.
     #[must_use]
     pub fn trace_with_indices(
         &self,
@@ -316,9 +321,15 @@ impl TraceSystem {
         indices: &[f64],
     ) -> Outcome {
         let count = self.surfaces.len();
+        assert_eq!(
+            indices.len(),
+            count + 1,
+            "trace_with_indices needs one index per medium ({} surfaces)",
+            count
+        );
         let mut current = ray;
         let mut transmittance = 1.0;
-        for step in 0..count.min(indices.len().saturating_sub(1)) {
+        for step in 0..count {
             let (i, forward) = match direction {
                 Direction::ObjectToFilm => (step, true),
                 Direction::FilmToObject => (count - 1 - step, false),

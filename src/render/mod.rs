@@ -1,5 +1,7 @@
-//! Rendering through the real lens: samplers and the lens camera (the scene,
-//! film and integrator come later). Uses `optics`; knows nothing of the UI.
+//! Rendering through the real lens: samplers, the lens camera and its
+//! models, scenes and camera poses, the spectral path tracer, the film and
+//! the progressive renderer, on the CPU and (`gpu`) in wgpu compute. Uses
+//! `optics`; knows nothing of the UI.
 
 pub mod camera;
 pub mod film;

@@ -499,6 +499,7 @@ impl LensCamera {
                 out.push(None);
                 continue;
             };
+            // FastLens::trace gives one outcome per ray, in order.
             out.push(match traced.next() {
                 Some(Outcome32::Passed { ray, transmittance }) => Some(CameraRay {
                     origin_m: camera_from_lens(ray.origin.as_dvec3()),
@@ -506,7 +507,8 @@ impl LensCamera {
                     weight: self.weight(cos_z, area, f64::from(transmittance)),
                     wavelength_um: s.wavelength_um,
                 }),
-                _ => None,
+                Some(Outcome32::Blocked { .. }) => None,
+                None => unreachable!("FastLens::trace returned fewer outcomes than rays"),
             });
         }
     }
