@@ -8,6 +8,10 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
+echo "== cargo build --no-default-features (the library and headless CLI, no GUI)"
+cargo build --no-default-features
+echo "== cargo clippy --no-default-features -- -D warnings"
+cargo clippy --no-default-features -- -D warnings
 echo "== cargo test"
 cargo test
 echo "== reference checks (release CLI against ../shared/reference and ../shared/reference-iq)"

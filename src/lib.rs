@@ -3,8 +3,10 @@
 //!
 //! Layers, each using only those below it (ARCHITECTURE.md): [`optics`]
 //! (pure math); [`render`] and [`report`] beside each other; [`io`] (files
-//! at the edge); [`app`] (the viewer). The binary's CLI sits on top.
+//! at the edge); `app` (the viewer, with the `app` cargo feature, on by
+//! default). The binary's CLI sits on top.
 
+#[cfg(feature = "app")]
 pub mod app;
 pub mod io;
 pub mod optics;

@@ -296,6 +296,7 @@ proptest! {
 
 /// One thing a user does to a document.
 #[derive(Clone, Debug)]
+#[cfg_attr(not(feature = "app"), allow(dead_code))]
 enum DocOp {
     /// Edit a surface's radius by a factor (may make an invalid lens).
     Radius(usize, f64),
@@ -308,6 +309,7 @@ enum DocOp {
     Save,
 }
 
+#[cfg_attr(not(feature = "app"), allow(dead_code))]
 fn doc_op() -> impl Strategy<Value = DocOp> {
     let shipped = lensbench::io::library::SHIPPED.len();
     prop_oneof![
@@ -327,6 +329,7 @@ proptest! {
     /// valid, never undoes into a previous document, bumps the revision on
     /// every change, and is clean exactly when it equals what was saved.
     #[test]
+    #[cfg(feature = "app")]
     fn document_operations_keep_it_valid_and_undo_within_it(ops in prop::collection::vec(doc_op(), 1..40)) {
         use lensbench::app::document::Document;
         let mut doc = Document::new(lensbench::io::library::default_lens());

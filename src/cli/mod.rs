@@ -3,6 +3,7 @@
 //! desktop app.
 
 mod analyze;
+mod app;
 mod compare;
 mod lens_model;
 mod merge;
@@ -45,7 +46,7 @@ pub enum Command {
     /// First-order data, chief rays, distortion, spot, colour and focus.
     Analyze(analyze::AnalyzeArgs),
     /// Open the desktop app on a lens (the default with no command).
-    App(AppArgs),
+    App(app::AppArgs),
     /// Render a frame through the real lens to PNG or EXR (or, with
     /// --samples, a render node's part of it).
     Render(render::RenderArgs),
@@ -76,38 +77,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Pupil(args)) => pupil::run(&args),
         Some(Command::LensModel(args)) => lens_model::run(&args),
         Some(Command::Quality(args)) => quality::run(&args),
-        Some(Command::App(args)) => {
-            let (_, lens) = resolve_lens(args.lens.as_deref())?;
-            let mut view = lensbench::app::document::ViewSettings {
-                f_stop: args.f_stop,
-                ..Default::default()
-            };
-            if let Some(d) = args.focus_m {
-                view.focus_m = d;
-            }
-            view.lens_model = args.lens_model.unwrap_or_default();
-            view.split = args
-                .split_with
-                .map(|right| lensbench::app::document::SplitView { right, divider: 0.5 });
-            if let Some(photo) = &args.backdrop {
-                anyhow::ensure!(photo.exists(), "--backdrop {}: no such file", photo.display());
-                view.scene = lensbench::app::document::SceneChoice::Backdrop {
-                    path: photo.as_path().into(),
-                    distance_m: args.backdrop_distance_m.unwrap_or(view.focus_m),
-                };
-            } else if args.flat_field {
-                view.scene = lensbench::app::document::SceneChoice::FlatField;
-            }
-            let compare = args.compare.as_deref().map(|b| resolve_lens(Some(b))).transpose()?;
-            let options = lensbench::app::AppOptions {
-                stats: args.stats,
-                glass_catalogs: cli.glass_catalogs,
-                compare: compare.map(|(source, lens)| (lens, source)),
-                ..Default::default()
-            };
-            lensbench::app::run_with(lens, view, options)
-                .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
-        }
+        Some(Command::App(args)) => app::run(&args, cli.glass_catalogs),
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Merge(args)) => merge::run(&args),
         Some(Command::Convert(args)) => convert(&args),
@@ -115,15 +85,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             list_lenses();
             Ok(())
         }
-        None => {
-            let options = lensbench::app::AppOptions {
-                stats: false,
-                glass_catalogs: cli.glass_catalogs,
-                ..Default::default()
-            };
-            lensbench::app::run_with(lensbench::io::library::default_lens(), Default::default(), options)
-                .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
-        }
+        None => app::run_default(cli.glass_catalogs),
     }
 }
 
@@ -142,42 +104,6 @@ fn convert(args: &ConvertArgs) -> anyhow::Result<()> {
         .with_context(|| format!("converting {label} to {}", args.out.display()))?;
     println!("wrote {} ({})", args.out.display(), lens.name);
     Ok(())
-}
-
-/// Arguments of `app`.
-#[derive(Debug, clap::Args)]
-pub struct AppArgs {
-    /// A lens file or shipped lens id (default: the default lens).
-    pub lens: Option<String>,
-    /// Working f-number (default: wide open).
-    #[arg(long)]
-    pub f_stop: Option<f64>,
-    /// Focus distance, object plane to film, m (default 2).
-    #[arg(long)]
-    pub focus_m: Option<f64>,
-    /// Start on a photo (PNG, JPEG or EXR) on a backdrop instead of the
-    /// default scene.
-    #[arg(long, value_name = "IMAGE")]
-    pub backdrop: Option<std::path::PathBuf>,
-    /// The backdrop's distance, m (default: the focus distance).
-    #[arg(long)]
-    pub backdrop_distance_m: Option<f64>,
-    /// Start on the flat field (relative illumination) instead.
-    #[arg(long, conflicts_with = "backdrop")]
-    pub flat_field: bool,
-    /// Show UI frame times and the edit-to-preview latency in the window,
-    /// and print them to stderr every 5 s.
-    #[arg(long)]
-    pub stats: bool,
-    /// Start comparing with a second lens (B): a file or shipped lens id.
-    #[arg(long, value_name = "LENS_B")]
-    pub compare: Option<String>,
-    /// Start on this model of the lens: exact, table, table-cubic, thick.
-    #[arg(long, value_parser = clap::value_parser!(lensbench::render::camera::LensModel))]
-    pub lens_model: Option<lensbench::render::camera::LensModel>,
-    /// Start with the picture split: its right half through this model.
-    #[arg(long, value_name = "MODEL", value_parser = clap::value_parser!(lensbench::render::camera::LensModel))]
-    pub split_with: Option<lensbench::render::camera::LensModel>,
 }
 
 /// Loads a lens named on the command line: a file path, else a shipped id;
