@@ -36,7 +36,8 @@ pub struct SplitView {
 pub struct ViewSettings {
     /// Focus distance, object plane to film, m.
     pub focus_m: f64,
-    /// Working f-number; None is wide open.
+    /// Working f-number; None is the lens file's f-stop, else wide open
+    /// (as `render` and `CameraSettings` read it).
     pub f_stop: Option<f64>,
     /// Per-wavelength lens tracing.
     pub dispersion: bool,
@@ -77,6 +78,12 @@ impl Default for ViewSettings {
     }
 }
 
+/// The focus distance a lens file names, if it is a usable one (finite
+/// and positive): the shot starts there, in the viewer as in `render`.
+fn lens_focus_m(lens: &Lens) -> Option<f64> {
+    lens.focus_distance_m.filter(|d| d.is_finite() && *d > 0.0)
+}
+
 /// One state of the document.
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
@@ -105,10 +112,11 @@ impl Document {
     /// A document around a valid lens.
     #[must_use]
     pub fn new(lens: Lens) -> Self {
-        let current = State {
-            lens,
-            view: ViewSettings::default(),
-        };
+        let mut view = ViewSettings::default();
+        if let Some(d) = lens_focus_m(&lens) {
+            view.focus_m = d;
+        }
+        let current = State { lens, view };
         Self {
             saved: current.clone(),
             current,
@@ -187,10 +195,14 @@ impl Document {
     }
 
     /// Starts a new document on `lens` (loading a lens): the view settings
-    /// carry over, the history does not, so undo never reaches into the
+    /// carry over (but a lens file that names a focus distance focuses
+    /// there, as `render` does), the history does not, so undo never reaches into the
     /// previous document (where a save would write its lens over the new
     /// file).
     pub fn load(&mut self, lens: Lens) {
+        if let Some(d) = lens_focus_m(&lens) {
+            self.current.view.focus_m = d;
+        }
         self.current.lens = lens;
         self.undo.clear();
         self.redo.clear();
@@ -227,6 +239,27 @@ impl Document {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn a_lens_file_that_names_a_focus_distance_starts_focused_there() {
+        let mut lens = crate::io::library::default_lens();
+        lens.focus_distance_m = Some(3.5);
+        let doc = Document::new(lens.clone());
+        assert_eq!(doc.state().view.focus_m, 3.5);
+        let mut other = Document::new(crate::io::library::default_lens());
+        assert_eq!(
+            other.state().view.focus_m,
+            2.0,
+            "none named: the 2 m default, as render"
+        );
+        other.load(lens);
+        assert_eq!(other.state().view.focus_m, 3.5);
+        let mut unfocused = crate::io::library::default_lens();
+        unfocused.focus_distance_m = None;
+        other.load(unfocused);
+        assert_eq!(other.state().view.focus_m, 3.5, "a lens without one keeps the view's");
+    }
+
     use super::*;
     use crate::io::library::default_lens;
 

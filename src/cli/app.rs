@@ -22,7 +22,8 @@ pub struct AppArgs {
     /// default scene.
     #[arg(long, value_name = "IMAGE")]
     pub backdrop: Option<std::path::PathBuf>,
-    /// The backdrop's distance, m (default: the focus distance).
+    /// The backdrop's distance in front of the lens's first vertex, m
+    /// (default: the focused object plane's, as `render`).
     #[arg(long)]
     pub backdrop_distance_m: Option<f64>,
     /// Start on the flat field (relative illumination) instead.
@@ -51,9 +52,8 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         f_stop: args.f_stop,
         ..Default::default()
     };
-    if let Some(d) = args.focus_m {
-        view.focus_m = d;
-    }
+    // The lens file's focus, else 2 m: the rule `render` follows.
+    view.focus_m = args.focus_m.or(lens.focus_distance_m).unwrap_or(view.focus_m);
     view.lens_model = args.lens_model.unwrap_or_default();
     view.split = args
         .split_with
@@ -62,7 +62,14 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         anyhow::ensure!(photo.exists(), "--backdrop {}: no such file", photo.display());
         view.scene = lensbench::app::document::SceneChoice::Backdrop {
             path: photo.as_path().into(),
-            distance_m: args.backdrop_distance_m.unwrap_or(view.focus_m),
+            distance_m: match args.backdrop_distance_m {
+                Some(d) => d,
+                // On the focused object plane, as `render --backdrop`.
+                None => lensbench::optics::focus::focus(&lens, Some(view.focus_m), lens.design_wavelength_um)
+                    .ok()
+                    .and_then(|f| f.object_distance_mm)
+                    .map_or(view.focus_m, |d| d * 1e-3),
+            },
         };
     } else if args.flat_field {
         view.scene = lensbench::app::document::SceneChoice::FlatField;

@@ -35,8 +35,8 @@ pub struct RenderArgs {
     /// A photo (PNG, JPEG or EXR) to put on a backdrop instead of a scene.
     #[arg(long)]
     pub backdrop: Option<PathBuf>,
-    /// Backdrop distance from the lens, metres (default: the focus
-    /// distance).
+    /// Backdrop distance in front of the lens's first vertex, metres
+    /// (default: the focused object plane's, so it is sharp).
     #[arg(long)]
     pub backdrop_distance_m: Option<f64>,
     /// Image width, pixels.
