@@ -1,7 +1,7 @@
 //! Every reference in ../shared/reference (when that folder is beside the
 //! checkout, as on CI), whatever the lens format, so references added there
 //! are checked by `cargo test` too, not only by the script.
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

@@ -4,11 +4,9 @@
 //! wgpu finds (lavapipe in CI); with LENSBENCH_REQUIRE_GPU=1 a missing
 //! adapter fails instead of skipping.
 
-mod common;
-
 use std::sync::Arc;
 
-use common::gpu::gpu;
+use crate::common::gpu::gpu;
 use glam::{DVec2, DVec3};
 use lensbench::io::library::{SHIPPED, default_lens};
 use lensbench::optics::trace::{Apertures, Ray};

@@ -1,5 +1,5 @@
 //! The double Gauss 50 mm (pbrt file) against independent reference numbers.
-mod common;
+use crate::common;
 
 #[test]
 fn dgauss_matches_reference() {

@@ -1,5 +1,5 @@
 //! The wide-angle 22 mm (pbrt file) against independent reference numbers.
-mod common;
+use crate::common;
 
 #[test]
 fn wide_matches_reference() {

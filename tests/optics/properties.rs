@@ -215,7 +215,7 @@ proptest! {
         keep in prop::collection::vec(any::<bool>(), 80),
         damage in prop::collection::vec((0usize..80, "[ -~]{0,12}"), 0..6),
     ) {
-        let original = include_str!("data/optiland_cooke_triplet.zmx");
+        let original = include_str!("../data/optiland_cooke_triplet.zmx");
         let mut lines: Vec<String> = original.lines().zip(keep.iter().cycle()).filter(|(_, k)| **k).map(|(l, _)| l.to_owned()).collect();
         for (at, text) in damage {
             if !lines.is_empty() {

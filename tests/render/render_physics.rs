@@ -4,7 +4,7 @@
 //! the GPU one (on lavapipe in CI; skipped without an adapter unless
 //! LENSBENCH_REQUIRE_GPU=1).
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

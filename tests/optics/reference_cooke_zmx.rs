@@ -1,6 +1,6 @@
 //! optiland's Cooke triplet as a Zemax file (ENPD floating stop, glasses
 //! through GCAT with a model fallback) against independent reference numbers.
-mod common;
+use crate::common;
 
 #[test]
 fn cooke_triplet_zmx_matches_reference() {
