@@ -590,11 +590,11 @@ fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Res
         ..settings
     };
     let camera = LensCamera::new(&request.lens, &modelled).map_err(|e| e.to_string())?;
-    // The scene is framed for the exact lens whatever the model.
+    // Framing reads the focus, film and focal length only, which no lens
+    // model changes: the camera frames its own scene whatever its model.
     let framing = match &request.scene_lens {
         Some(lens) => LensCamera::new(lens, &settings).map_err(|e| format!("the scene's lens: {e}"))?,
-        None if camera.is_exact() => camera.clone(),
-        None => LensCamera::new(&request.lens, &settings).map_err(|e| e.to_string())?,
+        None => camera.clone(),
     };
     let scene = match &view.scene {
         SceneChoice::Default => default_scene(&framing),

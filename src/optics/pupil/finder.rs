@@ -23,17 +23,35 @@ const NO_LIMIT: Limit = (usize::MAX, usize::MAX);
 
 /// Root finding on the clearance of rays from one film point.
 pub(super) struct Finder<'a> {
-    pub(super) systems: Vec<&'a TraceSystem>,
-    pub(super) film_z_mm: f64,
-    pub(super) plane_z_mm: f64,
-    pub(super) apertures: Apertures,
-    pub(super) evaluations: usize,
+    systems: Vec<&'a TraceSystem>,
+    film_z_mm: f64,
+    plane_z_mm: f64,
+    apertures: Apertures,
+    evaluations: usize,
     /// The last clearance evaluated: after a boundary search, the aperture
     /// that sets the boundary there.
-    pub(super) last: Option<(Clearance, usize)>,
+    last: Option<(Clearance, usize)>,
 }
 
-impl Finder<'_> {
+impl<'a> Finder<'a> {
+    /// A finder over the union of `systems`' light, for the film at
+    /// `film_z_mm` and the sampling plane at `plane_z_mm` (lens frame).
+    pub(super) fn new(systems: Vec<&'a TraceSystem>, film_z_mm: f64, plane_z_mm: f64, apertures: Apertures) -> Self {
+        Self {
+            systems,
+            film_z_mm,
+            plane_z_mm,
+            apertures,
+            evaluations: 0,
+            last: None,
+        }
+    }
+
+    /// Clearance evaluations so far (each system's trace counts).
+    pub(super) fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
     /// Clearance of the ray from film radius `r` through plane point `p`;
     /// None (outside) when it misses a surface.
     fn clearance(&mut self, r: f64, p: DVec2) -> Option<f64> {

@@ -102,14 +102,7 @@ impl ExitPupil {
         apertures: Apertures,
     ) -> Self {
         let segments = segments.max(1);
-        let mut finder = Finder {
-            systems: systems.to_vec(),
-            film_z_mm,
-            plane_z_mm,
-            apertures,
-            evaluations: 0,
-            last: None,
-        };
+        let mut finder = Finder::new(systems.to_vec(), film_z_mm, plane_z_mm, apertures);
         let mut film_radii_mm = Vec::with_capacity(segments + 2);
         let mut regions: Vec<Option<PupilRegion>> = Vec::with_capacity(segments + 2);
         for i in 0..=segments {
@@ -136,7 +129,7 @@ impl ExitPupil {
             plane_z_mm,
             film_radii_mm,
             regions,
-            clearance_evaluations: finder.evaluations,
+            clearance_evaluations: finder.evaluations(),
         }
     }
 
@@ -194,15 +187,7 @@ impl ExitPupil {
     /// radius), mm.
     #[must_use]
     pub fn bounding_disc(&self, system: &TraceSystem, r: f64) -> (f64, f64) {
-        let finder = Finder {
-            systems: vec![system],
-            film_z_mm: self.film_z_mm,
-            plane_z_mm: self.plane_z_mm,
-            apertures: Apertures::All,
-            evaluations: 0,
-            last: None,
-        };
-        finder.disc(r)
+        Finder::new(vec![system], self.film_z_mm, self.plane_z_mm, Apertures::All).disc(r)
     }
 
     /// The region for a film point at radius `r` (on +x), interpolated

@@ -225,13 +225,24 @@ impl LensCamera {
             clip: true,
             fresnel: settings.fresnel,
         };
-        let uses_table = [Some(settings.model), settings.split.map(|s| s.right)]
-            .iter()
-            .any(|m| matches!(m, Some(LensModel::RayTable(_))));
-        let importance = settings
-            .pupil_importance
-            .then(|| build_importance(&lens, &pupils, options));
-        let table = uses_table.then(|| build_table(&lens, &pupils, corner, options));
+        let uses_table = matches!(settings.model, LensModel::RayTable(_))
+            || matches!(
+                settings.split,
+                Some(ModelSplit {
+                    right: LensModel::RayTable(_),
+                    ..
+                })
+            );
+        // The table and the importance densities trace one round-stop lens.
+        let round = (uses_table || settings.pupil_importance).then(|| round_stop_lens(&lens));
+        let importance = round
+            .as_ref()
+            .filter(|_| settings.pupil_importance)
+            .map(|r| importance::PupilImportance::build(r, &pupils, &BAND_EDGES_UM, options));
+        let table = round
+            .as_ref()
+            .filter(|_| uses_table)
+            .map(|r| RayTable::build(r, &pupils, &BAND_EDGES_UM, corner, options));
         Ok(Self {
             fast: FastLens::new(&lens),
             system: an.system,
@@ -292,20 +303,17 @@ impl LensCamera {
     #[must_use]
     pub fn rebuild_model(&self) -> usize {
         match self.model {
-            LensModel::Exact if self.table.is_none() => 0,
-            LensModel::Exact => {
-                let corner = self.lens.film.half_diagonal_mm();
-                build_table(&self.lens, &self.pupils, corner, self.options()).rays_traced
-            }
             LensModel::ThickLens => {
                 let first = crate::optics::FirstOrder::compute(&self.lens, self.lens.design_wavelength_um);
                 std::hint::black_box(first.map(|f| ThickCamera::new(&f, &self.focus)).is_ok());
                 0
             }
-            LensModel::RayTable(_) => {
+            _ if self.table.is_some() => {
                 let corner = self.lens.film.half_diagonal_mm();
-                build_table(&self.lens, &self.pupils, corner, self.options()).rays_traced
+                let round = round_stop_lens(&self.lens);
+                RayTable::build(&round, &self.pupils, &BAND_EDGES_UM, corner, self.options()).rays_traced
             }
+            _ => 0,
         }
     }
 
@@ -530,18 +538,11 @@ impl LensCamera {
     }
 }
 
-/// The ray table of `lens` (its stop made round) over the camera's pupil
-/// tables, two grids per band at the band's edges.
-fn build_table(lens: &Lens, pupils: &[ExitPupil], corner_mm: f64, options: TraceOptions) -> RayTable {
+/// `lens` with its stop made round, as the pupil bounds are (the ray
+/// table and the importance densities are found over those bounds, and
+/// turn with the film point as they do).
+fn round_stop_lens(lens: &Lens) -> FastLens {
     let mut round = lens.clone();
     round.stop_shape = crate::optics::StopShape::Circular;
-    RayTable::build(&FastLens::new(&round), pupils, &BAND_EDGES_UM, corner_mm, options)
-}
-
-/// The pupil importance densities of `lens` (its stop made round, as the
-/// bounds are) over the camera's pupil tables.
-fn build_importance(lens: &Lens, pupils: &[ExitPupil], options: TraceOptions) -> importance::PupilImportance {
-    let mut round = lens.clone();
-    round.stop_shape = crate::optics::StopShape::Circular;
-    importance::PupilImportance::build(&FastLens::new(&round), pupils, &BAND_EDGES_UM, options)
+    FastLens::new(&round)
 }
