@@ -7,6 +7,7 @@ pub mod aim;
 pub mod analysis;
 pub mod aperture;
 pub mod auto_aperture;
+pub mod clearance_batch;
 pub mod dof;
 pub mod error;
 pub mod fast_lens;

@@ -23,10 +23,10 @@ pub(crate) fn trace_batch(system: &TraceSystem, rays: &[Ray], options: TraceOpti
     trace_all(&surfaces, stop.as_ref(), &indices, rays, options, out);
 }
 
-type KernelData = (Vec<KernelSurface<f64>>, Option<KernelStop<f64>>, Vec<LaneIndices<f64>>);
+pub(crate) type KernelData = (Vec<KernelSurface<f64>>, Option<KernelStop<f64>>, Vec<LaneIndices<f64>>);
 
 /// The system as kernel surfaces with per-surface lane indices.
-fn kernel_data(system: &TraceSystem) -> KernelData {
+pub(crate) fn kernel_data(system: &TraceSystem) -> KernelData {
     let surfaces = system
         .surfaces
         .iter()

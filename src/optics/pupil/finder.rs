@@ -1,12 +1,20 @@
 //! Root finding on the clearance of rays from one film point: the
-//! boundary in each direction (secant from the last entry's answer, else
-//! Illinois), corners where the limiting aperture changes, and the checks
-//! the table's refinement asks for.
+//! boundary in each direction (secant from the predicted entry's answer,
+//! else Illinois), corners where the limiting aperture changes, and the
+//! checks the table's refinement asks for.
+//!
+//! A search is a chain of dependent traces, but a region's searches are
+//! independent of one another: they run in lock step, and each step's rays
+//! (one per unfinished search) are traced together in the lane kernel
+//! ([`ClearanceLanes`]), which is several times faster per ray than the
+//! scalar trace. Only the single evaluations (the seed, the centre) stay
+//! scalar.
 
 use glam::{DVec2, DVec3};
 
 use super::DIRECTIONS;
 use super::region::{Frame, PupilRegion, direction, push_out};
+use crate::optics::clearance_batch::ClearanceLanes;
 use crate::optics::trace::{Apertures, Clearance, Ray, TraceSystem};
 
 /// Extra outward margin on every boundary distance, as a fraction.
@@ -20,17 +28,195 @@ const SEARCH_POINTS: usize = 41;
 type Limit = (usize, usize);
 /// No aperture found (the ray missed).
 const NO_LIMIT: Limit = (usize::MAX, usize::MAX);
+/// How close both excesses must come to zero at a corner, mm.
+const CORNER_TOLERANCE_MM: f64 = 1e-9;
+/// Newton steps a corner search may take.
+const NEWTON_STEPS: usize = 12;
+/// Secant steps a boundary search may take before falling back.
+const SECANT_STEPS: usize = 8;
+
+/// The (system, surface) of a limiting clearance.
+fn limit_of((c, i): (Clearance, usize)) -> Limit {
+    (i, c.surface)
+}
+
+/// One boundary search: from `from` (inside, clearance `g0`) along unit
+/// `dir`, with the last entry's distance as a hint.
+#[derive(Clone, Copy, Debug)]
+struct Search {
+    from: DVec2,
+    dir: DVec2,
+    hint: Option<f64>,
+    g0: f64,
+}
+
+impl Search {
+    fn new(from: DVec2, dir: DVec2, hint: Option<f64>, g0: f64) -> Self {
+        Self { from, dir, hint, g0 }
+    }
+
+    /// The point `s` along the search.
+    fn at(&self, s: f64) -> DVec2 {
+        self.from + self.dir * s
+    }
+}
+
+/// A search along a direction of a stretched frame: the plane search and
+/// the plane length of the frame's unit step.
+#[derive(Clone, Copy, Debug)]
+struct FrameSearch {
+    search: Search,
+    length: f64,
+}
+
+impl FrameSearch {
+    /// Along frame direction `dir` from the frame's centre; `hint` in
+    /// frame units.
+    fn new(frame: &Frame, dir: DVec2, hint: Option<f64>, g0: f64) -> Self {
+        let real = dir * frame.scale;
+        let length = real.length();
+        Self {
+            search: Search::new(frame.c, real / length, hint.map(|h| h * length), g0),
+            length,
+        }
+    }
+}
+
+/// Regula falsi steps a boundary search may take.
+const ILLINOIS_STEPS: usize = 60;
+
+/// One Illinois (regula falsi) search on [a, b] with g(a) < 0, the
+/// bracket's outer end at the disc's edge until the first evaluation
+/// there says otherwise.
+#[derive(Clone, Copy, Debug)]
+struct Illinois {
+    a: f64,
+    fa: f64,
+    b: f64,
+    /// None until b has been evaluated; NaN where the ray at b missed.
+    fb: Option<f64>,
+    side: i8,
+    done: Option<f64>,
+    steps: usize,
+}
+
+impl Illinois {
+    fn new(g0: f64, reach: f64) -> Self {
+        Self {
+            a: 0.0,
+            fa: g0.min(-1e-12),
+            b: reach,
+            fb: None,
+            side: 0,
+            done: None,
+            steps: 0,
+        }
+    }
+
+    /// The next distance to evaluate; None when finished.
+    fn next(&self) -> Option<f64> {
+        if self.done.is_some() || self.steps > ILLINOIS_STEPS {
+            return None;
+        }
+        let Some(fb) = self.fb else {
+            return Some(self.b);
+        };
+        if self.b - self.a < BOUNDARY_TOLERANCE_MM {
+            return None;
+        }
+        let (a, b, fa) = (self.a, self.b, self.fa);
+        let s = if fb.is_finite() && fb > fa {
+            (a * fb - b * fa) / (fb - fa)
+        } else {
+            0.5 * (a + b)
+        };
+        Some(if s > a && s < b { s } else { 0.5 * (a + b) })
+    }
+
+    /// Takes the clearance `v` at distance `s` (None: the ray missed).
+    fn update(&mut self, s: f64, v: Option<f64>) {
+        self.steps += 1;
+        if self.fb.is_none() {
+            match v {
+                // No boundary within reach: clamp.
+                Some(v) if v < 0.0 => self.done = Some(self.b),
+                other => self.fb = Some(other.unwrap_or(f64::NAN)),
+            }
+            return;
+        }
+        match v {
+            Some(v) if v < 0.0 => {
+                (self.a, self.fa) = (s, v);
+                if self.side == -1 {
+                    self.fb = self.fb.map(|f| f * 0.5);
+                }
+                self.side = -1;
+            }
+            other => {
+                (self.b, self.fb) = (s, Some(other.unwrap_or(f64::NAN)));
+                if self.side == 1 {
+                    self.fa *= 0.5;
+                }
+                self.side = 1;
+            }
+        }
+    }
+
+    /// The boundary distance: the bracket's outer end.
+    fn answer(&self) -> f64 {
+        self.done.unwrap_or(self.b)
+    }
+}
+
+/// Where one lock-step secant search stands.
+#[derive(Clone, Copy, Debug)]
+enum Secant {
+    /// Hinted, not yet started.
+    Start(f64),
+    /// Two points on the way and the aperture at the latest.
+    Step {
+        s0: f64,
+        g0: f64,
+        s1: f64,
+        g1: f64,
+        last: Limit,
+    },
+    /// Converged: the distance and the aperture there.
+    Done(f64, Limit),
+    /// Strayed, missed or did not settle: the scalar search takes over.
+    Failed,
+}
+
+/// What one secant step from (s0, g0), (s1, g1) on (0, reach) says.
+enum Next {
+    Failed,
+    Done(f64),
+    Eval(f64),
+}
+
+fn secant_next((s0, g0): (f64, f64), (s1, g1): (f64, f64), reach: f64) -> Next {
+    if g1 == g0 {
+        return Next::Failed;
+    }
+    let s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
+    if !(s2 > 0.0 && s2 < reach) {
+        Next::Failed
+    } else if (s2 - s1).abs() < BOUNDARY_TOLERANCE_MM {
+        Next::Done(s2 + BOUNDARY_TOLERANCE_MM)
+    } else {
+        Next::Eval(s2)
+    }
+}
 
 /// Root finding on the clearance of rays from one film point.
 pub(super) struct Finder<'a> {
     systems: Vec<&'a TraceSystem>,
+    /// The same systems prepared for batched clearances.
+    lanes: Vec<ClearanceLanes>,
     film_z_mm: f64,
     plane_z_mm: f64,
     apertures: Apertures,
     evaluations: usize,
-    /// The last clearance evaluated: after a boundary search, the aperture
-    /// that sets the boundary there.
-    last: Option<(Clearance, usize)>,
 }
 
 impl<'a> Finder<'a> {
@@ -38,12 +224,12 @@ impl<'a> Finder<'a> {
     /// `film_z_mm` and the sampling plane at `plane_z_mm` (lens frame).
     pub(super) fn new(systems: Vec<&'a TraceSystem>, film_z_mm: f64, plane_z_mm: f64, apertures: Apertures) -> Self {
         Self {
+            lanes: systems.iter().map(|s| ClearanceLanes::new(s)).collect(),
             systems,
             film_z_mm,
             plane_z_mm,
             apertures,
             evaluations: 0,
-            last: None,
         }
     }
 
@@ -64,13 +250,30 @@ impl<'a> Finder<'a> {
     fn limiting(&mut self, r: f64, p: DVec2) -> Option<(Clearance, usize)> {
         self.evaluations += self.systems.len();
         let ray = self.ray(r, p);
-        self.last = self
-            .systems
+        self.systems
             .iter()
             .enumerate()
             .filter_map(|(i, s)| s.clearance_reverse(ray, self.apertures).map(|c| (c, i)))
-            .min_by(|a, b| a.0.excess_mm.total_cmp(&b.0.excess_mm));
-        self.last
+            .min_by(|a, b| a.0.excess_mm.total_cmp(&b.0.excess_mm))
+    }
+
+    /// [`Self::limiting`] at many points at once, traced in lanes.
+    fn limiting_all(&mut self, r: f64, points: &[DVec2]) -> Vec<Option<(Clearance, usize)>> {
+        self.evaluations += points.len() * self.systems.len();
+        let rays: Vec<Ray> = points.iter().map(|&p| self.ray(r, p)).collect();
+        let mut best: Vec<Option<(Clearance, usize)>> = vec![None; points.len()];
+        let mut out = Vec::with_capacity(points.len());
+        for (i, lanes) in self.lanes.iter().enumerate() {
+            lanes.clearances(&rays, self.apertures, &mut out);
+            for (b, c) in best.iter_mut().zip(&out) {
+                if let Some(c) = *c
+                    && b.is_none_or(|(x, _)| c.excess_mm < x.excess_mm)
+                {
+                    *b = Some((c, i));
+                }
+            }
+        }
+        best
     }
 
     fn ray(&self, r: f64, p: DVec2) -> Ray {
@@ -78,34 +281,83 @@ impl<'a> Finder<'a> {
         Ray::new(film, DVec3::new(p.x, p.y, self.plane_z_mm) - film)
     }
 
-    /// Where the boundaries of apertures `a` and `b`, each (system,
-    /// surface), cross (a corner of the cat's eye), by Newton's method from
-    /// `start`.
-    fn corner(&mut self, r: f64, a: Limit, b: Limit, start: DVec2) -> Option<DVec2> {
-        let f = |this: &mut Self, p: DVec2| -> Option<DVec2> {
-            this.evaluations += 2;
-            let ray = this.ray(r, p);
-            Some(DVec2::new(
-                this.systems[a.0].excess_reverse_mm(ray, a.1)?,
-                this.systems[b.0].excess_reverse_mm(ray, b.1)?,
-            ))
-        };
-        let mut p = start;
-        for _ in 0..12 {
-            let fp = f(self, p)?;
-            if fp.length() < 1e-9 {
-                return Some(p);
+    /// The excesses at each requested point over its two apertures, each
+    /// (system, surface): traced in lanes, one batch per system, one ray
+    /// for both apertures where they are in the same system.
+    fn excess_pairs(&mut self, r: f64, requests: &[(DVec2, [Limit; 2])]) -> Vec<[Option<f64>; 2]> {
+        let mut result = vec![[None; 2]; requests.len()];
+        for (i, lanes) in self.lanes.iter().enumerate() {
+            // (request, which of its apertures) traced in this system.
+            let mut mine: Vec<(usize, [bool; 2])> = Vec::new();
+            let mut surfaces: Vec<[usize; 2]> = Vec::new();
+            for (j, (_, [a, b])) in requests.iter().enumerate() {
+                let use_a = a.0 == i;
+                let use_b = b.0 == i;
+                if use_a || use_b {
+                    let pick = |x: &Limit, y: &Limit, u: bool| if u { x.1 } else { y.1 };
+                    surfaces.push([pick(a, b, use_a), pick(b, a, use_b)]);
+                    mine.push((j, [use_a, use_b]));
+                }
             }
-            let h = 1e-6 * (1.0 + p.length());
-            let jx = (f(self, p + DVec2::new(h, 0.0))? - fp) / h;
-            let jy = (f(self, p + DVec2::new(0.0, h))? - fp) / h;
-            let det = jx.x * jy.y - jy.x * jx.y;
-            if det.abs() < 1e-15 {
-                return None;
+            if mine.is_empty() {
+                continue;
             }
-            p -= DVec2::new(jy.y * fp.x - jy.x * fp.y, -jx.y * fp.x + jx.x * fp.y) / det;
+            self.evaluations += mine.len();
+            let rays: Vec<Ray> = mine.iter().map(|&(j, _)| self.ray(r, requests[j].0)).collect();
+            let mut out = Vec::with_capacity(mine.len());
+            lanes.excesses(&rays, &surfaces, &mut out);
+            for (&(j, used), v) in mine.iter().zip(out) {
+                for k in 0..2 {
+                    if used[k] {
+                        result[j][k] = v[k];
+                    }
+                }
+            }
         }
-        None
+        result
+    }
+
+    /// Where the boundaries of apertures `a` and `b` of each job cross (a
+    /// corner of the cat's eye), by Newton's method from its start; the
+    /// jobs run in lock step, each step's rays traced together.
+    fn corners(&mut self, r: f64, jobs: &[(Limit, Limit, DVec2)]) -> Vec<Option<DVec2>> {
+        let mut p: Vec<DVec2> = jobs.iter().map(|j| j.2).collect();
+        let mut result: Vec<Option<Option<DVec2>>> = vec![None; jobs.len()];
+        let step = |q: DVec2| 1e-6 * (1.0 + q.length());
+        for _ in 0..NEWTON_STEPS {
+            let active: Vec<usize> = (0..jobs.len()).filter(|&j| result[j].is_none()).collect();
+            if active.is_empty() {
+                break;
+            }
+            let requests: Vec<(DVec2, [Limit; 2])> = active
+                .iter()
+                .flat_map(|&j| {
+                    let (q, h) = (p[j], step(p[j]));
+                    [q, q + DVec2::new(h, 0.0), q + DVec2::new(0.0, h)].map(|x| (x, [jobs[j].0, jobs[j].1]))
+                })
+                .collect();
+            let values = self.excess_pairs(r, &requests);
+            for (&j, v) in active.iter().zip(values.chunks(3)) {
+                let [[Some(a0), Some(b0)], [Some(ax), Some(bx)], [Some(ay), Some(by)]] = *v else {
+                    result[j] = Some(None);
+                    continue;
+                };
+                let (fp, h) = (DVec2::new(a0, b0), step(p[j]));
+                if fp.length() < CORNER_TOLERANCE_MM {
+                    result[j] = Some(Some(p[j]));
+                    continue;
+                }
+                let jx = (DVec2::new(ax, bx) - fp) / h;
+                let jy = (DVec2::new(ay, by) - fp) / h;
+                let det = jx.x * jy.y - jy.x * jx.y;
+                if det.abs() < 1e-15 {
+                    result[j] = Some(None);
+                    continue;
+                }
+                p[j] -= DVec2::new(jy.y * fp.x - jy.x * fp.y, -jx.y * fp.x + jx.x * fp.y) / det;
+            }
+        }
+        result.into_iter().map(Option::flatten).collect()
     }
 
     /// The disc of the sampling plane that holds every ray from film
@@ -134,40 +386,54 @@ impl<'a> Finder<'a> {
 
     /// The passing region at film radius `r`, continuing from `previous`.
     pub(super) fn region(&mut self, r: f64, previous: Option<&PupilRegion>) -> Option<PupilRegion> {
-        let seed = previous
-            .map(|p| p.center_mm)
-            .filter(|&c| self.clearance(r, DVec2::new(c, 0.0)).is_some_and(|g| g < 0.0));
-        let inside = match seed {
-            Some(c) => c,
+        let seed = previous.and_then(|p| {
+            let c = p.center_mm;
+            self.clearance(r, DVec2::new(c, 0.0))
+                .filter(|g| *g < 0.0)
+                .map(|g| (c, g))
+        });
+        let (inside, g_start) = match seed {
+            Some(found) => found,
             None => self.find_light(r)?,
         };
         let start = DVec2::new(inside, 0.0);
-        let g_start = self.clearance(r, start)?;
         let lo_hint = previous
             .map(|p| inside - (p.center_mm - p.scale_mm.x))
             .filter(|h| *h > 0.0);
         let hi_hint = previous
             .map(|p| p.center_mm + p.scale_mm.x - inside)
             .filter(|h| *h > 0.0);
-        let lo = inside - self.boundary(r, start, DVec2::NEG_X, lo_hint, g_start);
-        let hi = inside + self.boundary(r, start, DVec2::X, hi_hint, g_start);
+        // Along the axis both ways, and across from the same point: the
+        // frame's extents (across needs only be about the half-height, so
+        // it is measured from here, not from the centre, and the three
+        // searches run together).
+        let ends = self.boundaries(
+            r,
+            &[
+                Search::new(start, DVec2::NEG_X, lo_hint, g_start),
+                Search::new(start, DVec2::X, hi_hint, g_start),
+                Search::new(start, DVec2::Y, previous.map(|p| p.scale_mm.y), g_start),
+            ],
+        );
+        let (lo, hi, across) = (inside - ends[0].0, inside + ends[1].0, ends[2].0);
         let center = 0.5 * (lo + hi);
         let c = DVec2::new(center, 0.0);
         let g_center = self.clearance(r, c).filter(|g| *g < 0.0)?;
-        let across = self.boundary(r, c, DVec2::Y, previous.map(|p| p.scale_mm.y), g_center);
         let frame = Frame {
             c,
             scale: DVec2::new(0.5 * (hi - lo), across).max(DVec2::splat(1e-9)),
         };
         let grow = (1.0 + MARGIN) / (std::f64::consts::PI / DIRECTIONS as f64).cos();
+        let searches: Vec<FrameSearch> = (0..=DIRECTIONS / 2)
+            .map(|k| FrameSearch::new(&frame, direction(k), previous.map(|p| p.radii[k] / grow), g_center))
+            .collect();
+        let found = self.boundaries_in(r, &searches);
         let mut radii = [0.0; DIRECTIONS];
         let mut limits = [NO_LIMIT; DIRECTIONS];
-        for k in 0..=DIRECTIONS / 2 {
-            let hint = previous.map(|p| p.radii[k] / grow);
-            radii[k] = self.boundary_in(r, &frame, direction(k), hint, g_center);
-            // The search's last evaluation sat at the boundary.
-            limits[k] = self.last.map_or(NO_LIMIT, |(c, i)| (i, c.surface));
-            radii[(DIRECTIONS - k) % DIRECTIONS] = radii[k];
+        for (k, &(distance, limit)) in found.iter().enumerate() {
+            radii[k] = distance;
+            limits[k] = limit;
+            radii[(DIRECTIONS - k) % DIRECTIONS] = distance;
         }
         // Circumscribe: the true boundary bulges up to 1/cos(pi/K) beyond
         // the chord between two boundary points of a round region.
@@ -181,12 +447,16 @@ impl<'a> Finder<'a> {
         Some(PupilRegion::new(center, frame.scale, radii, mask))
     }
 
-    /// The boundary distance along `dir` of the stretched frame, in that
-    /// frame's units.
-    fn boundary_in(&mut self, r: f64, frame: &Frame, dir: DVec2, hint: Option<f64>, g0: f64) -> f64 {
-        let real = dir * frame.scale;
-        let len = real.length();
-        self.boundary(r, frame.c, real / len, hint.map(|h| h * len), g0) / len
+    /// Boundary distances along the stretched frame's directions, in that
+    /// frame's units, with the aperture setting each: the searches run in
+    /// lock step.
+    fn boundaries_in(&mut self, r: f64, searches: &[FrameSearch]) -> Vec<(f64, Limit)> {
+        let plain: Vec<Search> = searches.iter().map(|f| f.search).collect();
+        self.boundaries(r, &plain)
+            .into_iter()
+            .zip(searches)
+            .map(|((d, limit), f)| (d / f.length, limit))
+            .collect()
     }
 
     /// Where the limiting aperture changes between two neighbouring
@@ -194,6 +464,8 @@ impl<'a> Finder<'a> {
     /// it and push both vertices out until the chord passes it.
     fn cover_corners(&mut self, r: f64, frame: &Frame, radii: &mut [f64; DIRECTIONS], limits: &[Limit; DIRECTIONS]) {
         let grow = (1.0 + MARGIN) / (std::f64::consts::PI / DIRECTIONS as f64).cos();
+        let mut pairs = Vec::new();
+        let mut jobs = Vec::new();
         for k in 0..DIRECTIONS / 2 {
             let (a, b) = (limits[k], limits[k + 1]);
             if a == b || a == NO_LIMIT || b == NO_LIMIT {
@@ -201,17 +473,22 @@ impl<'a> Finder<'a> {
             }
             let pa = frame.to_plane(direction(k) * (radii[k] / grow));
             let pb = frame.to_plane(direction(k + 1) * (radii[k + 1] / grow));
-            let Some(corner) = self.corner(r, a, b, 0.5 * (pa + pb)) else {
-                continue;
-            };
-            push_out(radii, k, frame.to_frame(corner) * (1.0 + MARGIN));
+            pairs.push(k);
+            jobs.push((a, b, 0.5 * (pa + pb)));
+        }
+        let found = self.corners(r, &jobs);
+        for (k, corner) in pairs.into_iter().zip(found) {
+            if let Some(corner) = corner {
+                push_out(radii, k, frame.to_frame(corner) * (1.0 + MARGIN));
+            }
         }
     }
 
     /// Near corners and where the boundary turns fast (a cat's-eye tip),
     /// arcs can bulge past an edge even with both ends covered: check the
     /// boundary halfway between the two directions and push the pair out
-    /// until the edge holds it.
+    /// until the edge holds it. The checks are chosen from the radii as
+    /// they stand, then searched together.
     fn cover_midpoints(
         &mut self,
         r: f64,
@@ -222,6 +499,8 @@ impl<'a> Finder<'a> {
     ) {
         let near_corner =
             |k: usize| (k.saturating_sub(1)..=(k + 2).min(DIRECTIONS / 2)).any(|j| j > 0 && limits[j] != limits[j - 1]);
+        let mut pairs = Vec::new();
+        let mut searches = Vec::new();
         for k in 0..DIRECTIONS / 2 {
             let ratio = radii[k].max(radii[k + 1]) / radii[k].min(radii[k + 1]).max(1e-12);
             if !near_corner(k) && ratio < 1.1 {
@@ -232,8 +511,12 @@ impl<'a> Finder<'a> {
             // Where the edge crosses the mid direction: the hint.
             let edge = vb - va;
             let along = edge.perp_dot(va) / edge.perp_dot(mid);
-            let q = mid * (self.boundary_in(r, frame, mid, Some(along), g_center) * (1.0 + MARGIN));
-            push_out(radii, k, q);
+            pairs.push((k, mid));
+            searches.push(FrameSearch::new(frame, mid, Some(along), g_center));
+        }
+        let found = self.boundaries_in(r, &searches);
+        for ((k, mid), (distance, _)) in pairs.into_iter().zip(found) {
+            push_out(radii, k, mid * (distance * (1.0 + MARGIN)));
         }
     }
 
@@ -241,104 +524,145 @@ impl<'a> Finder<'a> {
     /// at any vertex or edge midpoint, pushed out by the margin.
     pub(super) fn light_outside(&mut self, r: f64, region: &PupilRegion) -> bool {
         let c = region.center();
-        (0..=DIRECTIONS / 2).any(|k| {
-            let (v, w) = (region.vertex(k), region.vertex(k + 1));
-            [v, 0.5 * (v + w)].into_iter().any(|p| {
-                let out = c + (p - c) * (1.0 + MARGIN);
-                self.clearance(r, out).is_some_and(|g| g < 0.0)
+        let points: Vec<DVec2> = (0..=DIRECTIONS / 2)
+            .flat_map(|k| {
+                let (v, w) = (region.vertex(k), region.vertex(k + 1));
+                [v, 0.5 * (v + w)]
             })
-        })
+            .map(|p| c + (p - c) * (1.0 + MARGIN))
+            .collect();
+        self.limiting_all(r, &points)
+            .iter()
+            .any(|g| g.is_some_and(|(c, _)| c.excess_mm < 0.0))
     }
 
-    /// A point on the radial axis where light passes, or None.
-    fn find_light(&mut self, r: f64) -> Option<f64> {
+    /// A point on the radial axis where light passes and its clearance,
+    /// or None.
+    fn find_light(&mut self, r: f64) -> Option<(f64, f64)> {
         let (center, w) = self.disc(r);
-        (0..SEARCH_POINTS)
-            .map(|i| center - w + 2.0 * w * i as f64 / (SEARCH_POINTS - 1) as f64)
-            .filter_map(|u| self.clearance(r, DVec2::new(u, 0.0)).map(|g| (u, g)))
+        let points: Vec<DVec2> = (0..SEARCH_POINTS)
+            .map(|i| DVec2::new(center - w + 2.0 * w * i as f64 / (SEARCH_POINTS - 1) as f64, 0.0))
+            .collect();
+        self.limiting_all(r, &points)
+            .into_iter()
+            .zip(&points)
+            .filter_map(|(g, p)| g.map(|(c, _)| (p.x, c.excess_mm)))
             .filter(|&(_, g)| g < 0.0)
             .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(u, _)| u)
     }
 
-    /// Distance from `from` along unit `dir` to the boundary. With a
-    /// `hint` (the last entry's answer) a few secant steps usually suffice;
-    /// otherwise, or when they stray, a safeguarded regula falsi (Illinois)
-    /// on the clearance, bracketed by the disc. `g0` is the clearance at
-    /// `from` (negative).
-    fn boundary(&mut self, r: f64, from: DVec2, dir: DVec2, hint: Option<f64>, g0: f64) -> f64 {
-        let reach = self.reach(r, from, dir);
-        if let Some(s) = hint
-            .filter(|h| *h > 0.0 && *h < reach)
-            .and_then(|h| self.secant(r, from, dir, h, reach))
-        {
-            return s;
+    /// [`Self::boundary`] for independent searches at once, with the
+    /// aperture that sets each boundary: secant steps from the hints in
+    /// lock step, each step's rays traced together; a search without a
+    /// hint, or whose steps stray, falls back to the scalar search.
+    fn boundaries(&mut self, r: f64, searches: &[Search]) -> Vec<(f64, Limit)> {
+        let reach: Vec<f64> = searches.iter().map(|s| self.reach(r, s.from, s.dir)).collect();
+        let mut state: Vec<Secant> = searches
+            .iter()
+            .zip(&reach)
+            .map(|(s, &reach)| match s.hint.filter(|h| *h > 0.0 && *h < reach) {
+                Some(h) => Secant::Start(h),
+                None => Secant::Failed,
+            })
+            .collect();
+        // The two starting points of every hinted search.
+        let starts: Vec<(usize, f64)> = state
+            .iter()
+            .enumerate()
+            .filter_map(|(i, st)| match st {
+                Secant::Start(h) => Some((i, *h)),
+                _ => None,
+            })
+            .flat_map(|(i, h)| [(i, h), (i, h * 1.01)])
+            .collect();
+        let points: Vec<DVec2> = starts.iter().map(|&(i, s)| searches[i].at(s)).collect();
+        let values = self.limiting_all(r, &points);
+        for (pair, value) in starts.chunks(2).zip(values.chunks(2)) {
+            let i = pair[0].0;
+            state[i] = match (value[0], value[1]) {
+                (Some(a), Some(b)) => Secant::Step {
+                    s0: pair[0].1,
+                    g0: a.0.excess_mm,
+                    s1: pair[1].1,
+                    g1: b.0.excess_mm,
+                    last: limit_of(b),
+                },
+                _ => Secant::Failed,
+            };
         }
-        self.illinois(r, from, dir, (0.0, g0.min(-1e-12)), reach)
-    }
-
-    /// Secant iteration from `h`; None when it leaves (0, reach), meets a
-    /// ray that misses, or does not settle.
-    fn secant(&mut self, r: f64, from: DVec2, dir: DVec2, h: f64, reach: f64) -> Option<f64> {
-        let (mut s0, mut s1) = (h, h * 1.01);
-        let mut g0 = self.clearance(r, from + dir * s0)?;
-        let mut g1 = self.clearance(r, from + dir * s1)?;
-        for _ in 0..8 {
-            if g1 == g0 {
-                return None;
+        for _ in 0..SECANT_STEPS {
+            let mut pending = Vec::new();
+            for (i, st) in state.iter_mut().enumerate() {
+                if let Secant::Step { s0, g0, s1, g1, last } = *st {
+                    *st = match secant_next((s0, g0), (s1, g1), reach[i]) {
+                        Next::Failed => Secant::Failed,
+                        Next::Done(s) => Secant::Done(s, last),
+                        Next::Eval(s2) => {
+                            pending.push((i, s2));
+                            *st
+                        }
+                    };
+                }
             }
-            let s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
-            if !(s2 > 0.0 && s2 < reach) {
-                return None;
-            }
-            if (s2 - s1).abs() < BOUNDARY_TOLERANCE_MM {
-                return Some(s2 + BOUNDARY_TOLERANCE_MM);
-            }
-            (s0, g0) = (s1, g1);
-            s1 = s2;
-            g1 = self.clearance(r, from + dir * s1)?;
-        }
-        None
-    }
-
-    /// Illinois regula falsi on [a, reach] with g(a) = fa < 0.
-    fn illinois(&mut self, r: f64, from: DVec2, dir: DVec2, (mut a, mut fa): (f64, f64), reach: f64) -> f64 {
-        let mut b = reach;
-        let mut fb = match self.clearance(r, from + dir * b) {
-            Some(v) if v < 0.0 => return reach, // no boundary within reach: clamp
-            other => other.unwrap_or(f64::NAN),
-        };
-        let mut side = 0;
-        for _ in 0..60 {
-            if b - a < BOUNDARY_TOLERANCE_MM {
+            if pending.is_empty() {
                 break;
             }
-            let mut s = if fb.is_finite() && fb > fa {
-                (a * fb - b * fa) / (fb - fa)
-            } else {
-                0.5 * (a + b)
-            };
-            if !(s > a && s < b) {
-                s = 0.5 * (a + b);
-            }
-            match self.clearance(r, from + dir * s) {
-                Some(v) if v < 0.0 => {
-                    (a, fa) = (s, v);
-                    if side == -1 {
-                        fb *= 0.5;
-                    }
-                    side = -1;
-                }
-                other => {
-                    (b, fb) = (s, other.unwrap_or(f64::NAN));
-                    if side == 1 {
-                        fa *= 0.5;
-                    }
-                    side = 1;
-                }
+            let points: Vec<DVec2> = pending.iter().map(|&(i, s)| searches[i].at(s)).collect();
+            let values = self.limiting_all(r, &points);
+            for (&(i, s2), value) in pending.iter().zip(values) {
+                state[i] = match (state[i], value) {
+                    (Secant::Step { s1, g1, .. }, Some(v)) => Secant::Step {
+                        s0: s1,
+                        g0: g1,
+                        s1: s2,
+                        g1: v.0.excess_mm,
+                        last: limit_of(v),
+                    },
+                    _ => Secant::Failed,
+                };
             }
         }
-        b
+        let fallback: Vec<usize> = (0..state.len())
+            .filter(|&i| !matches!(state[i], Secant::Done(..)))
+            .collect();
+        let jobs: Vec<(Search, f64)> = fallback.iter().map(|&i| (searches[i], reach[i])).collect();
+        let rest = self.illinois_all(r, &jobs);
+        let mut found: Vec<(f64, Limit)> = state
+            .iter()
+            .map(|st| match *st {
+                Secant::Done(d, limit) => (d, limit),
+                _ => (f64::NAN, NO_LIMIT),
+            })
+            .collect();
+        for (i, answer) in fallback.into_iter().zip(rest) {
+            found[i] = answer;
+        }
+        found
+    }
+
+    /// Safeguarded regula falsi (Illinois) on the clearance for each
+    /// search, bracketed by the disc, in lock step: the searches without a
+    /// usable hint.
+    fn illinois_all(&mut self, r: f64, searches: &[(Search, f64)]) -> Vec<(f64, Limit)> {
+        let mut state: Vec<Illinois> = searches.iter().map(|&(s, reach)| Illinois::new(s.g0, reach)).collect();
+        let mut limits = vec![NO_LIMIT; searches.len()];
+        loop {
+            let pending: Vec<(usize, f64)> = state
+                .iter()
+                .enumerate()
+                .filter_map(|(i, st)| st.next().map(|x| (i, x)))
+                .collect();
+            if pending.is_empty() {
+                break;
+            }
+            let points: Vec<DVec2> = pending.iter().map(|&(i, x)| searches[i].0.at(x)).collect();
+            let values = self.limiting_all(r, &points);
+            for (&(i, x), v) in pending.iter().zip(values) {
+                limits[i] = v.map_or(NO_LIMIT, limit_of);
+                state[i].update(x, v.map(|(c, _)| c.excess_mm));
+            }
+        }
+        state.iter().map(Illinois::answer).zip(limits).collect()
     }
 
     /// The largest radius in (`r_in`, `r_out`) with light, to 0.1 % of the

@@ -107,7 +107,7 @@ impl ExitPupil {
         let mut regions: Vec<Option<PupilRegion>> = Vec::with_capacity(segments + 2);
         for i in 0..=segments {
             let r = max_film_radius_mm * i as f64 / segments as f64;
-            let region = finder.region(r, regions.last().and_then(Option::as_ref));
+            let region = finder.region(r, predict(&film_radii_mm, &regions, r).as_ref());
             if region.is_none()
                 && let (Some(&last_r), Some(Some(last))) = (film_radii_mm.last(), regions.last())
             {
@@ -276,6 +276,17 @@ impl ExitPupil {
     }
 }
 
+/// The region expected at film radius `r` from the last two entries
+/// (extrapolated along their trend), else the last one: the hint every
+/// root search of the next entry starts from.
+fn predict(radii: &[f64], regions: &[Option<PupilRegion>], r: f64) -> Option<PupilRegion> {
+    match (radii, regions) {
+        ([.., r0, r1], [.., Some(a), Some(b)]) if r1 > r0 => Some(a.lerp(b, (r - r0) / (r1 - r0))),
+        (_, [.., Some(b)]) => Some(b.clone()),
+        _ => None,
+    }
+}
+
 /// Where a film radius falls among the table's entries.
 enum Bracket<'a> {
     /// On one entry.
@@ -304,8 +315,9 @@ fn refine(finder: &mut Finder<'_>, radii: &mut Vec<f64>, regions: &mut Vec<Optio
         {
             let fast = (a.area_mm2 - b.area_mm2).abs() > REFINE_AREA_CHANGE * a.area_mm2.max(b.area_mm2);
             let mid = 0.5 * (radii[i] + radii[i + 1]);
-            if fast || (a.limits != b.limits && finder.light_outside(mid, &a.lerp(b, 0.5))) {
-                let region = finder.region(mid, Some(a));
+            let between = a.lerp(b, 0.5);
+            if fast || (a.limits != b.limits && finder.light_outside(mid, &between)) {
+                let region = finder.region(mid, Some(&between));
                 radii.insert(i + 1, mid);
                 regions.insert(i + 1, region);
                 continue; // look at the first half again
