@@ -2,6 +2,7 @@
 //! illumination, image quality, ghosts and the traced rays of the cross-section, computed off the
 //! UI thread for the newest document revision only.
 
+use crate::optics::analysis::fields::{FIELD_FRACTIONS, full_field_rad};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -9,9 +10,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use glam::DVec2;
 
 use crate::optics::analysis::fan::{FanAxis, FanSpec, RayFan, ray_fan};
-use crate::optics::analysis::{
-    Analyzer, chief_of, distortion_curve, max_field_rad, object_point, spot_diagram_of, widest_unvignetted_field_rad,
-};
+use crate::optics::analysis::{Analyzer, chief_of, distortion_curve, object_point, spot_diagram_of};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::dof::{
     AngleOfView, Breathing, DepthOfField, DofLens, angle_of_view, default_coc_mm, depth_of_field, focus_breathing,
@@ -181,8 +180,8 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
     let image_z_mm = film_z_mm;
     // The full field reaches the film's corner, or the edge of the lens's
     // coverage when that is nearer (a circular fisheye).
-    let half = widest_unvignetted_field_rad(an, max_field_rad(an, lens.film.half_diagonal_mm()), object);
-    let fields = [0.0, 0.7 * half, half];
+    let half = full_field_rad(an, lens.film.half_diagonal_mm(), object);
+    let fields = FIELD_FRACTIONS.map(|f| f * half);
     // The design wavelength's chief ray is every colour's reference; where
     // it fails each fan falls back to its own chief ray.
     let primary: Vec<Option<f64>> = fields

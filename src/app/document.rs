@@ -4,37 +4,22 @@
 use crate::optics::validate::validate;
 use crate::optics::{Lens, LensError};
 
-/// Which scene the viewport renders.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SceneChoice {
-    /// The default lens-test scene.
-    Default,
-    /// The uniform white flat field.
-    FlatField,
-    /// A photo (PNG, JPEG or EXR) on a backdrop this far away, m.
-    Backdrop {
-        /// The image file.
-        path: std::sync::Arc<std::path::Path>,
-        /// Its distance in front of the lens, m.
-        distance_m: f64,
-    },
-}
+use crate::render::film::Exposure;
+pub use crate::render::shot::{SceneChoice, SplitView};
+use crate::render::shot::{Shot, ShotSettings, lens_focus_distance_m};
 
-/// The viewport split between two lens models: the picture's right part
-/// (right of `divider`, a fraction of its width from the left) through
-/// `right`, the rest through the view's model, with the same samples.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SplitView {
-    /// The model of the right part.
-    pub right: crate::render::camera::LensModel,
-    /// Where the divider sits, 0 (left edge) to 1 (right edge).
-    pub divider: f64,
-}
+/// Width of the viewer's CPU preview, pixels (a GPU renders at the
+/// viewport's size).
+pub const PREVIEW_WIDTH_PX: usize = 360;
 
-/// Camera and render settings the user edits beside the lens.
+/// Camera and render settings the user edits beside the lens: the
+/// editable form of a shot's [`ShotSettings`] (focus as a number, infinity
+/// included; exposure as an optional EV; the preview's width), converted
+/// both ways here and nowhere else, plus the viewer's own analysis
+/// settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewSettings {
-    /// Focus distance, object plane to film, m.
+    /// Focus distance, object plane to film, m (infinite: infinity).
     pub focus_m: f64,
     /// Working f-number; None is the lens file's f-stop, else wide open
     /// (as `render` and `CameraSettings` read it).
@@ -62,26 +47,62 @@ pub struct ViewSettings {
 
 impl Default for ViewSettings {
     fn default() -> Self {
-        Self {
-            focus_m: 2.0,
-            f_stop: None,
-            dispersion: true,
-            sampler: crate::render::sampling::SamplerKind::Sobol,
-            lens_model: crate::render::camera::LensModel::Exact,
-            split: None,
-            pupil_importance: false,
-            exposure_ev: None,
-            scene: SceneChoice::Default,
-            render_width: 360,
-            coc_mm: None,
-        }
+        Self::from_shot(&ShotSettings::default())
     }
 }
 
-/// The focus distance a lens file names, if it is a usable one (finite
-/// and positive): the shot starts there, in the viewer as in `render`.
-fn lens_focus_m(lens: &Lens) -> Option<f64> {
-    lens.focus_distance_m.filter(|d| d.is_finite() && *d > 0.0)
+impl ViewSettings {
+    /// The view of a new document around `lens`: the shot defaults
+    /// ([`ShotSettings::for_lens`]: the lens file's focus, else 2 m).
+    #[must_use]
+    pub fn for_lens(lens: &Lens) -> Self {
+        Self::from_shot(&ShotSettings::for_lens(lens))
+    }
+
+    /// The view of shot settings `s`, the preview [`PREVIEW_WIDTH_PX`]
+    /// wide (the shot's own width is what `render` writes).
+    #[must_use]
+    pub fn from_shot(s: &ShotSettings) -> Self {
+        Self {
+            focus_m: s.focus_distance_m.unwrap_or(f64::INFINITY),
+            f_stop: s.f_stop,
+            dispersion: s.dispersion,
+            sampler: s.sampler,
+            lens_model: s.lens_model,
+            split: s.split,
+            pupil_importance: s.pupil_importance,
+            exposure_ev: match s.exposure {
+                Exposure::Auto => None,
+                Exposure::Manual { ev } => Some(ev),
+            },
+            scene: s.scene.clone(),
+            render_width: PREVIEW_WIDTH_PX,
+            coc_mm: None,
+        }
+    }
+
+    /// The shot this view renders of `lens`: `render_width` wide, with the
+    /// lens's film and the default seed (the viewer edits the film on the
+    /// lens itself).
+    #[must_use]
+    pub fn shot(&self, lens: &Lens) -> Shot {
+        let mut shot = Shot::new(lens.clone());
+        let s = &mut shot.settings;
+        s.focus_distance_m = self.focus_m.is_finite().then_some(self.focus_m);
+        s.f_stop = self.f_stop;
+        s.scene = self.scene.clone();
+        s.exposure = match self.exposure_ev {
+            Some(ev) => Exposure::Manual { ev },
+            None => Exposure::Auto,
+        };
+        s.dispersion = self.dispersion;
+        s.sampler = self.sampler;
+        s.lens_model = self.lens_model;
+        s.split = self.split;
+        s.pupil_importance = self.pupil_importance;
+        s.width_px = self.render_width;
+        shot
+    }
 }
 
 /// One state of the document.
@@ -112,10 +133,7 @@ impl Document {
     /// A document around a valid lens.
     #[must_use]
     pub fn new(lens: Lens) -> Self {
-        let mut view = ViewSettings::default();
-        if let Some(d) = lens_focus_m(&lens) {
-            view.focus_m = d;
-        }
+        let view = ViewSettings::for_lens(&lens);
         let current = State { lens, view };
         Self {
             saved: current.clone(),
@@ -200,7 +218,7 @@ impl Document {
     /// previous document (where a save would write its lens over the new
     /// file).
     pub fn load(&mut self, lens: Lens) {
-        if let Some(d) = lens_focus_m(&lens) {
+        if let Some(d) = lens_focus_distance_m(&lens) {
             self.current.view.focus_m = d;
         }
         self.current.lens = lens;

@@ -143,16 +143,11 @@ impl LensbenchApp {
             && let Some(path) = files::image_dialog()
         {
             let mut next = self.doc.state().view.clone();
-            // On the focused object plane (in front of the lens), where
-            // `render --backdrop` puts it; the focus distance itself, from
-            // the film, until the analysis knows that plane.
-            let plane_m = self
-                .analysis()
-                .and_then(|a| a.focus.object_distance_mm)
-                .map_or(next.focus_m, |d| d * 1e-3);
+            // On the focused object plane, where `render --backdrop` puts
+            // it, until the user moves it.
             next.scene = document::SceneChoice::Backdrop {
                 path: path.into(),
-                distance_m: plane_m,
+                distance_m: None,
             };
             self.doc.edit_view(next);
         }

@@ -12,9 +12,8 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::io::image_io::load_texture;
 use crate::optics::Lens;
-use crate::render::camera::{CameraSettings, LensCamera};
+use crate::render::camera::LensCamera;
 use crate::render::film::{Exposure, LinearImage, srgb_encode, tone_map};
 use crate::render::gpu::display::GpuDisplay;
 use crate::render::gpu::scene_data::GpuScene;
@@ -22,11 +21,10 @@ use crate::render::gpu::{GpuContext, GpuError, GpuRenderer};
 use crate::render::pick::DepthPicker;
 use crate::render::renderer::{RenderSettings, Renderer};
 use crate::render::scene::Scene;
-use crate::render::scenes::{backdrop, default_scene, flat_field};
-use crate::render::texture::ImageTexture;
 
-use super::document::{SceneChoice, ViewSettings};
+use super::document::ViewSettings;
 use super::faults::{FaultInjector, caught};
+use crate::io::shot::{TextureCache, scene_of};
 
 /// The longest a render waits for the analysis's quick answer.
 pub const GATE_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
@@ -155,7 +153,7 @@ impl RenderWorker {
                     gpu,
                     notice: None,
                     pool: render_pool(),
-                    textures: None,
+                    textures: TextureCache::default(),
                     next_texture: 1,
                     last_scene: None,
                     faults: injected,
@@ -214,10 +212,6 @@ impl RenderWorker {
         Ok((image, frame.spp))
     }
 }
-
-/// The decoded backdrop photo, kept while the path stays the same (edits
-/// of the lens should not decode it again).
-type TextureCache = Option<(Arc<std::path::Path>, Arc<ImageTexture>)>;
 
 /// The render's own thread pool, one thread a core, each at a lower
 /// scheduling priority (nice 10 on Linux): the render takes whatever CPU
@@ -485,8 +479,7 @@ impl Worker {
                 Err(e) => self.give_up_gpu(&e),
             }
         }
-        let mut render = RenderSettings::for_film(request.view.render_width.max(16), &camera);
-        apply_view(&mut render, &request.view);
+        let render = render_settings(request, &camera, request.view.render_width.max(16), None);
         Ok((Engine::Cpu(Box::new(Renderer::new(camera, scene, render))), picker))
     }
 
@@ -497,15 +490,15 @@ impl Worker {
         camera: &LensCamera,
         scene: &Scene,
     ) -> Result<Engine, GpuError> {
-        let mut render = match request.size_px {
-            Some([w, h]) => {
-                let mut s = RenderSettings::for_film(w.clamp(16, MAX_VIEWPORT_PX), camera);
-                s.height = h.clamp(1, MAX_VIEWPORT_PX);
-                s
-            }
-            None => RenderSettings::for_film(request.view.render_width.max(16), camera),
+        let render = match request.size_px {
+            Some([w, h]) => render_settings(
+                request,
+                camera,
+                w.clamp(16, MAX_VIEWPORT_PX),
+                Some(h.clamp(1, MAX_VIEWPORT_PX)),
+            ),
+            None => render_settings(request, camera, request.view.render_width.max(16), None),
         };
-        apply_view(&mut render, &request.view);
         // The photo's texels stay on the GPU from one request to the next.
         let previous = self.last_scene.take();
         let scene = Arc::new(GpuScene::reusing(ctx, scene, previous.as_deref())?);
@@ -569,66 +562,39 @@ impl Worker {
     }
 }
 
-/// The camera and scene of a request (the backdrop photo decoded once per
-/// path).
+/// The camera and scene of a request, through its shot as `render` builds
+/// them (the backdrop photo decoded once per path).
 fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Result<(LensCamera, Scene), String> {
-    let view = &request.view;
-    let settings = CameraSettings {
-        focus_distance_m: Some(view.focus_m),
-        f_stop: view.f_stop,
-        ..CameraSettings::default()
-    };
-    // The picture's fraction u lies at film x = (0.5 - u) w (mirrored).
-    let film_width_mm = request.lens.film.width_mm;
-    let modelled = CameraSettings {
-        model: view.lens_model,
-        split: view.split.map(|s| crate::render::camera::ModelSplit {
-            right: s.right,
-            divider_film_x_mm: (0.5 - s.divider) * film_width_mm,
-        }),
-        pupil_importance: view.pupil_importance,
-        ..settings
-    };
-    let camera = LensCamera::new(&request.lens, &modelled).map_err(|e| e.to_string())?;
-    // Framing reads the focus, film and focal length only, which no lens
-    // model changes: the camera frames its own scene whatever its model.
-    let framing = match &request.scene_lens {
-        Some(lens) => LensCamera::new(lens, &settings).map_err(|e| format!("the scene's lens: {e}"))?,
-        None => camera.clone(),
-    };
-    let scene = match &view.scene {
-        SceneChoice::Default => default_scene(&framing),
-        SceneChoice::FlatField => flat_field(),
-        SceneChoice::Backdrop { path, distance_m } => {
-            let image = match textures {
-                Some((cached, image)) if cached == path => Arc::clone(image),
-                _ => {
-                    let image = Arc::new(load_texture(path).map_err(|e| e.to_string())?);
-                    *textures = Some((Arc::clone(path), Arc::clone(&image)));
-                    image
-                }
-            };
-            backdrop(&framing, image, *distance_m)
-        }
-    };
+    let shot = request.view.shot(&request.lens);
+    let camera = shot.camera().map_err(|e| e.to_string())?;
+    let framing = shot
+        .framing_camera(&camera, request.scene_lens.as_ref())
+        .map_err(|e| format!("the scene's lens: {e}"))?;
+    let scene = scene_of(&shot, &framing, textures).map_err(|e| e.to_string())?;
     Ok((camera, scene))
 }
 
-/// The view's sampling choices in `render`: dispersion and the sampler
-/// (stratified in blocks of 4 x 4, since a progressive render has no
-/// final spp to stratify for).
-fn apply_view(render: &mut RenderSettings, view: &super::document::ViewSettings) {
-    render.dispersion = view.dispersion;
-    render.sampler = view.sampler;
-    render.strata = 4;
+/// The render settings of a request's shot at `width` pixels (a GPU's
+/// viewport height, where given, replaces the film's): stratified points
+/// in blocks of 4 x 4, since a progressive render has no final spp to
+/// stratify for.
+fn render_settings(
+    request: &RenderRequest,
+    camera: &LensCamera,
+    width: usize,
+    height: Option<usize>,
+) -> RenderSettings {
+    let mut shot = request.view.shot(&request.lens);
+    shot.settings.width_px = width;
+    shot.settings.height_px = height;
+    shot.render_settings(camera, 4)
 }
 
 /// The CPU renderer of a request (tests).
 #[cfg(test)]
 fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Renderer, String> {
     let (camera, scene) = camera_and_scene(request, textures)?;
-    let mut render = RenderSettings::for_film(request.view.render_width.max(16), &camera);
-    apply_view(&mut render, &request.view);
+    let render = render_settings(request, &camera, request.view.render_width.max(16), None);
     Ok(Renderer::new(camera, scene, render))
 }
 
@@ -738,7 +704,7 @@ mod tests {
 
     #[test]
     fn a_cancelled_pass_adds_nothing() {
-        let mut renderer = setup(&request(1, 32), &mut None).unwrap();
+        let mut renderer = setup(&request(1, 32), &mut TextureCache::default()).unwrap();
         assert!(!renderer.render_pass_unless(1, &|| true));
         assert_eq!(renderer.samples_per_pixel(), 0);
         assert!(renderer.render_pass_unless(1, &|| false));

@@ -432,7 +432,7 @@ fn scene_controls(ui: &mut Ui, next: &mut ViewSettings) -> bool {
     let current = match &next.scene {
         SceneChoice::Default => "default".to_owned(),
         SceneChoice::FlatField => "flat field".to_owned(),
-        SceneChoice::Backdrop { path, .. } => path
+        SceneChoice::File(path) | SceneChoice::Backdrop { path, .. } => path
             .file_name()
             .map_or_else(|| "photo".to_owned(), |n| n.to_string_lossy().into_owned()),
     };
@@ -443,10 +443,22 @@ fn scene_controls(ui: &mut Ui, next: &mut ViewSettings) -> bool {
             ui.selectable_value(&mut next.scene, SceneChoice::FlatField, "flat field");
             pick = ui.button("backdrop photo…").clicked();
         });
+    let focus_m = next.focus_m;
     if let SceneChoice::Backdrop { distance_m, .. } = &mut next.scene {
-        let label = ui.label("at (m)");
-        ui.add(egui::DragValue::new(distance_m).range(0.1..=1000.0).speed(0.02))
-            .labelled_by(label.id);
+        let mut on_focus = distance_m.is_none();
+        if ui
+            .checkbox(&mut on_focus, "on the focus plane")
+            .on_hover_text("the backdrop sits on the focused object plane and follows the focus")
+            .changed()
+        {
+            *distance_m = (!on_focus).then_some(if focus_m.is_finite() { focus_m } else { 10.0 });
+        }
+        if let Some(d) = distance_m {
+            let label = ui.label("at (m from the film)");
+            ui.add(egui::DragValue::new(d).range(0.1..=1000.0).speed(0.02))
+                .labelled_by(label.id)
+                .on_hover_text("object plane to film, like the focus distance");
+        }
     }
     pick
 }

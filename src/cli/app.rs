@@ -12,18 +12,19 @@ use super::resolve_lens;
 pub struct AppArgs {
     /// A lens file or shipped lens id (default: the default lens).
     pub lens: Option<String>,
-    /// Working f-number (default: wide open).
+    /// Working f-number (default: the lens file's, else wide open).
     #[arg(long)]
     pub f_stop: Option<f64>,
-    /// Focus distance, object plane to film, m (default 2).
+    /// Focus distance, object plane to film, m (default: the lens file's,
+    /// else 2 m, as `render`).
     #[arg(long)]
     pub focus_m: Option<f64>,
     /// Start on a photo (PNG, JPEG or EXR) on a backdrop instead of the
     /// default scene.
     #[arg(long, value_name = "IMAGE")]
     pub backdrop: Option<std::path::PathBuf>,
-    /// The backdrop's distance in front of the lens's first vertex, m
-    /// (default: the focused object plane's, as `render`).
+    /// The backdrop's distance, object plane to film like --focus-m, m
+    /// (default: on the focused object plane, as `render`).
     #[arg(long)]
     pub backdrop_distance_m: Option<f64>,
     /// Start on the flat field (relative illumination) instead.
@@ -48,28 +49,25 @@ pub struct AppArgs {
 #[cfg(feature = "app")]
 pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
     let (_, lens) = resolve_lens(args.lens.as_deref())?;
-    let mut view = lensbench::app::document::ViewSettings {
-        f_stop: args.f_stop,
-        ..Default::default()
-    };
-    // The lens file's focus, else 2 m: the rule `render` follows.
-    view.focus_m = args.focus_m.or(lens.focus_distance_m).unwrap_or(view.focus_m);
-    view.lens_model = args.lens_model.unwrap_or_default();
+    // The shot defaults for this lens (its file's focus, else 2 m), as
+    // `render` starts from.
+    let mut view = lensbench::app::document::ViewSettings::for_lens(&lens);
+    view.f_stop = args.f_stop;
+    if let Some(d) = args.focus_m {
+        view.focus_m = d;
+    }
+    view.lens_model = args.lens_model.unwrap_or(view.lens_model);
     view.split = args
         .split_with
         .map(|right| lensbench::app::document::SplitView { right, divider: 0.5 });
     if let Some(photo) = &args.backdrop {
         anyhow::ensure!(photo.exists(), "--backdrop {}: no such file", photo.display());
+        if let Some(d) = args.backdrop_distance_m {
+            anyhow::ensure!(d > 0.0, "--backdrop-distance-m must be positive (got {d})");
+        }
         view.scene = lensbench::app::document::SceneChoice::Backdrop {
             path: photo.as_path().into(),
-            distance_m: match args.backdrop_distance_m {
-                Some(d) => d,
-                // On the focused object plane, as `render --backdrop`.
-                None => lensbench::optics::focus::focus(&lens, Some(view.focus_m), lens.design_wavelength_um)
-                    .ok()
-                    .and_then(|f| f.object_distance_mm)
-                    .map_or(view.focus_m, |d| d * 1e-3),
-            },
+            distance_m: args.backdrop_distance_m,
         };
     } else if args.flat_field {
         view.scene = lensbench::app::document::SceneChoice::FlatField;
@@ -92,8 +90,9 @@ pub fn run_default(glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         glass_catalogs,
         ..Default::default()
     };
-    lensbench::app::run_with(lensbench::io::library::default_lens(), Default::default(), options)
-        .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
+    let lens = lensbench::io::library::default_lens();
+    let view = lensbench::app::document::ViewSettings::for_lens(&lens);
+    lensbench::app::run_with(lens, view, options).map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
 }
 
 /// Without the viewer: say how to get it.

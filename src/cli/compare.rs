@@ -9,14 +9,14 @@
 
 use anyhow::Context;
 use lensbench::io::image_io::write_frame;
+use lensbench::io::shot::{TextureCache, scene_of};
 use lensbench::optics::analysis::Analyzer;
 use lensbench::optics::dof::{angle_of_view, crop_to_angle};
 use lensbench::optics::{FilmSize, Lens};
-use lensbench::render::film::Exposure;
 use lensbench::render::limits;
-use lensbench::render::renderer::RenderSettings;
+use lensbench::render::sampling::strata_side;
 
-use super::render::{Job, RenderArgs, available_memory_bytes, camera_for, progress_bar, render_on, scene_for};
+use super::render::{Job, RenderArgs, available_memory_bytes, progress_bar, render_on};
 use super::resolve_lens;
 
 /// Renders A (`lens`, from `source`) and the `--compare` lens side by side.
@@ -25,19 +25,24 @@ pub fn render(args: &RenderArgs, source: &str, lens: &Lens) -> anyhow::Result<()
     let (source_b, mut lens_b) = resolve_lens(Some(other))?;
     // One film format for both: A's.
     lens_b.film = lens.film;
-    limits::check_side("width of the two halves", 2 * args.width)?;
+    let mut shot_a = args.shot(lens.clone())?;
+    limits::check_side("width of the two halves", 2 * shot_a.settings.width_px)?;
     let (film_a, film_b) = if args.match_fov {
         matched_films(lens, &lens_b)?
     } else {
         (lens.film, lens.film)
     };
-    let camera_a = camera_for(args, source, lens, Some(film_a))?;
-    let camera_b = camera_for(args, &source_b, &lens_b, Some(film_b))?;
-    let scene = scene_for(args, &camera_a)?;
-    let mut render = RenderSettings::for_film(args.width, &camera_a);
-    render.height = args.height.unwrap_or(render.height);
+    // B: the same shot but the lens (and its film, when cropped); A's focus
+    // distance even where B's lens file names another.
+    shot_a.settings.film = Some(film_a);
+    let mut shot_b = shot_a.clone();
+    shot_b.lens = lens_b.clone();
+    shot_b.settings.film = Some(film_b);
+    let camera_a = shot_a.camera().map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    let camera_b = shot_b.camera().map_err(|e| anyhow::anyhow!("{source_b}: {e}"))?;
+    let scene = scene_of(&shot_a, &camera_a, &mut TextureCache::default())?;
+    let render = shot_a.render_settings(&camera_a, strata_side(args.spp));
     limits::check(2 * render.width, render.height, args.spp, available_memory_bytes())?;
-    args.apply_sampling(&mut render, args.spp);
     let mut halves = Vec::new();
     for (camera, name) in [(&camera_a, source), (&camera_b, source_b.as_str())] {
         let bar = progress_bar(args.spp);
@@ -58,11 +63,7 @@ pub fn render(args: &RenderArgs, source: &str, lens: &Lens) -> anyhow::Result<()
         );
         halves.push(done.image);
     }
-    let exposure = match args.exposure_ev {
-        Some(ev) => Exposure::Manual { ev },
-        None => Exposure::Auto,
-    }
-    .scale(&halves[0]);
+    let exposure = shot_a.settings.exposure.scale(&halves[0]);
     let both = halves[0]
         .beside(&halves[1])
         .context("the two halves came out at different heights")?;

@@ -72,7 +72,9 @@ impl From<ModelAccuracy> for Row {
 pub fn run(args: &LensModelArgs) -> anyhow::Result<()> {
     let (source, lens) = resolve_lens(args.lens.as_deref())?;
     let settings = CameraSettings {
-        focus_distance_m: args.focus_m.or(lens.focus_distance_m).or(Some(2.0)),
+        focus_distance_m: args
+            .focus_m
+            .or(lensbench::render::shot::ShotSettings::for_lens(&lens).focus_distance_m),
         f_stop: args.f_stop,
         ..CameraSettings::default()
     };

@@ -8,10 +8,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use lensbench::io::image_io::{FrameFormat, load_texture, write_frame};
-use lensbench::io::part::{PART_FORMAT, PartInfo, Shot, fingerprint, scene_fingerprint, write_part};
-use lensbench::io::scene_ron::load_scene;
-use lensbench::render::camera::{CameraSettings, LensCamera, LensModel};
+use lensbench::io::image_io::{FrameFormat, write_frame};
+use lensbench::io::part::{PART_FORMAT, PartInfo, PartShot, fingerprint, scene_fingerprint, write_part};
+use lensbench::io::shot::{TextureCache, scene_of};
+use lensbench::optics::Lens;
+use lensbench::render::camera::{LensCamera, LensModel};
 use lensbench::render::film::{Exposure, LinearImage};
 use lensbench::render::gpu::renderer::{FrameTimings, render_frame};
 use lensbench::render::gpu::{DeviceChoice, GpuContext, GpuError};
@@ -19,7 +20,7 @@ use lensbench::render::limits;
 use lensbench::render::renderer::{RenderSettings, Renderer};
 use lensbench::render::sampling::{SamplerKind, strata_side};
 use lensbench::render::scene::Scene;
-use lensbench::render::scenes::{backdrop, default_scene, flat_field};
+use lensbench::render::shot::{SceneChoice, Shot};
 
 use super::resolve_lens;
 
@@ -35,13 +36,13 @@ pub struct RenderArgs {
     /// A photo (PNG, JPEG or EXR) to put on a backdrop instead of a scene.
     #[arg(long)]
     pub backdrop: Option<PathBuf>,
-    /// Backdrop distance in front of the lens's first vertex, metres
-    /// (default: the focused object plane's, so it is sharp).
+    /// Backdrop distance, object plane to film like --focus-m, metres
+    /// (default: the focused object plane, so it is sharp).
     #[arg(long)]
     pub backdrop_distance_m: Option<f64>,
-    /// Image width, pixels.
-    #[arg(long, default_value_t = 960)]
-    pub width: usize,
+    /// Image width, pixels (default: 960).
+    #[arg(long)]
+    pub width: Option<usize>,
     /// Image height, pixels (default: from the film's aspect ratio).
     #[arg(long)]
     pub height: Option<usize>,
@@ -53,16 +54,16 @@ pub struct RenderArgs {
     /// replaces --spp.
     #[arg(long, value_name = "A..B", value_parser = parse_sample_range, conflicts_with = "spp")]
     pub samples: Option<(u32, u32)>,
-    /// Focus distance, object plane to film, metres (default: the lens
-    /// file's, else 2 m).
+    /// Focus distance, object plane to film, metres; `inf` for infinity
+    /// (default: the lens file's, else 2 m).
     #[arg(long)]
     pub focus_m: Option<f64>,
     /// Working f-number (default: the lens file's, else wide open).
     #[arg(long)]
     pub f_stop: Option<f64>,
-    /// Seed of every sample.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u32,
+    /// Seed of every sample (default: 1).
+    #[arg(long)]
+    pub seed: Option<u32>,
     /// Trace one wavelength through the lens (no chromatic aberration).
     #[arg(long)]
     pub no_dispersion: bool,
@@ -71,14 +72,16 @@ pub struct RenderArgs {
     /// independently; a part of --samples uses 4 x 4 blocks, so every
     /// node's blocks line up) or `random`. The GPU draws Sobol points only:
     /// another sampler renders on the CPU.
-    #[arg(long, default_value = "sobol", value_parser = clap::value_parser!(SamplerKind))]
-    pub sampler: SamplerKind,
+    /// (default: sobol).
+    #[arg(long, value_parser = clap::value_parser!(SamplerKind))]
+    pub sampler: Option<SamplerKind>,
     /// The model of the lens: `exact` (every ray traced), `table` or
     /// `table-cubic` (rays interpolated from a traced grid) or `thick`
     /// (the ideal thick lens: no aberrations, no vignetting). The GPU
     /// traces the exact lens only: another model renders on the CPU.
-    #[arg(long, default_value = "exact", value_parser = clap::value_parser!(LensModel))]
-    pub lens_model: LensModel,
+    /// (default: exact).
+    #[arg(long, value_parser = clap::value_parser!(LensModel))]
+    pub lens_model: Option<LensModel>,
     /// Draw pupil points with density following the ray weight (cos^4,
     /// transmission, vignetting) instead of uniformly over the pupil
     /// bounds; unbiased, quieter with `--sampler random`, not with
@@ -143,7 +146,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     // What can be refused is refused before anything is loaded or drawn.
     check_output_folder(&args.out)?;
-    limits::check_side("width", args.width)?;
+    if let Some(width) = args.width {
+        limits::check_side("width", width)?;
+    }
     if let Some(height) = args.height {
         limits::check_side("height", height)?;
     }
@@ -152,12 +157,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if args.compare.is_some() {
         return super::compare::render(args, &source, &lens);
     }
-    let camera = camera_for(args, &source, &lens, None)?;
-    let scene = scene_for(args, &camera)?;
-    let mut render = RenderSettings::for_film(args.width, &camera);
-    render.height = args.height.unwrap_or(render.height);
+    let shot = args.shot(lens)?;
+    let camera = shot.camera().map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    let scene = scene_of(&shot, &camera, &mut TextureCache::default())?;
+    let strata = if args.samples.is_some() { 4 } else { strata_side(spp) };
+    let mut render = shot.render_settings(&camera, strata);
     limits::check(render.width, render.height, spp, available_memory_bytes())?;
-    args.apply_sampling(&mut render, spp);
     render.first_sample = first_sample;
     let bar = progress_bar(spp);
     let job = Job {
@@ -171,10 +176,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    let exposure = match args.exposure_ev {
-        Some(ev) => Exposure::Manual { ev },
-        None => Exposure::Auto,
-    };
+    let exposure = shot.settings.exposure;
     if args.samples.is_some() {
         let info = PartInfo {
             format: PART_FORMAT,
@@ -209,51 +211,52 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The camera of `lens` (from `source`) at the arguments' focus and
-/// f-number, on `film` (None: the lens's own).
-pub(super) fn camera_for(
-    args: &RenderArgs,
-    source: &str,
-    lens: &lensbench::optics::Lens,
-    film: Option<lensbench::optics::FilmSize>,
-) -> anyhow::Result<LensCamera> {
-    let focus = args.focus_m.or(lens.focus_distance_m).or(Some(2.0));
-    let settings = CameraSettings {
-        focus_distance_m: focus,
-        f_stop: args.f_stop,
-        film,
-        model: args.lens_model,
-        pupil_importance: args.pupil_importance,
-        ..CameraSettings::default()
-    };
-    LensCamera::new(lens, &settings).map_err(|e| anyhow::anyhow!("{source}: {e}"))
-}
-
-/// The scene the arguments name, framed for `camera`.
-pub(super) fn scene_for(args: &RenderArgs, camera: &LensCamera) -> anyhow::Result<Scene> {
-    Ok(match (&args.backdrop, args.scene.as_str()) {
-        (Some(path), _) => {
-            let image = Arc::new(load_texture(path)?);
-            let distance = args
-                .backdrop_distance_m
-                .unwrap_or_else(|| lensbench::render::scenes::Framing::of(camera).distance_m);
-            anyhow::ensure!(distance > 0.0, "--backdrop-distance-m must be positive");
-            backdrop(camera, image, distance)
-        }
-        (None, "default") => default_scene(camera),
-        (None, "flat-field") => flat_field(),
-        (None, file) if file.ends_with(".ron") => load_scene(std::path::Path::new(file))?,
-        (None, other) => anyhow::bail!("unknown scene {other:?} (a .ron scene file, or built-in: default, flat-field)"),
-    })
-}
-
 impl RenderArgs {
-    /// Seed, dispersion and sampler into `render` for a frame of `spp`.
-    pub(super) fn apply_sampling(&self, render: &mut RenderSettings, spp: u32) {
-        render.seed = self.seed;
-        render.dispersion = !self.no_dispersion;
-        render.sampler = self.sampler;
-        render.strata = if self.samples.is_some() { 4 } else { strata_side(spp) };
+    /// The shot these arguments describe for `lens`: each argument given
+    /// replaces the shot's default ([`Shot::new`]).
+    ///
+    /// # Errors
+    /// An unknown scene name.
+    pub fn shot(&self, lens: Lens) -> anyhow::Result<Shot> {
+        let mut shot = Shot::new(lens);
+        let s = &mut shot.settings;
+        if let Some(d) = self.focus_m {
+            s.focus_distance_m = d.is_finite().then_some(d);
+        }
+        s.f_stop = self.f_stop.or(s.f_stop);
+        s.scene = self.scene_choice()?;
+        if let Some(ev) = self.exposure_ev {
+            s.exposure = Exposure::Manual { ev };
+        }
+        s.dispersion = !self.no_dispersion;
+        s.sampler = self.sampler.unwrap_or(s.sampler);
+        s.lens_model = self.lens_model.unwrap_or(s.lens_model);
+        s.pupil_importance = self.pupil_importance;
+        s.width_px = self.width.unwrap_or(s.width_px);
+        s.height_px = self.height.or(s.height_px);
+        s.seed = self.seed.unwrap_or(s.seed);
+        Ok(shot)
+    }
+
+    /// What `--scene` and `--backdrop` name.
+    fn scene_choice(&self) -> anyhow::Result<SceneChoice> {
+        Ok(match (&self.backdrop, self.scene.as_str()) {
+            (Some(path), _) => {
+                if let Some(d) = self.backdrop_distance_m {
+                    anyhow::ensure!(d > 0.0, "--backdrop-distance-m must be positive (got {d})");
+                }
+                SceneChoice::Backdrop {
+                    path: path.as_path().into(),
+                    distance_m: self.backdrop_distance_m,
+                }
+            }
+            (None, "default") => SceneChoice::Default,
+            (None, "flat-field") => SceneChoice::FlatField,
+            (None, file) if file.ends_with(".ron") => SceneChoice::File(std::path::Path::new(file).into()),
+            (None, other) => {
+                anyhow::bail!("unknown scene {other:?} (a .ron scene file, or built-in: default, flat-field)")
+            }
+        })
     }
 
     /// The scene as the user named it.
@@ -266,7 +269,12 @@ impl RenderArgs {
 }
 
 /// What makes this render the same shot as another node's.
-fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &RenderSettings) -> anyhow::Result<Shot> {
+fn shot_of(
+    camera: &LensCamera,
+    scene: &Scene,
+    scene_label: String,
+    render: &RenderSettings,
+) -> anyhow::Result<PartShot> {
     let lens = camera.lens();
     let ron = lensbench::io::ron_lens::write_ron_lens(lens)?;
     let focus = camera.focus();
@@ -276,7 +284,7 @@ fn shot_of(camera: &LensCamera, scene: &Scene, scene_label: String, render: &Ren
         camera.model().name(),
         camera.pupil_importance()
     );
-    Ok(Shot {
+    Ok(PartShot {
         lens: lens.name.clone(),
         lens_fingerprint: fingerprint(described.as_bytes()),
         scene: scene_label,
@@ -468,4 +476,105 @@ fn camera_rays_per_s(gpu: Option<&Arc<GpuContext>>, camera: &LensCamera) -> Resu
     let start = Instant::now();
     camera.generate_rays_parallel(&samples, &mut out);
     Ok(samples.len() as f64 / start.elapsed().as_secs_f64())
+}
+
+/// The same shot through `render`'s arguments and through the viewer's
+/// document: one description, one set of defaults.
+#[cfg(all(test, feature = "app"))]
+mod shot_tests {
+    use clap::Parser;
+    use lensbench::app::document::{Document, SceneChoice, ViewSettings};
+    use lensbench::render::camera::LensModel;
+    use lensbench::render::sampling::SamplerKind;
+    use lensbench::render::shot::Shot;
+
+    use super::super::{Cli, Command, resolve_lens};
+
+    fn cli_shot(args: &[&str]) -> Shot {
+        let all: Vec<&str> = ["lensbench", "render"].iter().chain(args).copied().collect();
+        let Some(Command::Render(render)) = Cli::try_parse_from(all).unwrap().command else {
+            panic!("not a render command");
+        };
+        let (_, lens) = resolve_lens(render.lens.as_deref()).unwrap();
+        render.shot(lens).unwrap()
+    }
+
+    fn viewer_shot(doc: &Document) -> Shot {
+        doc.state().view.shot(&doc.state().lens)
+    }
+
+    #[test]
+    fn defaults_agree_for_a_shipped_lens_and_a_lens_file_with_a_focus() {
+        let (_, lens) = resolve_lens(Some("zeiss-sonnar-50mm")).unwrap();
+        let doc = Document::new(lens);
+        // The viewer's preview is 360 px wide; everything else is default.
+        assert_eq!(
+            cli_shot(&["--lens", "zeiss-sonnar-50mm", "--width", "360", "--out", "x.png"]),
+            viewer_shot(&doc)
+        );
+        assert_eq!(viewer_shot(&doc).settings.focus_distance_m, Some(2.0));
+
+        let dir = std::env::temp_dir().join(format!("lensbench-shot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("focused.ron");
+        let (_, mut lens) = resolve_lens(None).unwrap();
+        lens.focus_distance_m = Some(4.5);
+        lensbench::io::save_lens(&lens, &path).unwrap();
+        let (_, loaded) = resolve_lens(path.to_str()).unwrap();
+        let doc = Document::new(loaded);
+        let from_cli = cli_shot(&["--lens", path.to_str().unwrap(), "--width", "360", "--out", "x.png"]);
+        assert_eq!(from_cli, viewer_shot(&doc));
+        assert_eq!(from_cli.settings.focus_distance_m, Some(4.5));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn every_setting_means_the_same_in_both() {
+        let from_cli = cli_shot(&[
+            "--lens",
+            "takumar-50mm",
+            "--focus-m",
+            "3.5",
+            "--f-stop",
+            "4",
+            "--no-dispersion",
+            "--sampler",
+            "random",
+            "--lens-model",
+            "table",
+            "--pupil-importance",
+            "--exposure-ev",
+            "-1.5",
+            "--backdrop",
+            "photo.png",
+            "--backdrop-distance-m",
+            "7",
+            "--width",
+            "360",
+            "--out",
+            "x.png",
+        ]);
+        let (_, lens) = resolve_lens(Some("takumar-50mm")).unwrap();
+        let mut doc = Document::new(lens);
+        let view = ViewSettings {
+            focus_m: 3.5,
+            f_stop: Some(4.0),
+            dispersion: false,
+            sampler: SamplerKind::Random,
+            lens_model: "table".parse::<LensModel>().unwrap(),
+            pupil_importance: true,
+            exposure_ev: Some(-1.5),
+            scene: SceneChoice::Backdrop {
+                path: std::path::Path::new("photo.png").into(),
+                distance_m: Some(7.0),
+            },
+            ..doc.state().view.clone()
+        };
+        doc.edit_view(view);
+        assert_eq!(from_cli, viewer_shot(&doc));
+        // And the two differ where they should.
+        let infinity = cli_shot(&["--lens", "takumar-50mm", "--focus-m", "inf", "--out", "x.png"]);
+        assert_eq!(infinity.settings.focus_distance_m, None);
+        assert_ne!(infinity, from_cli);
+    }
 }

@@ -90,7 +90,7 @@ fn read_agf_catalog(path: &Path, maker: &str) -> Result<Vec<Glass>, FileError> {
     let text = super::zmx::decode_text(&bytes, path)?.0;
     let user = parse_agf(&text, maker, path)?;
     if user.is_empty() {
-        return Err(FileError::parse(path, 0, "no glass (NM line) in the catalog"));
+        return Err(FileError::invalid(path, "no glass (NM line) in the catalog"));
     }
     Ok(user.into_iter().map(|g| g.glass).collect())
 }

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use crate::optics::LensError;
 
-/// `path:line`, or the path alone when the line is not known (0).
+/// `path:line` (the path alone for a line 0, which no caller should give:
+/// errors at no line are [`FileError::Invalid`]).
 fn at(path: &std::path::Path, line: usize) -> String {
     if line == 0 {
         path.display().to_string()
@@ -25,14 +26,32 @@ pub enum FileError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// The text is not in the expected format.
+    /// A line of the text is not in the expected format.
     #[error("{}: {message}", at(path, *line))]
     Parse {
         /// The file (or a name for embedded text).
         path: PathBuf,
-        /// 1-based line number (0 when unknown).
+        /// 1-based line number.
         line: usize,
         /// What is wrong.
+        message: String,
+    },
+    /// The content is wrong as a whole, at no one line (not text, no stop
+    /// surface, no glass in a catalog, an image that does not decode).
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// What was to be written cannot be put in the file's format (nothing
+    /// was written).
+    #[error("{path}: could not be encoded: {message}")]
+    Encode {
+        /// The file.
+        path: PathBuf,
+        /// Why.
         message: String,
     },
     /// The file parsed but describes an invalid lens.
@@ -81,7 +100,23 @@ impl FileError {
         }
     }
 
-    /// A parse error at `line` of `path`.
+    /// What is wrong with `path` as a whole.
+    pub fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    /// `path` not written: its content cannot be encoded, for `message`.
+    pub fn encode(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Encode {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A parse error at `line` (1-based) of `path`.
     pub fn parse(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {
         Self::Parse {
             path: path.into(),

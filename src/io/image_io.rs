@@ -32,7 +32,7 @@ impl FrameFormat {
         {
             Some("png") => Ok(Self::Png),
             Some("exr") => Ok(Self::Exr),
-            _ => Err(FileError::parse(path, 0, "the frame must be a .png or .exr file")),
+            _ => Err(FileError::refused(path, "the frame must be a .png or .exr file")),
         }
     }
 }
@@ -71,7 +71,7 @@ pub fn encode_frame(image: &LinearImage, exposure: f64, format: FrameFormat) -> 
 /// Writes `image` to `path` (PNG or EXR by extension), atomically.
 pub fn write_frame(path: &Path, image: &LinearImage, exposure: f64) -> Result<(), FileError> {
     let format = FrameFormat::from_path(path)?;
-    let bytes = encode_frame(image, exposure, format).map_err(|m| FileError::parse(path, 0, m))?;
+    let bytes = encode_frame(image, exposure, format).map_err(|m| FileError::encode(path, m))?;
     write_atomically(path, &bytes)
 }
 
@@ -129,7 +129,7 @@ pub fn load_texture(path: &Path) -> Result<ImageTexture, FileError> {
 /// pixel is decoded; non-finite texels (an EXR can hold them) are refused
 /// and negative ones (from colour transforms) clipped to 0.
 pub fn decode_texture(bytes: &[u8], path: &Path) -> Result<ImageTexture, FileError> {
-    let unreadable = |e: image::ImageError| FileError::parse(path, 0, format!("not a readable image: {e}"));
+    let unreadable = |e: image::ImageError| FileError::invalid(path, format!("not a readable image: {e}"));
     let reader = || {
         image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()

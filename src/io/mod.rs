@@ -12,6 +12,7 @@ pub mod library;
 pub mod part;
 pub mod ron_lens;
 pub mod scene_ron;
+pub mod shot;
 pub mod zmx;
 
 use std::path::Path;
@@ -46,7 +47,7 @@ pub fn load_lens_in(path: &Path, catalog: &GlassCatalog) -> Result<(Lens, Vec<St
         let import = zmx::parse_zmx_bytes_in(&bytes, path, catalog)?;
         return Ok((import.lens, import.warnings));
     }
-    let text = String::from_utf8(bytes).map_err(|_| FileError::parse(path, 0, "not UTF-8 text"))?;
+    let text = String::from_utf8(bytes).map_err(|_| FileError::invalid(path, "not UTF-8 text"))?;
     parse_lens_in(&text, path, catalog).map(|lens| (lens, Vec::new()))
 }
 
@@ -87,10 +88,11 @@ pub fn lens_text_for(lens: &Lens, path: &Path) -> Result<String, FileError> {
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("ron") => ron_lens::write_ron_lens(lens)
-            .map_err(|e| FileError::parse(path, 0, format!("the lens could not be written as RON: {e}"))),
+        Some("ron") => {
+            ron_lens::write_ron_lens(lens).map_err(|e| FileError::encode(path, format!("the lens as RON: {e}")))
+        }
         Some("zmx") => Ok(zmx::write_zmx(lens)),
-        Some("dat") => dat::write_dat(lens, lens.design_wavelength_um).map_err(|m| FileError::parse(path, 0, m)),
+        Some("dat") => dat::write_dat(lens, lens.design_wavelength_um).map_err(|m| FileError::encode(path, m)),
         _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
     }
 }

@@ -29,7 +29,7 @@ pub const PART_FORMAT: u32 = 1;
 /// What makes two renders the same shot. Two parts merge only when these
 /// are equal.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shot {
+pub struct PartShot {
     /// The lens's name (for messages).
     pub lens: String,
     /// Fingerprint of the lens as rendered (its RON text, focus, f-stop).
@@ -63,7 +63,7 @@ pub struct PartInfo {
     /// [`PART_FORMAT`].
     pub format: u32,
     /// The shot.
-    pub shot: Shot,
+    pub shot: PartShot,
     /// The first sample index it holds.
     pub first_sample: u32,
     /// How many samples per pixel it holds.
@@ -153,7 +153,7 @@ pub fn scene_fingerprint(scene: &Scene) -> String {
 pub fn write_part(path: &Path, image: &LinearImage, info: &PartInfo) -> Result<(), FileError> {
     use exr::prelude::*;
     let json =
-        serde_json::to_string(info).map_err(|e| FileError::parse(path, 0, format!("the part's description: {e}")))?;
+        serde_json::to_string(info).map_err(|e| FileError::encode(path, format!("the part's description: {e}")))?;
     let (w, h) = (image.width, image.height);
     let pixels = |p: Vec2<usize>| {
         let c = image.pixels[p.y() * w + p.x()];
@@ -175,7 +175,7 @@ pub fn write_part(path: &Path, image: &LinearImage, info: &PartInfo) -> Result<(
         .write()
         .non_parallel()
         .to_buffered(&mut bytes)
-        .map_err(|e| FileError::parse(path, 0, format!("the part could not be encoded: {e}")))?;
+        .map_err(|e| FileError::encode(path, format!("the part: {e}")))?;
     write_atomically(path, bytes.get_ref())
 }
 
@@ -183,7 +183,7 @@ pub fn write_part(path: &Path, image: &LinearImage, info: &PartInfo) -> Result<(
 /// is checked before any pixel is read.
 pub fn read_part(path: &Path) -> Result<(LinearImage, PartInfo), FileError> {
     use exr::prelude::*;
-    let bad = |m: String| FileError::parse(path, 0, m);
+    let bad = |m: String| FileError::invalid(path, m);
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| bad(format!("not a readable EXR: {e}")))?;
     let header = meta.headers.first().ok_or_else(|| bad("the EXR has no layer".into()))?;
     let size = header.layer_size;
@@ -254,7 +254,7 @@ pub struct Merged {
     /// The mean over every part's samples.
     pub image: LinearImage,
     /// The shot.
-    pub shot: Shot,
+    pub shot: PartShot,
     /// The sample ranges merged, sorted.
     pub ranges: Vec<(u32, u64)>,
     /// Samples per pixel in all.
@@ -266,7 +266,7 @@ pub struct Merged {
 /// field that differs and both files), parts holding the same samples.
 pub fn merge_parts(parts: &[(PathBuf, LinearImage, PartInfo)]) -> Result<Merged, FileError> {
     let Some((first_path, _, first)) = parts.first() else {
-        return Err(FileError::parse("merge", 0, "no parts to merge"));
+        return Err(FileError::invalid("merge", "no parts to merge"));
     };
     for (path, _, info) in &parts[1..] {
         if let Some(field) = mismatch(&first.shot, &info.shot) {
@@ -300,7 +300,7 @@ pub fn merge_parts(parts: &[(PathBuf, LinearImage, PartInfo)]) -> Result<Merged,
     let (w, h) = (first.shot.width, first.shot.height);
     let samples: u64 = parts.iter().map(|(_, _, i)| u64::from(i.samples)).sum();
     if samples == 0 {
-        return Err(FileError::parse(first_path, 0, "the parts hold no samples"));
+        return Err(FileError::invalid(first_path, "the parts hold no samples"));
     }
     let mut sum = vec![DVec3::ZERO; w * h];
     for (_, image, info) in parts {
@@ -324,7 +324,7 @@ pub fn merge_parts(parts: &[(PathBuf, LinearImage, PartInfo)]) -> Result<Merged,
 }
 
 /// The first field in which two shots differ, named as a user knows it.
-fn mismatch(a: &Shot, b: &Shot) -> Option<&'static str> {
+fn mismatch(a: &PartShot, b: &PartShot) -> Option<&'static str> {
     if a.lens_fingerprint != b.lens_fingerprint {
         Some("lens")
     } else if a.scene_fingerprint != b.scene_fingerprint {
@@ -344,8 +344,8 @@ fn mismatch(a: &Shot, b: &Shot) -> Option<&'static str> {
 mod tests {
     use super::*;
 
-    fn shot() -> Shot {
-        Shot {
+    fn shot() -> PartShot {
+        PartShot {
             lens: "L".into(),
             lens_fingerprint: fingerprint(b"lens"),
             scene: "default".into(),

@@ -178,7 +178,7 @@ struct SceneReader<'a> {
 
 impl SceneReader<'_> {
     fn bad(&self, what: &str, reason: &str) -> FileError {
-        FileError::parse(self.path, 0, format!("{what}: {reason}"))
+        FileError::invalid(self.path, format!("{what}: {reason}"))
     }
 
     /// A point or vector: finite and within [`MAX_SCENE_EXTENT_M`].

@@ -7,14 +7,17 @@
 //!
 //! Also: where two neighbouring surfaces would still cross inside their
 //! apertures, the height at which they meet, so an import can limit the
-//! apertures there and say so instead of refusing the file.
+//! apertures there and say so instead of refusing the file; and
+//! [`size_apertures`], the floating stop and automatic apertures of a
+//! prescription as an import reads them (ENPD or FNUM, the largest field).
 
 use glam::DVec2;
 
 use super::aim::{Aimer, ObjectPoint};
+use super::analysis::{Analyzer, max_field_rad};
 use super::error::LensError;
-use super::lens::Lens;
-use super::paraxial::ParaxialModel;
+use super::lens::{EntrancePupil, Lens};
+use super::paraxial::{FirstOrder, ParaxialModel};
 use super::surface::Surface;
 use super::trace::{TraceOptions, TraceSystem};
 
@@ -99,6 +102,188 @@ pub fn crossing_height_mm(a: &Surface, b: &Surface) -> Option<f64> {
         lo = r;
     }
     None
+}
+
+/// How a prescription sets its aperture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ApertureSpec {
+    /// The entrance pupil's diameter, mm (Zemax ENPD).
+    EntrancePupilDiameterMm(f64),
+    /// The image-space f-number, EFL / EPD (Zemax FNUM).
+    ImageFNumber(f64),
+    /// The stop's own semi-aperture as given (Zemax FLOA).
+    FloatByStop,
+}
+
+/// A prescription's largest field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MaxField {
+    /// A field angle, degrees.
+    AngleDeg(f64),
+    /// A paraxial image height, mm.
+    ParaxialImageHeightMm(f64),
+    /// A real image height, mm (the real chief ray's).
+    RealImageHeightMm(f64),
+}
+
+/// Margin on automatic clear apertures over the paraxial beam.
+const AUTO_APERTURE_MARGIN: f64 = 1.08;
+
+/// Sets the stop from `aperture` (the "floating stop" of ENPD and FNUM:
+/// sized from the paraxial trace) and fills the clear apertures `lens`
+/// leaves out (0) from the beam that fills the stop up to `field`: from
+/// real rays where they can be aimed, else the paraxial beam (axial
+/// marginal ray plus the chief ray at the largest field). Apertures that
+/// cross are limited to where they meet. Returns what it did, one line a
+/// surface, for the import's warnings.
+///
+/// # Errors
+/// No stop, an entrance pupil that is not positive, or a lens whose
+/// paraxial model cannot be built.
+pub fn size_apertures(lens: &mut Lens, aperture: ApertureSpec, field: MaxField) -> Result<Vec<String>, LensError> {
+    let mut warnings = Vec::new();
+    let warnings = &mut warnings;
+    let stop = lens.stop_index().ok_or(LensError::NoStop)?;
+    // Given apertures that cross are limited before the model is built.
+    limit_crossings(lens, warnings);
+    // A provisional stop size so the paraxial model can be built.
+    if lens.surfaces[stop].semi_aperture_mm <= 0.0 {
+        lens.surfaces[stop].semi_aperture_mm = 1.0;
+    }
+    let provisional = |lens: &Lens| {
+        let mut l = lens.clone();
+        for s in l.surfaces.iter_mut().filter(|s| s.semi_aperture_mm <= 0.0) {
+            s.semi_aperture_mm = 1e-3;
+        }
+        l
+    };
+    let model = ParaxialModel::new(&provisional(lens), lens.design_wavelength_um)?;
+    let a = model.matrix_to_stop().a.abs();
+    let target_epd = match aperture {
+        ApertureSpec::EntrancePupilDiameterMm(d) => Some(d),
+        ApertureSpec::ImageFNumber(n) => {
+            let first = FirstOrder::from_model(&model, lens.length_mm(), lens.design_wavelength_um)?;
+            Some(first.efl_mm / n)
+        }
+        ApertureSpec::FloatByStop => None,
+    };
+    if let Some(epd) = target_epd {
+        if !(epd.is_finite() && epd > 0.0) {
+            return Err(LensError::BadSetting {
+                field: "entrance pupil diameter",
+                value: format!("{epd}"),
+                reason: "must be positive",
+            });
+        }
+        lens.surfaces[stop].semi_aperture_mm = 0.5 * epd * a;
+        lens.entrance_pupil = Some(EntrancePupil {
+            diameter_mm: epd,
+            stop_semi_aperture_mm: lens.surfaces[stop].semi_aperture_mm,
+        });
+    }
+    // Automatic clear apertures: first from the paraxial beam, then, where
+    // real rays can be aimed, from them.
+    let automatic: Vec<usize> = (0..lens.surfaces.len())
+        .filter(|&i| lens.surfaces[i].semi_aperture_mm <= 0.0)
+        .collect();
+    let epr = 0.5 * lens.surfaces[stop].semi_aperture_mm / a * 2.0;
+    let model = ParaxialModel::new(&provisional(lens), lens.design_wavelength_um)?;
+    let to_stop = model.matrix_to_stop();
+    let u = max_field_slope(&provisional(lens), &model, field);
+    let marginal = model.trace(epr, 0.0);
+    let chief = model.trace(-to_stop.b / to_stop.a * u, u);
+    for (i, s) in lens.surfaces.iter_mut().enumerate() {
+        if s.semi_aperture_mm > 0.0 {
+            continue;
+        }
+        let beam = (marginal[i].y.abs() + chief[i].y.abs()) * AUTO_APERTURE_MARGIN;
+        let limit = if s.radius_mm.is_finite() {
+            0.98 * s.radius_mm.abs()
+        } else {
+            f64::INFINITY
+        };
+        s.semi_aperture_mm = beam.min(limit).max(1e-3);
+    }
+    let real = if automatic.is_empty() {
+        None
+    } else {
+        // Apertures do not bound the rays traced; tiny ones keep the
+        // paraxial sizes (which may cross) out of the validation.
+        let mut unsized_lens = lens.clone();
+        for &i in &automatic {
+            unsized_lens.surfaces[i].semi_aperture_mm = 1e-3;
+        }
+        beam_heights_mm(&unsized_lens, u.atan()).ok()
+    };
+    for &i in &automatic {
+        let s = &mut lens.surfaces[i];
+        let limit = if s.radius_mm.is_finite() {
+            0.98 * s.radius_mm.abs()
+        } else {
+            f64::INFINITY
+        };
+        match real.as_ref().and_then(|h| h[i]) {
+            Some(h) => {
+                // Just past the rim rays, so they pass.
+                s.semi_aperture_mm = (h * (1.0 + 1e-9)).min(limit).max(1e-3);
+                warnings.push(format!(
+                    "surface {}: no DIAM; clear semi-aperture {:.4} mm from real rays",
+                    i + 1,
+                    s.semi_aperture_mm
+                ));
+            }
+            None => warnings.push(format!(
+                "surface {}: no DIAM; clear semi-aperture {:.4} mm from the paraxial beam (no real ray could be aimed)",
+                i + 1,
+                s.semi_aperture_mm
+            )),
+        }
+    }
+    limit_crossings(lens, warnings);
+    Ok(std::mem::take(warnings))
+}
+
+/// Where neighbouring surfaces cross inside their clear apertures (the
+/// file's design does not fit its own beam), limits both apertures to the
+/// height where they meet and says so, instead of refusing the file.
+fn limit_crossings(lens: &mut Lens, warnings: &mut Vec<String>) {
+    for i in 0..lens.surfaces.len().saturating_sub(1) {
+        let (a, b) = (&lens.surfaces[i], &lens.surfaces[i + 1]);
+        let Some(height) = crossing_height_mm(a, b) else {
+            continue;
+        };
+        if height <= 1e-3 {
+            // Crossing on the axis: nothing to limit; validation says so.
+            continue;
+        }
+        for s in &mut lens.surfaces[i..=i + 1] {
+            s.semi_aperture_mm = s.semi_aperture_mm.min(height);
+        }
+        warnings.push(format!(
+            "surfaces {} and {} cross {height:.4} mm from the axis; both clear semi-apertures are limited to that height",
+            i + 1,
+            i + 2
+        ));
+    }
+}
+
+/// The paraxial chief-ray slope of the largest field: angles directly,
+/// paraxial image heights over the focal length, real image heights by
+/// solving the real chief ray for that height (so a distorting wide angle
+/// gets its true field).
+fn max_field_slope(lens: &Lens, model: &ParaxialModel, field: MaxField) -> f64 {
+    let efl =
+        FirstOrder::from_model(model, lens.length_mm(), lens.design_wavelength_um).map_or(f64::NAN, |f| f.efl_mm.abs());
+    match field {
+        MaxField::AngleDeg(deg) if deg > 0.0 => deg.to_radians().tan(),
+        MaxField::ParaxialImageHeightMm(h) if h > 0.0 => h / efl,
+        // The chief ray is traced unclipped, so the provisional apertures
+        // do not matter.
+        MaxField::RealImageHeightMm(h) if h > 0.0 => {
+            Analyzer::new(lens, lens.design_wavelength_um).map_or(h / efl, |an| max_field_rad(&an, h).tan())
+        }
+        _ => 0.0,
+    }
 }
 
 #[cfg(test)]

@@ -14,5 +14,6 @@ pub mod renderer;
 pub mod sampling;
 pub mod scene;
 pub mod scenes;
+pub mod shot;
 pub mod spectrum;
 pub mod texture;

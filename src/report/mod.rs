@@ -5,6 +5,7 @@
 pub mod ghost;
 pub mod quality;
 
+use crate::optics::analysis::fields::{CHIEF_RAY_FRACTIONS, fields_deg};
 use serde::Serialize;
 
 use crate::optics::analysis::{self, Analyzer, DistortionMapping, chief_ray, max_field_rad, on_axis_rms_spot};
@@ -230,10 +231,10 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
     let fo = &an.first;
     let z_focus = an.paraxial_focus_z_mm();
     let half_field = max_field_rad(&an, lens.film.half_diagonal_mm());
-    let fields_deg = options.fields_deg.clone().unwrap_or_else(|| {
-        let h = half_field.to_degrees();
-        vec![0.3 * h, 0.7 * h, h]
-    });
+    let fields_deg = options
+        .fields_deg
+        .clone()
+        .unwrap_or_else(|| fields_deg(&an, lens.film.half_diagonal_mm(), None, &CHIEF_RAY_FRACTIONS));
     let chief_rays = fields_deg
         .iter()
         .map(|&field_deg| {

@@ -3,11 +3,12 @@
 //! longitudinal colour, as plain serialisable data. A value that could not
 //! be computed is null with a `<key>_reason` beside it.
 
+use crate::optics::analysis::fields::{FIELD_FRACTIONS, fields_deg};
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::optics::analysis::quality::{FieldQuality, PupilSampling, QualitySpec, field_quality, pupil_stop_radius};
-use crate::optics::analysis::{self, Analyzer, max_field_rad};
+use crate::optics::analysis::{self, Analyzer};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::focus_with;
 use crate::optics::{Lens, LensError};
@@ -191,10 +192,10 @@ pub fn quality(lens: &Lens, options: &QualityOptions) -> Result<QualityReport, L
             (focus.object_distance_mm, z, "focused film")
         }
     };
-    let fields_deg = options.fields_deg.clone().unwrap_or_else(|| {
-        let h = max_field_rad(&an, lens.film.half_diagonal_mm()).to_degrees();
-        vec![0.0, 0.5 * h, 0.7 * h, h]
-    });
+    let fields_deg = options
+        .fields_deg
+        .clone()
+        .unwrap_or_else(|| fields_deg(&an, lens.film.half_diagonal_mm(), object_distance_mm, &FIELD_FRACTIONS));
     let (stop_radius_mm, source) = pupil_stop_radius(lens, &an).map_err(|reason| LensError::NotAnalysable {
         what: "the pupil's stop radius",
         reason,

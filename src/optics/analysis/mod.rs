@@ -10,6 +10,7 @@
 pub mod chief;
 pub mod color;
 pub mod fan;
+pub mod fields;
 pub mod quality;
 pub mod spot;
 

@@ -87,8 +87,9 @@ impl std::str::FromStr for LensModel {
 /// How the camera is set up; None fields take the lens file's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraSettings {
-    /// Focus distance, object plane to film, m (None: the lens's, else
-    /// infinity).
+    /// Focus distance, object plane to film, m (None: infinity). A shot
+    /// ([`crate::render::shot::Shot`]) chooses the default: the lens file's
+    /// focus, else 2 m.
     pub focus_distance_m: Option<f64>,
     /// Working f-number (None: the lens's, else wide open).
     pub f_stop: Option<f64>,
@@ -196,7 +197,7 @@ impl LensCamera {
             lens.film = film;
         }
         let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
-        let focus = focus_with(&an, settings.focus_distance_m.or(lens.focus_distance_m))?;
+        let focus = focus_with(&an, settings.focus_distance_m)?;
         let corner = lens.film.half_diagonal_mm();
         // One table per band of the spectrum, each holding the light of
         // both its ends: the pupil drifts with wavelength (colour of the

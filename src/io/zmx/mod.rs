@@ -1,0 +1,416 @@
+//! Zemax `.zmx` lens files: import (sequential lenses of STANDARD and
+//! EVENASPH surfaces) and export.
+//!
+//! Text in UTF-8 or UTF-16 (with its byte-order mark), either line ending.
+//! Units (UNIT: mm, cm, in, m) become mm. The aperture comes from ENPD
+//! (entrance-pupil diameter) or FNUM (image-space f-number), which size
+//! the stop from the paraxial trace ("floating stop"), or from the stop's
+//! DIAM (FLOA). Glasses resolve by name in the GCAT catalogs in their
+//! order, qualified by maker; a glass no catalog has falls back to the
+//! model nd/Vd of its GLAS line, with a warning. Anything that cannot be
+//! represented (coordinate breaks, mirrors, other surface types) is an
+//! error naming the surface: never a silently different lens.
+//!
+//! Here the parser; `text` the decoding of the file's bytes, `write` the
+//! export; the floating stop and automatic apertures are
+//! `optics::auto_aperture::size_apertures`.
+
+use std::path::Path;
+
+mod text;
+mod write;
+
+pub use text::decode_text;
+pub use write::{one_line, write_zmx, zemax_token};
+
+use super::catalog::GlassCatalog;
+use super::error::FileError;
+use crate::optics::auto_aperture::{ApertureSpec, MaxField, size_apertures};
+use crate::optics::medium::D_LINE_UM;
+use crate::optics::surface::ASPHERE_TERMS;
+use crate::optics::validate::validate;
+use crate::optics::{Lens, Medium, Surface};
+
+/// The glass name Zemax writes for a model glass given by its nd/Vd
+/// columns (no catalog lookup, no warning).
+const MODEL_GLASS: &str = "___BLANK";
+
+/// An imported lens and what the import had to say about it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ZmxImport {
+    /// The lens.
+    pub lens: Lens,
+    /// Warnings (glass fallbacks, automatic apertures), each naming the
+    /// surface.
+    pub warnings: Vec<String>,
+}
+
+/// What the field values (XFLN/YFLN) mean (FTYP's first number).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FieldType {
+    /// Field angles, degrees (0; also theodolite angles, 4).
+    Angle,
+    /// Paraxial image heights, file units (2).
+    ParaxialImageHeight,
+    /// Real image heights, file units (3).
+    RealImageHeight,
+}
+
+impl FieldType {
+    fn from_code(code: f64, path: &Path, line: usize) -> Result<Self, FileError> {
+        match code as i64 {
+            0 | 4 => Ok(Self::Angle),
+            2 => Ok(Self::ParaxialImageHeight),
+            3 => Ok(Self::RealImageHeight),
+            1 => Err(FileError::parse(
+                path,
+                line,
+                "FTYP 1 (object heights) needs a finite object; lensbench lenses image objects at infinity",
+            )),
+            other => Err(FileError::parse(
+                path,
+                line,
+                format!("FTYP {other} is not a known field type"),
+            )),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+struct RawSurface {
+    line: usize,
+    kind: Option<String>,
+    curvature: f64,
+    thickness: Option<f64>,
+    glass: Option<(String, Option<(f64, f64)>)>,
+    semi_diameter: Option<f64>,
+    conic: f64,
+    parms: [f64; ASPHERE_TERMS],
+    stop: bool,
+    comment: String,
+}
+
+/// Parses `.zmx` bytes with the built-in glass catalogs.
+pub fn parse_zmx_bytes(bytes: &[u8], path: &Path) -> Result<ZmxImport, FileError> {
+    parse_zmx_bytes_in(bytes, path, GlassCatalog::builtin())
+}
+
+/// Parses `.zmx` bytes, resolving glasses in `catalog`.
+pub fn parse_zmx_bytes_in(bytes: &[u8], path: &Path, catalog: &GlassCatalog) -> Result<ZmxImport, FileError> {
+    let (text, legacy) = decode_text(bytes, path)?;
+    let mut import = parse_zmx_in(&text, path, catalog)?;
+    if legacy {
+        import.warnings.insert(
+            0,
+            "the file is not UTF-8; read it as Windows-1252 (ANSI) text".to_owned(),
+        );
+    }
+    Ok(import)
+}
+
+fn number(token: Option<&str>, what: &str, path: &Path, line: usize) -> Result<f64, FileError> {
+    let t = token.ok_or_else(|| FileError::parse(path, line, format!("{what}: a number is missing")))?;
+    if t.eq_ignore_ascii_case("INFINITY") {
+        return Ok(f64::INFINITY);
+    }
+    t.parse::<f64>()
+        .map_err(|_| FileError::parse(path, line, format!("{what}: {t:?} is not a number")))
+}
+
+/// Parses `.zmx` text with the built-in glass catalogs; `path` names it in
+/// errors.
+pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
+    parse_zmx_in(text, path, GlassCatalog::builtin())
+}
+
+/// Parses `.zmx` text, resolving glasses in `catalog` (the GCAT names are
+/// its makers).
+pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<ZmxImport, FileError> {
+    let mut unit_mm = 1.0;
+    let mut aperture = None;
+    let mut wavelengths: Vec<(usize, f64)> = Vec::new();
+    let mut primary = 1usize;
+    let mut catalogs: Vec<String> = Vec::new();
+    let mut fields_y: Vec<f64> = Vec::new();
+    let mut fields_x: Vec<f64> = Vec::new();
+    let mut field_type = FieldType::Angle;
+    let mut name = String::new();
+    let mut notes = Vec::new();
+    let mut surfaces: Vec<RawSurface> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let mut t = raw.split_whitespace();
+        let Some(keyword) = t.next() else { continue };
+        let num = |tok: Option<&str>, what: &str| number(tok, what, path, line);
+        match keyword {
+            "UNIT" => {
+                unit_mm = match t.next().map(str::to_ascii_uppercase).as_deref() {
+                    Some("MM") => 1.0,
+                    Some("CM") => 10.0,
+                    Some("IN") => 25.4,
+                    Some("METER" | "M") => 1000.0,
+                    Some(other) => {
+                        return Err(FileError::parse(
+                            path,
+                            line,
+                            format!("UNIT {other} is not mm, cm, in or m"),
+                        ));
+                    }
+                    None => return Err(FileError::parse(path, line, "UNIT without a unit (mm, cm, in or m)")),
+                }
+            }
+            "NAME" => name = t.collect::<Vec<_>>().join(" "),
+            "NOTE" => {
+                let text: Vec<&str> = t.skip(1).collect();
+                if !text.is_empty() {
+                    notes.push(text.join(" "));
+                }
+            }
+            "ENPD" => aperture = Some(ApertureSpec::EntrancePupilDiameterMm(num(t.next(), "ENPD")?)),
+            "FNUM" => aperture = Some(ApertureSpec::ImageFNumber(num(t.next(), "FNUM")?)),
+            "FLOA" => aperture = Some(ApertureSpec::FloatByStop),
+            "OBNA" | "OBSN" => {
+                return Err(FileError::parse(
+                    path,
+                    line,
+                    "object-space NA apertures need a finite object; not supported",
+                ));
+            }
+            "WAVM" => {
+                let n = num(t.next(), "WAVM index")? as usize;
+                wavelengths.push((n, num(t.next(), "WAVM wavelength")?));
+            }
+            "WAVL" => {
+                for (k, w) in t.enumerate() {
+                    wavelengths.push((k + 1, num(Some(w), "WAVL")?));
+                }
+            }
+            "PWAV" => primary = num(t.next(), "PWAV")? as usize,
+            "GCAT" => catalogs = t.map(str::to_owned).collect(),
+            "YFLN" => fields_y = t.map(|v| num(Some(v), "YFLN")).collect::<Result<_, _>>()?,
+            "XFLN" => fields_x = t.map(|v| num(Some(v), "XFLN")).collect::<Result<_, _>>()?,
+            "FTYP" => field_type = FieldType::from_code(num(t.next(), "FTYP")?, path, line)?,
+            "SURF" => surfaces.push(RawSurface {
+                line,
+                ..RawSurface::default()
+            }),
+            _ => {
+                let Some(s) = surfaces.last_mut() else { continue };
+                surface_line(s, keyword, t, path, line)?;
+            }
+        }
+    }
+    if surfaces.len() < 3 {
+        return Err(FileError::parse(
+            path,
+            0,
+            "a lens needs an object surface, at least one surface and an image surface",
+        ));
+    }
+    let design_um = wavelengths
+        .iter()
+        .find(|(n, _)| *n == primary)
+        .map_or(D_LINE_UM, |(_, w)| *w);
+    let mut warnings = Vec::new();
+    let lens_surfaces: Vec<RawSurface> = surfaces[1..surfaces.len() - 1].to_vec();
+    let mut out = Vec::with_capacity(lens_surfaces.len());
+    for (k, s) in lens_surfaces.iter().enumerate() {
+        out.push(convert_surface(
+            s,
+            k + 1,
+            unit_mm,
+            (catalog, &catalogs),
+            path,
+            &mut warnings,
+        )?);
+    }
+    if !out.iter().any(|s| s.is_stop) {
+        return Err(FileError::invalid(path, "no surface is marked STOP"));
+    }
+    let mut lens = Lens::new(if name.is_empty() { stem(path) } else { name }, out);
+    lens.notes = notes.join("\n");
+    lens.design_wavelength_um = design_um;
+    // The largest radial field, in file units (degrees or lengths).
+    let max_field = (0..fields_x.len().max(fields_y.len()))
+        .map(|k| {
+            fields_x
+                .get(k)
+                .copied()
+                .unwrap_or(0.0)
+                .hypot(fields_y.get(k).copied().unwrap_or(0.0))
+        })
+        .fold(0.0, f64::max);
+    let max_field = match field_type {
+        FieldType::Angle => max_field,
+        _ => max_field * unit_mm,
+    };
+    let field = match field_type {
+        FieldType::Angle => MaxField::AngleDeg(max_field),
+        FieldType::ParaxialImageHeight => MaxField::ParaxialImageHeightMm(max_field),
+        FieldType::RealImageHeight => MaxField::RealImageHeightMm(max_field),
+    };
+    let sized = size_apertures(&mut lens, aperture.unwrap_or(ApertureSpec::FloatByStop), field).map_err(|source| {
+        FileError::InvalidLens {
+            path: path.to_owned(),
+            source,
+        }
+    })?;
+    warnings.extend(sized);
+    validate(&lens).map_err(|source| FileError::InvalidLens {
+        path: path.to_owned(),
+        source,
+    })?;
+    Ok(ZmxImport { lens, warnings })
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map_or_else(|| "zemax lens".to_owned(), |s| s.to_string_lossy().into_owned())
+}
+
+fn surface_line<'a>(
+    s: &mut RawSurface,
+    keyword: &str,
+    mut t: impl Iterator<Item = &'a str>,
+    path: &Path,
+    line: usize,
+) -> Result<(), FileError> {
+    let num = |tok: Option<&str>, what: &str| number(tok, what, path, line);
+    match keyword {
+        "TYPE" => s.kind = t.next().map(str::to_owned),
+        "CURV" => s.curvature = num(t.next(), "CURV")?,
+        "DISZ" => s.thickness = Some(num(t.next(), "DISZ")?),
+        "DIAM" => s.semi_diameter = Some(num(t.next(), "DIAM")?),
+        "CONI" => s.conic = num(t.next(), "CONI")?,
+        "STOP" => s.stop = true,
+        "COMM" => s.comment = t.collect::<Vec<_>>().join(" "),
+        "PARM" => {
+            let n = num(t.next(), "PARM index")? as usize;
+            let v = num(t.next(), "PARM value")?;
+            if (1..=ASPHERE_TERMS).contains(&n) {
+                s.parms[n - 1] = v;
+            }
+        }
+        "GLAS" => {
+            let name = t
+                .next()
+                .ok_or_else(|| FileError::parse(path, line, "GLAS without a glass name"))?
+                .to_owned();
+            let fields: Vec<&str> = t.collect();
+            // GLAS name a b nd vd ...: the model columns when present.
+            let model = match (
+                fields.get(2).and_then(|v| v.parse::<f64>().ok()),
+                fields.get(3).and_then(|v| v.parse::<f64>().ok()),
+            ) {
+                (Some(nd), Some(vd)) if nd > 1.0 => Some((nd, vd)),
+                _ => None,
+            };
+            s.glass = Some((name, model));
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+fn convert_surface(
+    s: &RawSurface,
+    number: usize,
+    unit_mm: f64,
+    (catalog, catalogs): (&GlassCatalog, &[String]),
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Surface, FileError> {
+    let here = |what: String| FileError::parse(path, s.line, format!("surface {number}: {what}"));
+    let kind = s.kind.as_deref().unwrap_or("STANDARD");
+    let asphere = match kind {
+        "STANDARD" => false,
+        "EVENASPH" => true,
+        "COORDBRK" => return Err(here("coordinate breaks (tilts, decenters) are not supported".into())),
+        other => {
+            return Err(here(format!(
+                "surface type {other} is not supported (STANDARD and EVENASPH are)"
+            )));
+        }
+    };
+    let thickness = s.thickness.unwrap_or(0.0);
+    if !thickness.is_finite() {
+        return Err(here("an infinite thickness inside the lens".into()));
+    }
+    let medium = match &s.glass {
+        None => Medium::Air,
+        Some((g, _)) if g.eq_ignore_ascii_case("MIRROR") => return Err(here("mirrors are not supported".into())),
+        Some((g, model)) => resolve_glass(g, *model, catalog, catalogs)
+            .map_err(here)?
+            .inspect_warning(number, warnings),
+    };
+    let mut surface = Surface::spherical(
+        0.0,
+        thickness * unit_mm,
+        medium,
+        s.semi_diameter.unwrap_or(0.0) * unit_mm,
+    );
+    surface.radius_mm = if s.curvature == 0.0 {
+        f64::INFINITY
+    } else {
+        unit_mm / s.curvature
+    };
+    surface.conic = s.conic;
+    surface.is_stop = s.stop;
+    if asphere {
+        for (i, a) in s.parms.iter().enumerate() {
+            // A_2i r^2i: r in file units -> mm scales A by unit^(1 - 2i).
+            surface.asphere[i] = a * unit_mm.powi(1 - 2 * (i as i32 + 1));
+        }
+    }
+    Ok(surface)
+}
+
+/// A resolved medium, maybe with a warning about how.
+struct Resolved(Medium, Option<String>);
+
+impl Resolved {
+    fn inspect_warning(self, number: usize, warnings: &mut Vec<String>) -> Medium {
+        if let Some(w) = self.1 {
+            warnings.push(format!("surface {number}: {w}"));
+        }
+        self.0
+    }
+}
+
+fn resolve_glass(
+    name: &str,
+    model: Option<(f64, f64)>,
+    catalog: &GlassCatalog,
+    catalogs: &[String],
+) -> Result<Resolved, String> {
+    if name == MODEL_GLASS {
+        return match model {
+            Some((nd, vd)) => Ok(Resolved(Medium::Model { nd, vd }, None)),
+            None => Err(format!("model glass {MODEL_GLASS} without its nd and Vd columns")),
+        };
+    }
+    for maker in catalogs {
+        if let Ok(glass) = catalog.find(Some(maker), name) {
+            return Ok(Resolved(Medium::Glass(Box::new(glass.clone())), None));
+        }
+    }
+    let searched = if catalogs.is_empty() {
+        "the catalogs the file names (it names none: no GCAT)".to_owned()
+    } else {
+        catalogs.join(", ")
+    };
+    match model {
+        Some((nd, vd)) => Ok(Resolved(
+            Medium::Model { nd, vd },
+            Some(format!(
+                "glass {name} is in none of {searched}; using its model nd {nd:.6}, Vd {vd:.3}"
+            )),
+        )),
+        None => Err(format!(
+            "glass {name} is in none of {searched}, and the file gives no model nd/Vd for it"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests;

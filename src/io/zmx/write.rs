@@ -1,0 +1,104 @@
+//! Export: a lens as a Zemax `.zmx` sequential file.
+
+use crate::io::catalog::normalize_name;
+use crate::optics::{Lens, Medium};
+
+use super::MODEL_GLASS;
+
+/// `text` on one line: each run of line breaks, tabs and other control
+/// characters (with the spaces around it) becomes one space, so a name
+/// cannot add lines to a file it is written into.
+#[must_use]
+pub fn one_line(text: &str) -> String {
+    text.split(char::is_control)
+        .map(str::trim)
+        .filter(|part| !part.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A name as one Zemax token: Zemax splits its lines at white space, and
+/// the vendors' Zemax catalogs spell glass and catalog names without it
+/// (OHARA's "S-BSL 7" is `S-BSL7` in OHARA.AGF), which is also how the
+/// import matches them.
+#[must_use]
+pub fn zemax_token(name: &str) -> String {
+    name.chars().filter(|c| !c.is_whitespace() && !c.is_control()).collect()
+}
+
+/// Writes `lens` as `.zmx` text (mm; the aperture as ENPD when the lens is
+/// defined by its entrance pupil, else the stop sized by its DIAM, FLOA).
+#[must_use]
+pub fn write_zmx(lens: &Lens) -> String {
+    let mut out = String::new();
+    let mut line = |s: String| {
+        out.push_str(&s);
+        out.push('\n');
+    };
+    line("VERS 240000 3 0".into());
+    line("MODE SEQ".into());
+    line(format!("NAME {}", one_line(&lens.name)));
+    line("UNIT MM X W X CM MR CPMM".into());
+    // The aperture as the lens defines it: its entrance pupil while that
+    // definition holds, else the stop's own size.
+    match lens.current_entrance_pupil() {
+        Some(pupil) => line(format!("ENPD {:.17E}", pupil.diameter_mm)),
+        None => line("FLOA".into()),
+    }
+    line(format!("WAVM 1 {:.10E} 1", lens.design_wavelength_um));
+    line("PWAV 1".into());
+    let mut makers: Vec<String> = Vec::new();
+    for s in &lens.surfaces {
+        if let Medium::Glass(g) = &s.medium
+            && !makers.iter().any(|m| normalize_name(m) == normalize_name(&g.maker))
+        {
+            makers.push(g.maker.clone());
+        }
+    }
+    if !makers.is_empty() {
+        let tokens: Vec<String> = makers.iter().map(|m| zemax_token(m)).collect();
+        line(format!("GCAT {}", tokens.join(" ")));
+    }
+    line("SURF 0".into());
+    line("  TYPE STANDARD".into());
+    line("  CURV 0.0".into());
+    line("  DISZ INFINITY".into());
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        line(format!("SURF {}", i + 1));
+        line(format!(
+            "  TYPE {}",
+            if s.has_asphere() { "EVENASPH" } else { "STANDARD" }
+        ));
+        if s.is_stop {
+            line("  STOP".into());
+        }
+        line(format!("  CURV {:.17E}", s.curvature_per_mm()));
+        line(format!("  DISZ {:.17E}", s.thickness_mm));
+        match &s.medium {
+            Medium::Air => {}
+            Medium::Glass(g) => line(format!(
+                "  GLAS {} 0 0 {:.10} {:.6} 0 0 0 0 0 0",
+                zemax_token(&g.name),
+                g.nd,
+                g.vd
+            )),
+            // Zemax's own spelling of a model glass (nd, Vd columns).
+            Medium::Model { nd, vd } => line(format!("  GLAS {MODEL_GLASS} 1 0 {nd:.10} {vd:.6} 0 0 0 0 0 0")),
+            Medium::Constant { index } => line(format!("  GLAS {MODEL_GLASS} 1 0 {index:.10} 0 0 0 0 0 0 0")),
+        }
+        line(format!("  DIAM {:.17E}", s.semi_aperture_mm));
+        if s.conic != 0.0 {
+            line(format!("  CONI {:.17E}", s.conic));
+        }
+        if s.has_asphere() {
+            for (k, a) in s.asphere.iter().enumerate() {
+                line(format!("  PARM {} {:.17E}", k + 1, a));
+            }
+        }
+    }
+    line(format!("SURF {}", lens.surfaces.len() + 1));
+    line("  TYPE STANDARD".into());
+    line("  CURV 0.0".into());
+    line("  DISZ 0".into());
+    out
+}
