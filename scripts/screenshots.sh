@@ -18,22 +18,31 @@ export XDG_CONFIG_HOME XDG_DATA_HOME
 XDG_CONFIG_HOME=$(mktemp -d)
 XDG_DATA_HOME=$XDG_CONFIG_HOME
 
-# shot NAME SECONDS [X,Y[;X,Y...]|-] [APP ARGS...]: the window after
-# SECONDS, optionally after clicks at (x, y) in turn (xdotool).
+# shot NAME SPP [APP ARGS...]: the app writes its own window to
+# screenshots/NAME.png once the picture holds SPP samples per pixel and
+# the analysis is complete, then closes (`app --screenshot --after-spp`).
 shot() {
+    local name=$1 spp=$2
+    shift 2
+    "$bin" app "$@" --screenshot "screenshots/$name.png" --after-spp "$spp" 2>/dev/null
+    echo "screenshots/$name.png"
+}
+
+# clicked NAME SECONDS X,Y[;X,Y...] [APP ARGS...]: for views that need a
+# click the app has no option for (the material picker, a ghost's rays):
+# the window grabbed from the X server after clicks at (x, y) in turn.
+clicked() {
     local name=$1 seconds=$2 clicks=$3
     shift 3
     "$bin" app "$@" >/dev/null 2>&1 &
     local app=$!
     sleep "$seconds"
-    if [ "$clicks" != "-" ]; then
-        local click
-        IFS=';' read -ra points <<< "$clicks"
-        for click in "${points[@]}"; do
-            xdotool mousemove "${click%,*}" "${click#*,}" click 1
-            sleep 2
-        done
-    fi
+    local click
+    IFS=';' read -ra points <<< "$clicks"
+    for click in "${points[@]}"; do
+        xdotool mousemove "${click%,*}" "${click#*,}" click 1
+        sleep 2
+    done
     # The pointer off the image, so no hover text shows.
     xdotool mousemove 1430 850
     sleep 1
@@ -44,17 +53,16 @@ shot() {
 }
 
 mkdir -p screenshots
-shot app-default 30 - --stats
-shot app-fisheye 30 - fisheye-10mm
-shot app-bokeh 40 - dgauss-50mm --f-stop 2.8 --focus-m 0.7
+shot app-default 32 --stats
+shot app-fisheye 32 fisheye-10mm
+shot app-bokeh 64 dgauss-50mm --f-stop 2.8 --focus-m 0.7
+shot app-mtf 32 dgauss-50mm --f-stop 5.6 --tab mtf
+# The split view: the wide angle's exact trace beside its thick lens.
+shot app-split 32 wide-22mm --split-with thick
+# A/B: the double Gauss beside the wide angle.
+shot app-compare 32 dgauss-50mm --compare wide-22mm --f-stop 4
 # The material picker of surface 1 (its material button in the table).
-shot app-picker 20 273,362 dgauss-50mm
-# The MTF tab (its button on the analysis panel's first tab row).
-shot app-mtf 30 1411,55 dgauss-50mm --f-stop 5.6
+clicked app-picker 20 273,362 dgauss-50mm
 # The Ghosts tab with the strongest ghost's rays drawn (its row), and
 # focus peaking on (its checkbox above the image).
-shot app-ghosts 30 "1031,101;1041,203;861,112" dgauss-50mm --f-stop 2.8
-# The split view: the wide angle's exact trace beside its thick lens.
-shot app-split 40 - wide-22mm --split-with thick
-# A/B: the double Gauss beside the wide angle.
-shot app-compare 40 - dgauss-50mm --compare wide-22mm --f-stop 4
+clicked app-ghosts 30 "1041,203;861,112" dgauss-50mm --f-stop 2.8 --tab ghosts

@@ -106,7 +106,7 @@ fn material_picker_snapshot() {
 
 #[test]
 fn viewport_snapshot() {
-    use lensbench::app::render_worker::Frame;
+    use lensbench::app::render_worker::ViewportFrame;
     use lensbench::app::viewport::Viewport;
     use lensbench::render::camera::{CameraSettings, LensCamera};
     use lensbench::render::renderer::{RenderSettings, Renderer};
@@ -121,7 +121,7 @@ fn viewport_snapshot() {
     let render = RenderSettings::for_film(200, &camera);
     let mut renderer = Renderer::new(camera, scene, render);
     renderer.render_pass(16);
-    let mut frame = Frame::of(&renderer, 1, None, 0.1);
+    let mut frame = ViewportFrame::of(&renderer, 1, None, 0.1);
     // The thread count is the machine's; the snapshot should not be.
     frame.device = "CPU: 2 threads".into();
     let view = ViewSettings::default();
@@ -157,7 +157,7 @@ fn editing_a_radius_updates_efl_and_fans_and_undo_restores_it() {
     let mut harness = app();
     wait(&mut harness, |a| a.analysis().is_some());
     let efl = harness.state().analysis().unwrap().first.efl_mm;
-    let fan = harness.state().analysis().unwrap().fans[0].2.points.clone();
+    let fan = harness.state().analysis().unwrap().fans[0].tangential.points.clone();
     assert!(harness.query_by_label_contains(&format!("EFL {efl:.3} mm")).is_some());
     // Edit surface 1's radius through the table: the first spin button.
     harness
@@ -183,7 +183,7 @@ fn editing_a_radius_updates_efl_and_fans_and_undo_restores_it() {
         "EFL changed: {efl} -> {}",
         new.first.efl_mm
     );
-    assert_ne!(new.fans[0].2.points, fan, "the ray fan changed");
+    assert_ne!(new.fans[0].tangential.points, fan, "the ray fan changed");
     let label = format!("EFL {:.3} mm", new.first.efl_mm);
     assert!(
         harness.query_by_label_contains(&label).is_some(),
@@ -770,17 +770,17 @@ fn every_shipped_lens_gets_fans_spots_and_rays_for_all_three_fields() {
         })
         .unwrap_or_else(|e| panic!("{}: {e}", shipped.id));
         for k in 0..3 {
-            let fans = a.fans.iter().filter(|f| f.0 == k).count();
+            let fans = a.fans.iter().filter(|f| f.field == k).count();
             assert_eq!(fans, 3, "{}: field {k} has fans at F, d and C", shipped.id);
             let traced = a
                 .fans
                 .iter()
-                .filter(|f| f.0 == k)
-                .map(|f| f.2.points.iter().filter(|p| p.error_mm.is_some()).count())
+                .filter(|f| f.field == k)
+                .map(|f| f.tangential.points.iter().filter(|p| p.error_mm.is_some()).count())
                 .min()
                 .unwrap();
             assert!(traced >= 5, "{}: field {k}: {traced} rays pass", shipped.id);
-            assert!(!a.spots[k].0.is_empty(), "{}: field {k} spot", shipped.id);
+            assert!(!a.spots[k].points_um.is_empty(), "{}: field {k} spot", shipped.id);
             assert!(
                 a.rays.iter().any(|r| r.field == k && r.reached_film),
                 "{}: field {k} drawn rays",

@@ -50,6 +50,28 @@ pub struct DrawnRay {
     pub wavelength_um: f64,
 }
 
+/// The tangential and sagittal fans of one field at one wavelength.
+#[derive(Clone, Debug)]
+pub struct FieldFans {
+    /// The field (0, 1, 2: [`Analysis::fields_deg`]'s index).
+    pub field: usize,
+    /// The wavelength, um.
+    pub wavelength_um: f64,
+    /// The tangential fan.
+    pub tangential: RayFan,
+    /// The sagittal fan.
+    pub sagittal: RayFan,
+}
+
+/// A spot diagram as drawn.
+#[derive(Clone, Debug)]
+pub struct SpotPlot {
+    /// Points relative to the centroid, um.
+    pub points_um: Vec<[f64; 2]>,
+    /// RMS radius, um.
+    pub rms_radius_um: f64,
+}
+
 /// Everything the panels draw, for one revision.
 #[derive(Clone, Debug)]
 pub struct Analysis {
@@ -65,13 +87,12 @@ pub struct Analysis {
     pub fields_deg: [f64; 3],
     /// Tangential and sagittal fans per field, for F, d, C, of the focused
     /// object plane on the focused film.
-    pub fans: Vec<(usize, f64, RayFan, RayFan)>,
+    pub fans: Vec<FieldFans>,
     /// (field deg, distortion %).
     pub distortion: Vec<[f64; 2]>,
     /// Spot diagrams on the focused film for the three fields of the
-    /// focused object plane (design wavelength):
-    /// points relative to the centroid in um, and the RMS radius in um.
-    pub spots: Vec<(Vec<[f64; 2]>, f64)>,
+    /// focused object plane (design wavelength).
+    pub spots: Vec<SpotPlot>,
     /// Relative illumination and vignetting (empty until `complete`).
     pub illumination: Vec<IlluminationPoint>,
     /// Image quality (None until `complete`; the reason when it failed).
@@ -207,7 +228,12 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
                 ray_fan(&at, spec(FanAxis::Tangential)),
                 ray_fan(&at, spec(FanAxis::Sagittal)),
             ) {
-                fans.push((k, wavelength, t, s));
+                fans.push(FieldFans {
+                    field: k,
+                    wavelength_um: wavelength,
+                    tangential: t,
+                    sagittal: s,
+                });
             }
         }
     }
@@ -233,7 +259,10 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
                 .iter()
                 .map(|p| ((p.position_mm - spot.centroid_mm) * 1e3).to_array())
                 .collect();
-            (points, spot.rms_radius_mm * 1e3)
+            SpotPlot {
+                points_um: points,
+                rms_radius_um: spot.rms_radius_mm * 1e3,
+            }
         })
         .collect();
     let rays = drawn_rays(lens, an, &fields, object, film_z_mm);

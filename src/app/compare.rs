@@ -14,7 +14,7 @@ use crate::render::gpu::GpuContext;
 
 use super::analysis::{Analysis, AnalysisWorker, ComputeRequest};
 use super::document::State;
-use super::render_worker::{Frame, RenderRequest, RenderWorker};
+use super::render_worker::{RenderRequest, RenderWorker, ViewportFrame};
 use super::viewport::Viewport;
 
 /// Lens B and what is computed for it.
@@ -122,7 +122,7 @@ impl Comparison {
 
     /// B's newest frame.
     #[must_use]
-    pub fn frame(&self) -> Option<Arc<Frame>> {
+    pub fn frame(&self) -> Option<Arc<ViewportFrame>> {
         self.render_worker.frame()
     }
 }

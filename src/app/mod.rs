@@ -6,6 +6,7 @@
 //! newer ones.
 
 pub mod analysis;
+pub mod autoshot;
 pub mod compare;
 pub mod cross_section;
 pub mod document;
@@ -68,6 +69,10 @@ pub struct AppOptions {
     pub gpu: Option<GpuViewport>,
     /// Start comparing with this lens B (and where it came from).
     pub compare: Option<(Lens, String)>,
+    /// Start on this analysis tab.
+    pub tab: Option<Tab>,
+    /// Capture the window when the picture is ready, then close.
+    pub screenshot: Option<autoshot::AutoScreenshot>,
 }
 
 /// eframe's wgpu device, for the GPU viewport.
@@ -106,6 +111,8 @@ pub struct LensbenchApp {
     sent_revision: u64,
     selected: Option<usize>,
     tab: Tab,
+    /// The screenshot to take when the picture is ready.
+    autoshot: Option<autoshot::Pending>,
     viewport: Viewport,
     /// A lens (and its file) waiting for the user to agree to drop
     /// unsaved changes.
@@ -204,7 +211,8 @@ impl LensbenchApp {
             edit_error: None,
             sent_revision: 0,
             selected: None,
-            tab: Tab::Fans,
+            tab: options.tab.unwrap_or_default(),
+            autoshot: options.screenshot.clone().map(autoshot::Pending::new),
             viewport,
             pending_open: None,
             confirm_quit: false,
@@ -335,7 +343,7 @@ impl LensbenchApp {
 
     /// The newest rendered frame (for tests).
     #[must_use]
-    pub fn frame(&self) -> Option<Arc<render_worker::Frame>> {
+    pub fn frame(&self) -> Option<Arc<render_worker::ViewportFrame>> {
         self.render_worker.frame()
     }
 
@@ -445,6 +453,24 @@ impl LensbenchApp {
         }
     }
 
+    /// Moves a pending `--screenshot` on: the viewport's samples per pixel
+    /// (the smaller of A's and B's when comparing) and whether the
+    /// analysis is done decide when it is taken.
+    fn step_screenshot(&mut self, ctx: &egui::Context) {
+        let Some(pending) = &mut self.autoshot else {
+            return;
+        };
+        let spp_of = |f: Option<Arc<render_worker::ViewportFrame>>| f.map_or(0, |f| f.spp);
+        let mut spp = spp_of(self.render_worker.frame());
+        if let Some(c) = &self.compare {
+            spp = spp.min(spp_of(c.frame()));
+        }
+        let analysed = self.analysis.as_ref().is_some_and(|a| a.complete);
+        if !pending.step(ctx, spp, analysed) {
+            self.allow_close = true;
+        }
+    }
+
     fn shortcuts(&mut self, ui: &Ui) {
         // Shift variants first: their shortcuts contain the plain ones.
         let [redo, undo, save_as, save, open, export] =
@@ -518,6 +544,7 @@ impl eframe::App for LensbenchApp {
             c.sync(self.doc.state(), self.doc.revision(), self.viewport_px);
             c.receive();
         }
+        self.step_screenshot(ui.ctx());
         self.stats.frame(start.elapsed(), frame.info().cpu_usage);
         if self.show_stats {
             self.stats.print_every(Duration::from_secs(5));

@@ -8,7 +8,7 @@ use egui_plot::{Legend, Line, Plot};
 
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM};
 
-use super::analysis::Analysis;
+use super::analysis::{Analysis, FieldFans, SpotPlot};
 use super::quality_plots::{self, QualityView};
 
 /// The tabs.
@@ -39,6 +39,39 @@ pub enum Tab {
     ThroughFocus,
     /// Two-bounce ghosts of a bright source.
     Ghosts,
+}
+
+impl Tab {
+    /// Every tab with its command-line name (`app --tab`).
+    pub const NAMES: [(Self, &'static str); 12] = [
+        (Self::Fans, "fans"),
+        (Self::Spots, "spots"),
+        (Self::Distortion, "distortion"),
+        (Self::Illumination, "illumination"),
+        (Self::FirstOrder, "first-order"),
+        (Self::Mtf, "mtf"),
+        (Self::Psf, "psf"),
+        (Self::Wavefront, "wavefront"),
+        (Self::FieldCurves, "field-curves"),
+        (Self::ColourFocus, "colour-focus"),
+        (Self::ThroughFocus, "through-focus"),
+        (Self::Ghosts, "ghosts"),
+    ];
+}
+
+impl std::str::FromStr for Tab {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        Self::NAMES
+            .iter()
+            .find(|(_, n)| *n == text)
+            .map(|(t, _)| *t)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::NAMES.iter().map(|(_, n)| *n).collect();
+                format!("{text:?} is not a tab ({})", names.join(", "))
+            })
+    }
 }
 
 /// The illumination curves of `a` (solid) and `b` (dashed, A/B).
@@ -232,26 +265,22 @@ fn fans_ui(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
                         let curve = |fan: &crate::optics::analysis::RayFan| -> Vec<[f64; 2]> {
                             fan.points.iter().filter_map(|q| Some([q.pupil, q.error_mm?])).collect()
                         };
-                        for (field, wavelength, t, s) in &a.fans {
-                            if *field != k {
-                                continue;
-                            }
-                            let fan = if axis == 0 { t } else { s };
-                            p.line(
-                                Line::new(format!("{wavelength:.4} um"), curve(fan))
-                                    .color(wavelength_colour(*wavelength)),
-                            );
+                        fn pick(f: &FieldFans, axis: usize) -> &crate::optics::analysis::RayFan {
+                            if axis == 0 { &f.tangential } else { &f.sagittal }
                         }
-                        for (field, wavelength, t, s) in b.map_or(&[][..], |b| &b.fans[..]) {
-                            let primary =
-                                (*wavelength - F_LINE_UM).abs() > 1e-6 && (*wavelength - C_LINE_UM).abs() > 1e-6;
-                            if *field != k || !primary {
+                        for f in a.fans.iter().filter(|f| f.field == k) {
+                            let w = f.wavelength_um;
+                            p.line(Line::new(format!("{w:.4} um"), curve(pick(f, axis))).color(wavelength_colour(w)));
+                        }
+                        for f in b.map_or(&[][..], |b| &b.fans[..]) {
+                            let w = f.wavelength_um;
+                            let primary = (w - F_LINE_UM).abs() > 1e-6 && (w - C_LINE_UM).abs() > 1e-6;
+                            if f.field != k || !primary {
                                 continue;
                             }
-                            let fan = if axis == 0 { t } else { s };
                             p.line(
-                                Line::new("B", curve(fan))
-                                    .color(wavelength_colour(*wavelength))
+                                Line::new("B", curve(pick(f, axis)))
+                                    .color(wavelength_colour(w))
                                     .style(egui_plot::LineStyle::dashed_loose()),
                             );
                         }
@@ -264,7 +293,13 @@ fn fans_ui(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
 fn spots_ui(ui: &mut Ui, a: &Analysis) {
     ui.columns(3, |cols| {
         for (k, col) in cols.iter_mut().enumerate() {
-            let Some((points, rms)) = a.spots.get(k) else { continue };
+            let Some(SpotPlot {
+                points_um: points,
+                rms_radius_um: rms,
+            }) = a.spots.get(k)
+            else {
+                continue;
+            };
             col.label(format!("{:.1}°  RMS {rms:.1} um", a.fields_deg[k]));
             Plot::new(("spot", k))
                 .height(150.0)

@@ -49,7 +49,7 @@ pub struct RenderRequest {
     /// The viewport's image size in physical pixels: the GPU renders at
     /// that size (None, or on the CPU: `view.render_width` across).
     pub size_px: Option<[usize; 2]>,
-    /// Frame the built-in scene and the backdrop for this lens instead of
+    /// ViewportFrame the built-in scene and the backdrop for this lens instead of
     /// `lens` (A/B: lens B looks at the scene framed for A).
     pub scene_lens: Option<Lens>,
 }
@@ -65,7 +65,7 @@ pub struct FrameTexture {
 
 /// A display-ready frame.
 #[derive(Clone, Debug)]
-pub struct Frame {
+pub struct ViewportFrame {
     /// The revision it shows.
     pub revision: u64,
     /// Samples per pixel so far.
@@ -105,7 +105,7 @@ enum Message {
 /// The worker handle.
 pub struct RenderWorker {
     messages: Sender<Message>,
-    frame: Arc<Mutex<Option<Arc<Frame>>>>,
+    frame: Arc<Mutex<Option<Arc<ViewportFrame>>>>,
     /// The newest request sent: a pass of an older one stops early.
     newest: Arc<AtomicU64>,
     sent: AtomicU64,
@@ -180,7 +180,7 @@ impl RenderWorker {
 
     /// The newest frame (shared, so the UI thread copies no pixels).
     #[must_use]
-    pub fn frame(&self) -> Option<Arc<Frame>> {
+    pub fn frame(&self) -> Option<Arc<ViewportFrame>> {
         // A frame is replaced whole, so even a poisoned lock holds one.
         self.frame
             .lock()
@@ -297,7 +297,7 @@ fn exposure_of(view: &ViewSettings) -> Exposure {
 /// The worker thread's state.
 struct Worker {
     inbox: Receiver<Message>,
-    frame: Arc<Mutex<Option<Arc<Frame>>>>,
+    frame: Arc<Mutex<Option<Arc<ViewportFrame>>>>,
     newest: Arc<AtomicU64>,
     gate: Option<Arc<AtomicU64>>,
     /// The GPU, until it fails.
@@ -518,7 +518,7 @@ impl Worker {
     }
 
     fn publish_error(&self, request: &RenderRequest, error: String) {
-        let mut frame = Frame::empty(request.revision, self.device_label(None));
+        let mut frame = ViewportFrame::empty(request.revision, self.device_label(None));
         frame.error = Some(error);
         frame.notice.clone_from(&self.notice);
         frame.requested_at = request.sent_at;
@@ -534,11 +534,11 @@ impl Worker {
     ) -> Result<(), GpuError> {
         let exposure = exposure_of(&request.view);
         let mut next = match engine {
-            Engine::Cpu(r) => Frame::of(r, request.revision, request.view.exposure_ev, seconds),
+            Engine::Cpu(r) => ViewportFrame::of(r, request.revision, request.view.exposure_ev, seconds),
             Engine::Gpu(g) => {
                 g.display.update(&g.renderer, exposure)?;
                 let (width, height) = g.display.size();
-                let mut f = Frame::empty(request.revision, String::new());
+                let mut f = ViewportFrame::empty(request.revision, String::new());
                 f.spp = g.renderer.samples_per_pixel();
                 f.samples_per_second = (width * height) as f64 / seconds;
                 f.width = width;
@@ -557,7 +557,7 @@ impl Worker {
 
     /// Replaces the shown frame (through a poisoned lock too: the frame is
     /// swapped whole, never left half made).
-    fn show(&self, frame: Frame) {
+    fn show(&self, frame: ViewportFrame) {
         *self.frame.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(Arc::new(frame));
     }
 }
@@ -598,7 +598,7 @@ fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Rendere
     Ok(Renderer::new(camera, scene, render))
 }
 
-impl Frame {
+impl ViewportFrame {
     /// A frame with no pixels yet.
     fn empty(revision: u64, device: String) -> Self {
         Self {
@@ -676,7 +676,7 @@ mod tests {
     }
 
     /// Polls until `done` holds for the newest frame.
-    fn until(worker: &RenderWorker, done: impl Fn(&Frame) -> bool) -> Arc<Frame> {
+    fn until(worker: &RenderWorker, done: impl Fn(&ViewportFrame) -> bool) -> Arc<ViewportFrame> {
         let deadline = Instant::now() + Duration::from_secs(60);
         loop {
             if let Some(f) = worker.frame().filter(|f| done(f)) {

@@ -6,7 +6,7 @@ use egui::{ColorImage, TextureHandle, TextureOptions, Ui};
 use glam::DVec2;
 
 use super::document::{SceneChoice, SplitView, ViewSettings};
-use super::render_worker::Frame;
+use super::render_worker::ViewportFrame;
 use crate::optics::FilmSize;
 
 /// Film formats offered in the film menu: (label, width mm, height mm).
@@ -79,7 +79,13 @@ impl Viewport {
     }
 
     /// Draws the controls and the image.
-    pub fn ui(&mut self, ui: &mut Ui, view: &ViewSettings, film: FilmSize, frame: Option<&Frame>) -> ViewportAction {
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        view: &ViewSettings,
+        film: FilmSize,
+        frame: Option<&ViewportFrame>,
+    ) -> ViewportAction {
         self.ui_beside(ui, view, film, frame, None)
     }
 
@@ -91,8 +97,8 @@ impl Viewport {
         ui: &mut Ui,
         view: &ViewSettings,
         film: FilmSize,
-        frame: Option<&Frame>,
-        beside: Option<(&mut Viewport, Option<&Frame>, &str)>,
+        frame: Option<&ViewportFrame>,
+        beside: Option<(&mut Viewport, Option<&ViewportFrame>, &str)>,
     ) -> ViewportAction {
         let mut action = ViewportAction::default();
         let mut next = view.clone();
@@ -155,7 +161,7 @@ impl Viewport {
 
     /// One frame with its notices and status line; a click on the image
     /// returns the focus distance there.
-    fn frame_ui(&mut self, ui: &mut Ui, frame: Option<&Frame>) -> Option<f64> {
+    fn frame_ui(&mut self, ui: &mut Ui, frame: Option<&ViewportFrame>) -> Option<f64> {
         match frame {
             Some(f) if f.error.is_some() => {
                 ui.colored_label(
@@ -188,7 +194,7 @@ impl Viewport {
 
     /// The image; a click focuses on the scene point under the cursor
     /// (returned as the new focus distance), hovering shows that distance.
-    fn image_ui(&mut self, ui: &mut Ui, f: &Frame) -> Option<f64> {
+    fn image_ui(&mut self, ui: &mut Ui, f: &ViewportFrame) -> Option<f64> {
         let id = match &f.texture {
             Some(texture) => self.native_texture(texture)?,
             None => self.cpu_texture(ui, f)?,
@@ -273,7 +279,7 @@ impl Viewport {
         &mut self,
         ui: &mut Ui,
         rect: egui::Rect,
-        f: &Frame,
+        f: &ViewportFrame,
         picker: &std::sync::Arc<crate::render::pick::DepthPicker>,
     ) {
         if !self.peaking.on {
@@ -291,7 +297,7 @@ impl Viewport {
     }
 
     /// The egui texture of a CPU frame, uploaded when the frame changes.
-    fn cpu_texture(&mut self, ui: &Ui, f: &Frame) -> Option<egui::TextureId> {
+    fn cpu_texture(&mut self, ui: &Ui, f: &ViewportFrame) -> Option<egui::TextureId> {
         if self.shown != Some((f.revision, f.spp)) {
             let image = ColorImage::from_rgba_unmultiplied([f.width, f.height], &f.rgba);
             match &mut self.texture {

@@ -43,6 +43,18 @@ pub struct AppArgs {
     /// Start with the picture split: its right half through this model.
     #[arg(long, value_name = "MODEL", value_parser = clap::value_parser!(lensbench::render::camera::LensModel))]
     pub split_with: Option<lensbench::render::camera::LensModel>,
+    /// Start on this analysis tab: fans, spots, distortion, illumination,
+    /// first-order, mtf, psf, wavefront, field-curves, colour-focus,
+    /// through-focus, ghosts.
+    #[arg(long)]
+    pub tab: Option<String>,
+    /// Write the window to this PNG once the picture holds --after-spp
+    /// samples per pixel and the analysis is complete, then close.
+    #[arg(long, value_name = "PNG")]
+    pub screenshot: Option<PathBuf>,
+    /// Samples per pixel before the screenshot.
+    #[arg(long, default_value_t = 16, requires = "screenshot")]
+    pub after_spp: u32,
 }
 
 /// Runs `app`.
@@ -73,13 +85,44 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         view.scene = lensbench::app::document::SceneChoice::FlatField;
     }
     let compare = args.compare.as_deref().map(|b| resolve_lens(Some(b))).transpose()?;
+    let tab = args
+        .tab
+        .as_deref()
+        .map(str::parse::<lensbench::app::plots::Tab>)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--tab {e}"))?;
+    if let Some(path) = &args.screenshot {
+        anyhow::ensure!(
+            path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")),
+            "--screenshot {}: the screenshot is written as .png",
+            path.display()
+        );
+        super::render::check_output_folder(path)?;
+    }
+    let screenshot = args
+        .screenshot
+        .clone()
+        .map(|p| lensbench::app::autoshot::AutoScreenshot::new(p, args.after_spp));
+    let outcome = screenshot.as_ref().map(|s| std::sync::Arc::clone(&s.outcome));
     let options = lensbench::app::AppOptions {
         stats: args.stats,
         glass_catalogs,
         compare: compare.map(|(source, lens)| (lens, source)),
+        tab,
+        screenshot,
         ..Default::default()
     };
-    lensbench::app::run_with(lens, view, options).map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))
+    lensbench::app::run_with(lens, view, options)
+        .map_err(|e| anyhow::anyhow!("the desktop app could not start: {e}"))?;
+    match outcome.map(|o| o.lock().ok().and_then(|mut slot| slot.take())) {
+        None => Ok(()),
+        Some(Some(Ok(path))) => {
+            eprintln!("{}: the window after {} spp", path.display(), args.after_spp);
+            Ok(())
+        }
+        Some(Some(Err(e))) => anyhow::bail!("the screenshot was not written: {e}"),
+        Some(None) => anyhow::bail!("the app closed before the screenshot was taken"),
+    }
 }
 
 /// Opens the viewer on the default lens (no command given).

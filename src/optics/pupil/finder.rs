@@ -13,7 +13,7 @@
 use glam::{DVec2, DVec3};
 
 use super::DIRECTIONS;
-use super::region::{Frame, PupilRegion, direction, push_out};
+use super::region::{PupilRegion, StretchedFrame, direction, push_out};
 use crate::optics::clearance_batch::ClearanceLanes;
 use crate::optics::trace::{Apertures, Clearance, Ray, TraceSystem};
 
@@ -72,7 +72,7 @@ struct FrameSearch {
 impl FrameSearch {
     /// Along frame direction `dir` from the frame's centre; `hint` in
     /// frame units.
-    fn new(frame: &Frame, dir: DVec2, hint: Option<f64>, g0: f64) -> Self {
+    fn new(frame: &StretchedFrame, dir: DVec2, hint: Option<f64>, g0: f64) -> Self {
         let real = dir * frame.scale;
         let length = real.length();
         Self {
@@ -419,7 +419,7 @@ impl<'a> Finder<'a> {
         let center = 0.5 * (lo + hi);
         let c = DVec2::new(center, 0.0);
         let g_center = self.clearance(r, c).filter(|g| *g < 0.0)?;
-        let frame = Frame {
+        let frame = StretchedFrame {
             c,
             scale: DVec2::new(0.5 * (hi - lo), across).max(DVec2::splat(1e-9)),
         };
@@ -462,7 +462,13 @@ impl<'a> Finder<'a> {
     /// Where the limiting aperture changes between two neighbouring
     /// directions, the boundary has a corner that the chord cuts off: find
     /// it and push both vertices out until the chord passes it.
-    fn cover_corners(&mut self, r: f64, frame: &Frame, radii: &mut [f64; DIRECTIONS], limits: &[Limit; DIRECTIONS]) {
+    fn cover_corners(
+        &mut self,
+        r: f64,
+        frame: &StretchedFrame,
+        radii: &mut [f64; DIRECTIONS],
+        limits: &[Limit; DIRECTIONS],
+    ) {
         let grow = (1.0 + MARGIN) / (std::f64::consts::PI / DIRECTIONS as f64).cos();
         let mut pairs = Vec::new();
         let mut jobs = Vec::new();
@@ -492,7 +498,7 @@ impl<'a> Finder<'a> {
     fn cover_midpoints(
         &mut self,
         r: f64,
-        frame: &Frame,
+        frame: &StretchedFrame,
         g_center: f64,
         radii: &mut [f64; DIRECTIONS],
         limits: &[Limit; DIRECTIONS],

@@ -142,12 +142,12 @@ pub(super) fn direction(k: usize) -> DVec2 {
 }
 
 /// The stretched frame of a region: plane point = c + scale * q.
-pub(super) struct Frame {
+pub(super) struct StretchedFrame {
     pub(super) c: DVec2,
     pub(super) scale: DVec2,
 }
 
-impl Frame {
+impl StretchedFrame {
     pub(super) fn to_plane(&self, q: DVec2) -> DVec2 {
         self.c + q * self.scale
     }
