@@ -37,9 +37,9 @@ fn median_s(reps: usize, mut f: impl FnMut()) -> f64 {
     t[t.len() / 2]
 }
 
-fn camera(focus_m: f64) -> LensCamera {
+fn camera(focus_distance_m: f64) -> LensCamera {
     let settings = CameraSettings {
-        focus_distance_m: Some(focus_m),
+        focus_distance_m: Some(focus_distance_m),
         ..CameraSettings::default()
     };
     LensCamera::new(&default_lens(), &settings).expect("the default lens is valid")

@@ -7,8 +7,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use lensbench::app::LensbenchApp;
 use lensbench::app::analysis::{ComputeRequest, compute};
+use lensbench::app::analysis_panel::Tab;
 use lensbench::app::document::ViewSettings;
-use lensbench::app::plots::Tab;
 use lensbench::app::{cross_section, table};
 use lensbench::io::library::default_lens;
 use lensbench::optics::ghost::Ghost;
@@ -85,7 +85,7 @@ fn analysis_panel_snapshots() {
         let mut harness = Harness::builder()
             .with_size([480.0, 420.0])
             .wgpu()
-            .build_ui(move |ui| lensbench::app::plots::analysis_ui_with(ui, &mut t, Some(&a), &mut view));
+            .build_ui(move |ui| lensbench::app::analysis_panel::analysis_ui_with(ui, &mut t, Some(&a), &mut view));
         harness.run();
         results.add(harness.try_snapshot(format!("analysis_{name}")));
     }
@@ -545,7 +545,7 @@ fn dragging_handles_in_the_drawing_edits_thickness_and_radius_in_one_undo_step()
 #[test]
 fn clicking_the_render_focuses_on_what_is_under_the_cursor() {
     let view = ViewSettings {
-        focus_m: 6.0,
+        focus_distance_m: 6.0,
         ..ViewSettings::default()
     };
     let mut harness = Harness::builder()
@@ -566,7 +566,7 @@ fn clicking_the_render_focuses_on_what_is_under_the_cursor() {
     harness.run_steps(1);
     harness.drop_at(at);
     harness.run_steps(2);
-    let focus = harness.state().document().state().view.focus_m;
+    let focus = harness.state().document().state().view.focus_distance_m;
     assert!((focus - expected).abs() < 0.1, "focus {focus} vs floor {expected}");
     assert!((focus - 6.0).abs() > 1.0, "the focus moved to the floor: {focus}");
 }
@@ -661,7 +661,7 @@ fn a_catalog_or_recent_file_that_fails_today_is_kept_for_tomorrow() {
     std::fs::write(dir.join("acme.agf"), agf).unwrap();
     std::fs::write(dir.join("broken.agf"), "NM oops\n").unwrap();
     let unmounted = std::path::PathBuf::from("/media/no-such-drive/SUMITA.agf");
-    let persisted = lensbench::app::files::Persisted {
+    let persisted = lensbench::app::dialogs::Persisted {
         recent: vec![
             std::path::PathBuf::from("/media/no-such-drive/lens.ron"),
             dir.join("deleted.ron"),
@@ -803,7 +803,7 @@ fn gpu_app() -> Option<Harness<'static, LensbenchApp>> {
             &cc.egui_ctx,
             default_lens(),
             ViewSettings::default(),
-            lensbench::app::files::Persisted::default(),
+            lensbench::app::dialogs::Persisted::default(),
             &options,
         )
     });
@@ -1035,7 +1035,7 @@ fn comparing_two_lenses_renders_b_beside_a_and_swapping_is_one_undo_step() {
     );
     assert!(b.angle_of_view.diagonal_deg > a.angle_of_view.diagonal_deg);
     // One scene, focus and film for both.
-    assert_eq!(b.focus.distance_m, a.focus.distance_m);
+    assert_eq!(b.focus.focus_distance_m, a.focus.focus_distance_m);
     let b_frame = harness.state().compared().unwrap().frame().unwrap();
     let a_frame = harness.state().frame().unwrap();
     assert_eq!(
@@ -1053,11 +1053,11 @@ fn comparing_two_lenses_renders_b_beside_a_and_swapping_is_one_undo_step() {
     );
     // An edit of A re-renders B with the new view.
     let mut view = harness.state().document().state().view.clone();
-    view.focus_m = 5.0;
+    view.focus_distance_m = 5.0;
     harness.state_mut().edit_view(view);
     wait(&mut harness, |a| {
         a.compared()
-            .is_some_and(|c| c.analysis().is_some_and(|x| x.focus.distance_m == Some(5.0)))
+            .is_some_and(|c| c.analysis().is_some_and(|x| x.focus.focus_distance_m == Some(5.0)))
     });
     // Swap: B is the document's lens, A is B; undo brings A back.
     harness.state_mut().swap_compared();
@@ -1093,10 +1093,9 @@ fn ab_overlay_snapshot() {
         let (a, b) = (a.clone(), b.clone());
         let mut t = tab;
         let mut view = lensbench::app::quality_plots::QualityView::default();
-        let mut harness = Harness::builder()
-            .with_size([480.0, 360.0])
-            .wgpu()
-            .build_ui(move |ui| lensbench::app::plots::analysis_ui_ab(ui, &mut t, Some(&a), Some(&b), &mut view));
+        let mut harness = Harness::builder().with_size([480.0, 360.0]).wgpu().build_ui(move |ui| {
+            lensbench::app::analysis_panel::analysis_ui_ab(ui, &mut t, Some(&a), Some(&b), &mut view)
+        });
         harness.run();
         results.add(harness.try_snapshot(format!("ab_{name}")));
     }

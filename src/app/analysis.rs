@@ -193,7 +193,7 @@ impl Prepared {
 }
 
 fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Result<Analysis, LensError> {
-    let focus = focus_with(an, Some(request.view.focus_m))?;
+    let focus = focus_with(an, Some(request.view.focus_distance_m))?;
     let film_z_mm = an.system.last_vertex_z_mm() + focus.film_distance_mm;
     // Fans, spots and the drawn rays are for the object plane the lens is
     // focused on, on the focused film: what the render shows.
@@ -270,8 +270,12 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
         .view
         .coc_mm
         .unwrap_or_else(|| default_coc_mm(lens.film.width_mm, lens.film.height_mm));
-    let depth_of_field =
-        depth_of_field(&DofLens::from_first_order(&an.first), request.view.focus_m, coc_mm).map_err(|e| e.to_string());
+    let depth_of_field = depth_of_field(
+        &DofLens::from_first_order(&an.first),
+        request.view.focus_distance_m,
+        coc_mm,
+    )
+    .map_err(|e| e.to_string());
     let angle_of_view = angle_of_view(an, lens.film.width_mm, lens.film.height_mm);
     let breathing =
         focus_breathing(an, 2.0 * lens.film.half_diagonal_mm(), object, film_z_mm).map_err(|e| e.to_string());

@@ -20,7 +20,7 @@ pub const PREVIEW_WIDTH_PX: usize = 360;
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewSettings {
     /// Focus distance, object plane to film, m (infinite: infinity).
-    pub focus_m: f64,
+    pub focus_distance_m: f64,
     /// Working f-number; None is the lens file's f-stop, else wide open
     /// (as `render` and `CameraSettings` read it).
     pub f_stop: Option<f64>,
@@ -64,7 +64,7 @@ impl ViewSettings {
     #[must_use]
     pub fn from_shot(s: &ShotSettings) -> Self {
         Self {
-            focus_m: s.focus_distance_m.unwrap_or(f64::INFINITY),
+            focus_distance_m: s.focus_distance_m.unwrap_or(f64::INFINITY),
             f_stop: s.f_stop,
             dispersion: s.dispersion,
             sampler: s.sampler,
@@ -88,7 +88,7 @@ impl ViewSettings {
     pub fn shot(&self, lens: &Lens) -> Shot {
         let mut shot = Shot::new(lens.clone());
         let s = &mut shot.settings;
-        s.focus_distance_m = self.focus_m.is_finite().then_some(self.focus_m);
+        s.focus_distance_m = self.focus_distance_m.is_finite().then_some(self.focus_distance_m);
         s.f_stop = self.f_stop;
         s.scene = self.scene.clone();
         s.exposure = match self.exposure_ev {
@@ -219,7 +219,7 @@ impl Document {
     /// file).
     pub fn load(&mut self, lens: Lens) {
         if let Some(d) = lens_focus_distance_m(&lens) {
-            self.current.view.focus_m = d;
+            self.current.view.focus_distance_m = d;
         }
         self.current.lens = lens;
         self.undo.clear();
@@ -263,19 +263,23 @@ mod tests {
         let mut lens = crate::io::library::default_lens();
         lens.focus_distance_m = Some(3.5);
         let doc = Document::new(lens.clone());
-        assert_eq!(doc.state().view.focus_m, 3.5);
+        assert_eq!(doc.state().view.focus_distance_m, 3.5);
         let mut other = Document::new(crate::io::library::default_lens());
         assert_eq!(
-            other.state().view.focus_m,
+            other.state().view.focus_distance_m,
             2.0,
             "none named: the 2 m default, as render"
         );
         other.load(lens);
-        assert_eq!(other.state().view.focus_m, 3.5);
+        assert_eq!(other.state().view.focus_distance_m, 3.5);
         let mut unfocused = crate::io::library::default_lens();
         unfocused.focus_distance_m = None;
         other.load(unfocused);
-        assert_eq!(other.state().view.focus_m, 3.5, "a lens without one keeps the view's");
+        assert_eq!(
+            other.state().view.focus_distance_m,
+            3.5,
+            "a lens without one keeps the view's"
+        );
     }
 
     use super::*;

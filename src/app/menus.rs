@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use egui::Ui;
 
-use super::{EXPORT, LensbenchApp, OPEN, REDO, SAVE, SAVE_AS, UNDO, files};
+use super::{EXPORT, LensbenchApp, OPEN, REDO, SAVE, SAVE_AS, UNDO, dialogs};
 use crate::io::library::{SHIPPED, ShippedLens};
 
 fn item(ui: &mut Ui, text: &str, shortcut: Option<&egui::KeyboardShortcut>) -> bool {
@@ -152,7 +152,7 @@ impl LensbenchApp {
                 }
             }
             if item(ui, "B from a file…", None)
-                && let Some(path) = files::open_dialog()
+                && let Some(path) = dialogs::open_dialog()
             {
                 match crate::io::load_lens_in(&path, &self.catalog) {
                     Ok((lens, warnings)) => {
@@ -198,7 +198,7 @@ impl LensbenchApp {
             self.save_as();
         }
         if item(ui, "Export Lens As… (.zmx, .dat)", None)
-            && let Some(path) = files::export_lens_dialog(&self.doc.state().lens.name)
+            && let Some(path) = dialogs::export_lens_dialog(&self.doc.state().lens.name)
         {
             self.export_lens_to(&path);
         }
@@ -209,7 +209,7 @@ impl LensbenchApp {
         ui.separator();
         ui.menu_button("Glass Catalogs", |ui| {
             if item(ui, "Add AGF Catalog…", None)
-                && let Some(path) = files::catalog_dialog()
+                && let Some(path) = dialogs::catalog_dialog()
             {
                 self.add_glass_catalog(&path);
             }

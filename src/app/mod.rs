@@ -6,17 +6,17 @@
 //! newer ones.
 
 pub mod analysis;
+pub mod analysis_panel;
 pub mod autoshot;
 pub mod compare;
 pub mod cross_section;
+pub mod dialogs;
 pub mod document;
 pub mod faults;
-pub mod files;
 pub mod ghosts;
 pub mod peaking;
 pub mod photo;
 pub mod picker;
-pub mod plots;
 pub mod quality;
 pub mod quality_plots;
 pub mod render_worker;
@@ -24,9 +24,9 @@ pub mod stats;
 pub mod table;
 pub mod viewport;
 
-mod file_ops;
+mod file_commands;
+mod layout;
 mod menus;
-mod panels;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -39,10 +39,10 @@ use crate::io::library::default_lens;
 use crate::optics::Lens;
 
 use analysis::{Analysis, AnalysisWorker, ComputeRequest};
+use analysis_panel::Tab;
+use dialogs::Persisted;
 use document::Document;
-use files::Persisted;
 use picker::MaterialPicker;
-use plots::Tab;
 use render_worker::{RenderRequest, RenderWorker};
 use stats::Stats;
 use viewport::Viewport;
@@ -193,8 +193,8 @@ impl LensbenchApp {
                 persisted.glass_catalogs.push(p.clone());
             }
         }
-        let (catalog, failed) = files::catalog_with(&persisted.glass_catalogs);
-        let file_message = files::skipped_catalogs_message(&failed);
+        let (catalog, failed) = dialogs::catalog_with(&persisted.glass_catalogs);
+        let file_message = dialogs::skipped_catalogs_message(&failed);
         let gate = Arc::new(std::sync::atomic::AtomicU64::new(0));
         let gpu = options.gpu.as_ref().map(|g| Arc::new(g.context()));
         let mut viewport = Viewport::new("lensbench-frame.png");
@@ -535,7 +535,7 @@ impl eframe::App for LensbenchApp {
                     ui.label(format!("EFL {:.3} mm   f/{:.2}", first.efl_mm, first.f_number));
                 }
                 let b = self.compare.as_ref().and_then(compare::Comparison::analysis);
-                plots::analysis_ui_ab(ui, &mut self.tab, self.analysis.as_ref(), b, &mut self.quality_view);
+                analysis_panel::analysis_ui_ab(ui, &mut self.tab, self.analysis.as_ref(), b, &mut self.quality_view);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_panel(ui));
         self.picker_window(ui);
@@ -552,7 +552,7 @@ impl eframe::App for LensbenchApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, files::STORAGE_KEY, &self.persisted);
+        eframe::set_value(storage, dialogs::STORAGE_KEY, &self.persisted);
     }
 }
 
@@ -600,7 +600,7 @@ pub fn run_with(lens: Lens, view: document::ViewSettings, options: AppOptions) -
         Box::new(move |cc| {
             let persisted = cc
                 .storage
-                .and_then(|s| eframe::get_value::<Persisted>(s, files::STORAGE_KEY))
+                .and_then(|s| eframe::get_value::<Persisted>(s, dialogs::STORAGE_KEY))
                 .unwrap_or_default();
             let options = AppOptions {
                 gpu: GpuViewport::of(cc),

@@ -368,7 +368,7 @@ pub fn field_curves_ui(ui: &mut Ui, a: &Analysis) {
         };
         Plot::new("field-curves")
             .height(200.0)
-            .x_grid_spacer(super::plots::readable_spacer())
+            .x_grid_spacer(super::analysis_panel::readable_spacer())
             .legend(Legend::default())
             .x_axis_label("focus (mm)")
             .y_axis_label("field (deg)")
@@ -398,7 +398,7 @@ pub fn colour_focus_ui(ui: &mut Ui, a: &Analysis) {
     let pts: Vec<[f64; 2]> = q.chromatic_shift.iter().map(|p| [p[1] * 1e3, p[0]]).collect();
     Plot::new("colour-focus")
         .height(200.0)
-        .x_grid_spacer(super::plots::readable_spacer())
+        .x_grid_spacer(super::analysis_panel::readable_spacer())
         .x_axis_label("focal shift (µm)")
         .y_axis_label("wavelength (µm)")
         .show(ui, |p| {
@@ -415,7 +415,7 @@ pub fn through_focus_ui(ui: &mut Ui, a: &Analysis) {
     ));
     Plot::new("through-focus")
         .height(200.0)
-        .x_grid_spacer(super::plots::readable_spacer())
+        .x_grid_spacer(super::analysis_panel::readable_spacer())
         .legend(Legend::default())
         .x_axis_label("shift (mm)")
         .include_y(0.0)

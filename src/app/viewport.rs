@@ -140,8 +140,8 @@ impl Viewport {
                 focus
             }
         };
-        if let Some(focus_m) = focus {
-            next.focus_m = focus_m;
+        if let Some(focus_distance_m) = focus {
+            next.focus_distance_m = focus_distance_m;
         }
         if let (Some(d), Some(split)) = (self.dropped.take(), next.split.as_mut()) {
             split.divider = d;
@@ -341,7 +341,7 @@ impl Viewport {
 fn camera_controls(ui: &mut Ui, next: &mut ViewSettings) {
     let focus = ui.label("focus (m)");
     ui.add(
-        egui::DragValue::new(&mut next.focus_m)
+        egui::DragValue::new(&mut next.focus_distance_m)
             .range(0.05..=10_000.0)
             .speed(0.01)
             .max_decimals(3),
@@ -349,7 +349,7 @@ fn camera_controls(ui: &mut Ui, next: &mut ViewSettings) {
     .labelled_by(focus.id)
     .on_hover_text("object plane to film; or click the image to focus there");
     ui.add(
-        egui::Slider::new(&mut next.focus_m, 0.1..=100.0)
+        egui::Slider::new(&mut next.focus_distance_m, 0.1..=100.0)
             .logarithmic(true)
             .show_value(false),
     )
@@ -449,7 +449,7 @@ fn scene_controls(ui: &mut Ui, next: &mut ViewSettings) -> bool {
             ui.selectable_value(&mut next.scene, SceneChoice::FlatField, "flat field");
             pick = ui.button("backdrop photo…").clicked();
         });
-    let focus_m = next.focus_m;
+    let focus_distance_m = next.focus_distance_m;
     if let SceneChoice::Backdrop { distance_m, .. } = &mut next.scene {
         let mut on_focus = distance_m.is_none();
         if ui
@@ -457,7 +457,11 @@ fn scene_controls(ui: &mut Ui, next: &mut ViewSettings) -> bool {
             .on_hover_text("the backdrop sits on the focused object plane and follows the focus")
             .changed()
         {
-            *distance_m = (!on_focus).then_some(if focus_m.is_finite() { focus_m } else { 10.0 });
+            *distance_m = (!on_focus).then_some(if focus_distance_m.is_finite() {
+                focus_distance_m
+            } else {
+                10.0
+            });
         }
         if let Some(d) = distance_m {
             let label = ui.label("at (m from the film)");

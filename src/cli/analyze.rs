@@ -63,7 +63,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let options = AnalyzeOptions {
         wavelength_um: args.wavelength_um,
         fields_deg: args.fields_deg.clone(),
-        focus_m: args.focus_m,
+        focus_distance_m: args.focus_m,
         f_stop: args.f_stop,
         coc_mm: args.coc_mm,
         ghosts: ghost_request(args, lens.surfaces.len())?,

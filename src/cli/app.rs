@@ -66,7 +66,7 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
     let mut view = lensbench::app::document::ViewSettings::for_lens(&lens);
     view.f_stop = args.f_stop;
     if let Some(d) = args.focus_m {
-        view.focus_m = d;
+        view.focus_distance_m = d;
     }
     view.lens_model = args.lens_model.unwrap_or(view.lens_model);
     view.split = args
@@ -88,7 +88,7 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
     let tab = args
         .tab
         .as_deref()
-        .map(str::parse::<lensbench::app::plots::Tab>)
+        .map(str::parse::<lensbench::app::analysis_panel::Tab>)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--tab {e}"))?;
     if let Some(path) = &args.screenshot {

@@ -54,7 +54,7 @@ pub fn run(args: &QualityArgs) -> anyhow::Result<()> {
         wavelength_um: args.wavelength_um,
         fields_deg: args.fields_deg.clone(),
         frequencies_lpmm: args.frequencies_lpmm.clone(),
-        focus_m: args.focus_m,
+        focus_distance_m: args.focus_m,
         f_stop: args.f_stop,
         sampling: PupilSampling {
             grid,

@@ -557,7 +557,7 @@ mod shot_tests {
         let (_, lens) = resolve_lens(Some("takumar-50mm")).unwrap();
         let mut doc = Document::new(lens);
         let view = ViewSettings {
-            focus_m: 3.5,
+            focus_distance_m: 3.5,
             f_stop: Some(4.0),
             dispersion: false,
             sampler: SamplerKind::Random,

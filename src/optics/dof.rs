@@ -88,7 +88,7 @@ impl DofLens {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DepthOfField {
     /// The focus distance, object plane to film, m.
-    pub focus_m: f64,
+    pub focus_distance_m: f64,
     /// The circle of confusion, mm.
     pub coc_mm: f64,
     /// The near limit, m.
@@ -108,9 +108,9 @@ impl DepthOfField {
     }
 }
 
-/// Depth of field of `lens` focused at `focus_m` (object plane to film)
+/// Depth of field of `lens` focused at `focus_distance_m` (object plane to film)
 /// with circle of confusion `coc_mm`.
-pub fn depth_of_field(lens: &DofLens, focus_m: f64, coc_mm: f64) -> Result<DepthOfField, DofError> {
+pub fn depth_of_field(lens: &DofLens, focus_distance_m: f64, coc_mm: f64) -> Result<DepthOfField, DofError> {
     if !(lens.efl_mm > 0.0 && lens.exit_pupil_diameter_mm > 0.0) {
         return Err(DofError(
             "the lens does not form a real image (EFL or exit pupil not positive)",
@@ -119,10 +119,10 @@ pub fn depth_of_field(lens: &DofLens, focus_m: f64, coc_mm: f64) -> Result<Depth
     if !(coc_mm.is_finite() && coc_mm > 0.0) {
         return Err(DofError("the circle of confusion must be above 0"));
     }
-    if focus_m.is_nan() || focus_m <= 0.0 {
+    if focus_distance_m.is_nan() || focus_distance_m <= 0.0 {
         return Err(DofError("the focus distance must be above 0"));
     }
-    let focus_mm = focus_m * 1e3;
+    let focus_mm = focus_distance_m * 1e3;
     let film_z = if focus_mm.is_infinite() {
         lens.rear_principal_z_mm + lens.efl_mm
     } else {
@@ -164,7 +164,7 @@ pub fn depth_of_field(lens: &DofLens, focus_m: f64, coc_mm: f64) -> Result<Depth
     let o = lens.efl_mm * i / (i - lens.efl_mm);
     let hyperfocal_mm = hyper_film - (lens.front_principal_z_mm - o);
     Ok(DepthOfField {
-        focus_m,
+        focus_distance_m,
         coc_mm,
         near_m: near * 1e-3,
         far_m: far.map(|d| d * 1e-3),

@@ -26,7 +26,7 @@ const FOCUS_TOLERANCE_MM: f64 = 1e-9;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Focus {
     /// Focus distance asked for, object plane to film, m (None: infinity).
-    pub distance_m: Option<f64>,
+    pub focus_distance_m: Option<f64>,
     /// Object plane in front of the first vertex, mm (None: infinity).
     pub object_distance_mm: Option<f64>,
     /// Last vertex to film after real-ray refinement, mm.
@@ -39,20 +39,20 @@ pub struct Focus {
     pub working_f_number: f64,
 }
 
-/// Focuses `lens` at `distance_m` (object plane to film; None is infinity).
-pub fn focus(lens: &Lens, distance_m: Option<f64>, wavelength_um: f64) -> Result<Focus, LensError> {
+/// Focuses `lens` at `focus_distance_m` (object plane to film; None is infinity).
+pub fn focus(lens: &Lens, focus_distance_m: Option<f64>, wavelength_um: f64) -> Result<Focus, LensError> {
     let analyzer = Analyzer::new(lens, wavelength_um)?;
-    focus_with(&analyzer, distance_m)
+    focus_with(&analyzer, focus_distance_m)
 }
 
 /// [`focus`] with a prepared analyzer.
-pub fn focus_with(analyzer: &Analyzer, distance_m: Option<f64>) -> Result<Focus, LensError> {
+pub fn focus_with(analyzer: &Analyzer, focus_distance_m: Option<f64>) -> Result<Focus, LensError> {
     let first = &analyzer.first;
     let thick = ThickLens::from_first_order(first);
-    let Some(d_m) = distance_m.filter(|d| d.is_finite()) else {
+    let Some(d_m) = focus_distance_m.filter(|d| d.is_finite()) else {
         let film_distance_mm = best_focus_offset_mm(analyzer, None).unwrap_or(first.bfl_mm);
         return Ok(Focus {
-            distance_m: None,
+            focus_distance_m: None,
             object_distance_mm: None,
             film_distance_mm,
             paraxial_film_distance_mm: first.bfl_mm,
@@ -104,7 +104,7 @@ pub fn focus_with(analyzer: &Analyzer, distance_m: Option<f64>) -> Result<Focus,
     }
     let object_distance_mm = total_mm - first.lens_length_mm - film;
     Ok(Focus {
-        distance_m: Some(d_m),
+        focus_distance_m: Some(d_m),
         object_distance_mm: Some(object_distance_mm),
         film_distance_mm: film,
         paraxial_film_distance_mm,

@@ -20,8 +20,8 @@
 
 use glam::DVec3;
 
+use super::float::Float;
 use super::intersect::{Miss, Shape};
-use super::real::Real;
 use super::trace::{BlockReason, TraceOptions};
 
 /// Rays per lane group (8 f32 or 2 x 4 f64 per AVX2 register set).
@@ -80,7 +80,7 @@ pub struct Lanes<R> {
     pub reason: [BlockReason; LANES],
 }
 
-impl<R: Real> Lanes<R> {
+impl<R: Float> Lanes<R> {
     /// Lanes with every ray unset (all blocked until loaded).
     #[must_use]
     pub fn new() -> Self {
@@ -111,7 +111,7 @@ impl<R: Real> Lanes<R> {
     }
 }
 
-impl<R: Real> Default for Lanes<R> {
+impl<R: Float> Default for Lanes<R> {
     fn default() -> Self {
         Self::new()
     }
@@ -129,7 +129,7 @@ pub struct LaneIndices<R> {
 
 /// Intersect, clip and refract all lanes at one surface.
 #[inline(always)]
-pub fn surface_step<R: Real>(
+pub fn surface_step<R: Float>(
     s: &KernelSurface<R>,
     l: &mut Lanes<R>,
     n: &LaneIndices<R>,
@@ -195,7 +195,7 @@ pub fn surface_step<R: Real>(
 }
 
 /// Newton refinement for aspheric surfaces, lane by lane, in f64.
-fn refine_asphere<R: Real>(
+fn refine_asphere<R: Float>(
     s: &KernelSurface<R>,
     l: &mut Lanes<R>,
     (hx, hy, hz): (&mut [R; LANES], &mut [R; LANES], &mut [R; LANES]),
@@ -217,7 +217,7 @@ fn refine_asphere<R: Real>(
 
 /// Clear-aperture and stop clipping.
 #[inline(always)]
-fn clip<R: Real>(
+fn clip<R: Float>(
     s: &KernelSurface<R>,
     l: &mut Lanes<R>,
     hx: &[R; LANES],
@@ -253,7 +253,7 @@ fn clip<R: Real>(
 
 /// Snell refraction (and Fresnel transmittance) of every lane.
 #[inline(always)]
-fn refract<R: Real>(
+fn refract<R: Float>(
     number: usize,
     l: &mut Lanes<R>,
     (nx, ny, nz): (&[R; LANES], &[R; LANES], &[R; LANES]),

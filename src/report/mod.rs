@@ -28,7 +28,7 @@ pub struct AnalyzeOptions {
     /// field, plus a third at 0.3).
     pub fields_deg: Option<Vec<f64>>,
     /// Focus distance, object plane to film, m (None: the lens's own).
-    pub focus_m: Option<f64>,
+    pub focus_distance_m: Option<f64>,
     /// Working f-number (None: the lens's own, else wide open).
     pub f_stop: Option<f64>,
     /// Circle of confusion for the depth of field, mm (None: the film's
@@ -251,14 +251,14 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
     let longitudinal = analysis::longitudinal_color_mm(lens).map_err(|e| e.to_string());
     let lateral = analysis::lateral_color_mm(lens, &an, half_field).map_err(|e| e.to_string());
     let seidel = SeidelSums::compute(lens, &an.model, fo, half_field);
-    let focus = focus_with(&an, options.focus_m.or(lens.focus_distance_m))?;
+    let focus = focus_with(&an, options.focus_distance_m.or(lens.focus_distance_m))?;
     let relative_illumination = illumination(&an, focus.film_distance_mm, lens.film.half_diagonal_mm());
     let coc_mm = options
         .coc_mm
         .unwrap_or_else(|| dof::default_coc_mm(lens.film.width_mm, lens.film.height_mm));
     let dof = dof::depth_of_field(
         &dof::DofLens::from_first_order(fo),
-        focus.distance_m.unwrap_or(f64::INFINITY),
+        focus.focus_distance_m.unwrap_or(f64::INFINITY),
         coc_mm,
     );
     let aov = dof::angle_of_view(&an, lens.film.width_mm, lens.film.height_mm);
@@ -308,7 +308,7 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
             distortion: seidel.distortion,
         },
         focus: FocusReport {
-            distance_m: focus.distance_m,
+            distance_m: focus.focus_distance_m,
             object_distance_mm: focus.object_distance_mm,
             film_distance_mm: focus.film_distance_mm,
             paraxial_film_distance_mm: focus.paraxial_film_distance_mm,

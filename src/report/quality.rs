@@ -25,7 +25,7 @@ pub struct QualityOptions {
     pub frequencies_lpmm: Option<Vec<f64>>,
     /// Focus distance, object plane to film, m (None: the object at
     /// infinity and the image plane at the paraxial focus).
-    pub focus_m: Option<f64>,
+    pub focus_distance_m: Option<f64>,
     /// Working f-number (None: the lens's own, else wide open).
     pub f_stop: Option<f64>,
     /// Pupil sampling.
@@ -38,7 +38,7 @@ impl Default for QualityOptions {
             wavelength_um: None,
             fields_deg: None,
             frequencies_lpmm: None,
-            focus_m: None,
+            focus_distance_m: None,
             f_stop: None,
             sampling: PupilSampling::FINE,
         }
@@ -184,7 +184,7 @@ pub fn quality(lens: &Lens, options: &QualityOptions) -> Result<QualityReport, L
     };
     let wavelength_um = options.wavelength_um.unwrap_or(lens.design_wavelength_um);
     let an = Analyzer::new(lens, wavelength_um)?;
-    let (object_distance_mm, image_z_mm, image_plane) = match options.focus_m {
+    let (object_distance_mm, image_z_mm, image_plane) = match options.focus_distance_m {
         None => (None, an.paraxial_focus_z_mm(), "paraxial focus"),
         Some(d) => {
             let focus = focus_with(&an, Some(d))?;

@@ -34,7 +34,7 @@ pub fn check_reference(reference_path: &Path, lens_path: &Path) -> Vec<String> {
     let options = AnalyzeOptions {
         wavelength_um: reference["wavelength_um"].as_f64(),
         fields_deg: Some(fields),
-        focus_m: None,
+        focus_distance_m: None,
         f_stop: None,
         coc_mm: None,
         ghosts: None,

@@ -130,7 +130,7 @@ proptest! {
 
     #[test]
     fn the_report_is_finite_or_a_clear_error(lens in lens()) {
-        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_m: None, f_stop: None, coc_mm: None, ghosts: None };
+        let options = AnalyzeOptions { wavelength_um: None, fields_deg: Some(vec![0.0, 2.0]), focus_distance_m: None, f_stop: None, coc_mm: None, ghosts: None };
         if let Ok(report) = analyze(&lens, &options) {
             let json = serde_json::to_value(&report).unwrap();
             // serde_json writes NaN and infinities as null: none may appear
@@ -178,7 +178,7 @@ proptest! {
             // With a coarse ghost analysis: whatever the lens, every ghost
             // number is finite and not negative, or absent with a reason.
             let ghosts = Some(lensbench::report::ghost::GhostRequest { rays_across: 6, field_deg: 5.0, ..Default::default() });
-            if let Ok(report) = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: Some(1.0), f_stop: None, coc_mm: None, ghosts }) {
+            if let Ok(report) = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_distance_m: Some(1.0), f_stop: None, coc_mm: None, ghosts }) {
                 let g = report.ghosts.expect("asked for");
                 prop_assert!(g.reason.is_some() || g.rays_traced.is_some());
                 for row in &g.ghosts {
@@ -273,7 +273,7 @@ proptest! {
                 prop_assert!(named, "the refusal names the field: {text}");
             }
             Ok(()) => {
-                let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_m: None, f_stop: None, coc_mm: None, ghosts: None });
+                let _ = analyze(&lens, &AnalyzeOptions { wavelength_um: None, fields_deg: None, focus_distance_m: None, f_stop: None, coc_mm: None, ghosts: None });
                 let settings = lensbench::render::camera::CameraSettings {
                     focus_distance_m: lens.focus_distance_m.or(Some(2.0)),
                     ..Default::default()

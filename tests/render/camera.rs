@@ -192,7 +192,7 @@ fn settings_set_film_focus_and_aperture() {
     let camera = LensCamera::new(&lens, &settings).unwrap();
     assert_eq!(camera.film(), small);
     assert_eq!(camera.lens().f_stop, Some(8.0));
-    assert_eq!(camera.focus().distance_m, Some(3.0));
+    assert_eq!(camera.focus().focus_distance_m, Some(3.0));
     let wide = LensCamera::new(&lens, &CameraSettings::default()).unwrap();
     // f/2.03 to f/8: (2.03 / 8)^2 = 0.064 of the light by paraxial pupil
     // area; without Fresnel losses (ten uncoated surfaces pass about 0.67)

@@ -22,9 +22,9 @@ use lensbench::render::scene::Scene;
 use lensbench::render::scenes::{backdrop, default_scene, flat_field};
 use lensbench::render::texture::ImageTexture;
 
-fn camera(lens: &Lens, focus_m: f64) -> LensCamera {
+fn camera(lens: &Lens, focus_distance_m: f64) -> LensCamera {
     let settings = CameraSettings {
-        focus_distance_m: Some(focus_m),
+        focus_distance_m: Some(focus_distance_m),
         ..CameraSettings::default()
     };
     LensCamera::new(lens, &settings).unwrap()

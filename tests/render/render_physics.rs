@@ -134,10 +134,10 @@ fn flat_field_falloff(path: &Path) {
     }
 }
 
-/// The camera of `lens` focused at `focus_m` (object plane to film).
-fn focused(lens: &Lens, focus_m: f64) -> LensCamera {
+/// The camera of `lens` focused at `focus_distance_m` (object plane to film).
+fn focused(lens: &Lens, focus_distance_m: f64) -> LensCamera {
     let settings = CameraSettings {
-        focus_distance_m: Some(focus_m),
+        focus_distance_m: Some(focus_distance_m),
         ..CameraSettings::default()
     };
     LensCamera::new(lens, &settings).unwrap()

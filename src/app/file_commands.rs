@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use egui::Ui;
 
-use super::{LensbenchApp, files};
+use super::{LensbenchApp, dialogs};
 use crate::io::image_io::write_frame;
 
 impl LensbenchApp {
@@ -18,7 +18,7 @@ impl LensbenchApp {
                 self.offer_document(lens, Some(path.to_owned()));
             }
             Err(e) => {
-                if files::is_gone(path) {
+                if dialogs::is_gone(path) {
                     self.persisted.forget(path);
                 }
                 self.file_message = Some(e.to_string());
@@ -37,7 +37,7 @@ impl LensbenchApp {
     }
 
     pub(super) fn open_with_dialog(&mut self) {
-        if let Some(path) = files::open_dialog() {
+        if let Some(path) = dialogs::open_dialog() {
             self.open_path(&path);
         }
     }
@@ -45,13 +45,13 @@ impl LensbenchApp {
     /// Saves to the document's file when it is a `.ron`, else asks where.
     pub fn save(&mut self) {
         match self.path.clone() {
-            Some(p) if files::saves_in_place(&p) => self.save_to(&p),
+            Some(p) if dialogs::saves_in_place(&p) => self.save_to(&p),
             _ => self.save_as(),
         }
     }
 
     pub(super) fn save_as(&mut self) {
-        if let Some(path) = files::save_dialog(&self.doc.state().lens.name) {
+        if let Some(path) = dialogs::save_dialog(&self.doc.state().lens.name) {
             self.save_to(&path);
         }
     }
@@ -99,8 +99,8 @@ impl LensbenchApp {
     /// Uses `paths` as the user's catalogs (those that cannot be read now
     /// are left out of the search but stay listed).
     pub(super) fn set_glass_catalogs(&mut self, paths: Vec<PathBuf>) {
-        let (catalog, failed) = files::catalog_with(&paths);
-        self.file_message = Some(files::skipped_catalogs_message(&failed).unwrap_or_else(|| {
+        let (catalog, failed) = dialogs::catalog_with(&paths);
+        self.file_message = Some(dialogs::skipped_catalogs_message(&failed).unwrap_or_else(|| {
             format!(
                 "{} glasses in {} makers' catalogs",
                 catalog.glasses().len(),
@@ -179,7 +179,7 @@ impl LensbenchApp {
     }
 
     pub(super) fn export_with_dialog(&mut self) {
-        if let Some(path) = files::export_dialog() {
+        if let Some(path) = dialogs::export_dialog() {
             self.viewport.export_path = path.display().to_string();
             self.export_to(&path);
         }

@@ -9,7 +9,7 @@ use egui::Ui;
 use super::cross_section::{self, CrossSectionAction};
 use super::picker::{MaterialPicker, PickerAction};
 use super::table::{self, TableAction};
-use super::{LensbenchApp, VIEW_DRAG_GESTURE, document, edited_row, files};
+use super::{LensbenchApp, VIEW_DRAG_GESTURE, dialogs, document, edited_row};
 use crate::optics::Lens;
 
 impl LensbenchApp {
@@ -35,7 +35,7 @@ impl LensbenchApp {
         let ghost = self
             .analysis
             .as_ref()
-            .filter(|_| self.tab == super::plots::Tab::Ghosts)
+            .filter(|_| self.tab == super::analysis_panel::Tab::Ghosts)
             .and_then(|a| super::ghosts::selected_paths(a, &self.quality_view.ghosts));
         match cross_section::cross_section_ui_with(
             ui,
@@ -140,7 +140,7 @@ impl LensbenchApp {
             self.export_with_dialog();
         }
         if action.pick_backdrop
-            && let Some(path) = files::image_dialog()
+            && let Some(path) = dialogs::image_dialog()
         {
             let mut next = self.doc.state().view.clone();
             // On the focused object plane, where `render --backdrop` puts

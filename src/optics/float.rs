@@ -4,7 +4,7 @@
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub};
 
 /// A floating-point lane element.
-pub trait Real:
+pub trait Float:
     Copy
     + PartialOrd
     + Add<Output = Self>
@@ -40,7 +40,7 @@ pub trait Real:
 
 macro_rules! impl_real {
     ($t:ty) => {
-        impl Real for $t {
+        impl Float for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
             #[inline(always)]
