@@ -46,15 +46,34 @@ pub struct FieldPlots {
     pub through_focus: Result<Vec<[f64; 3]>, String>,
 }
 
+/// The Coddington foci at one field angle (the reason where they could
+/// not be had).
+#[derive(Clone, Debug)]
+pub struct FociAtField {
+    /// The field, degrees.
+    pub field_deg: f64,
+    /// The foci.
+    pub foci: Result<FieldFoci, String>,
+}
+
+/// The MTF at one field angle.
+#[derive(Clone, Debug)]
+pub struct MtfAtField {
+    /// The field, degrees.
+    pub field_deg: f64,
+    /// Tangential and sagittal MTF at each of [`FIELD_FREQUENCIES_LPMM`].
+    pub tangential_sagittal: Vec<[f64; 2]>,
+}
+
 /// The whole set.
 #[derive(Clone, Debug)]
 pub struct ViewerQuality {
     /// The three fields.
     pub fields: Vec<FieldPlots>,
-    /// (field deg, foci) from the axis to the full field.
-    pub field_curves: Vec<(f64, Result<FieldFoci, String>)>,
-    /// (field deg, T and S MTF at each of [`FIELD_FREQUENCIES_LPMM`]).
-    pub mtf_against_field: Vec<(f64, Vec<[f64; 2]>)>,
+    /// The foci from the axis to the full field.
+    pub field_curves: Vec<FociAtField>,
+    /// The MTF from the axis to the full field.
+    pub mtf_against_field: Vec<MtfAtField>,
     /// (wavelength um, focal shift mm) over 0.40-0.70 um, against the
     /// design wavelength.
     pub chromatic_shift: Vec<[f64; 2]>,
@@ -104,10 +123,10 @@ pub fn compute(
         .into_par_iter()
         .map(|i| {
             let f = half_rad * i as f64 / FIELD_STEPS as f64;
-            (
-                f.to_degrees(),
-                field_foci(an, object_point(an, f, object_distance_mm), image_z_mm),
-            )
+            FociAtField {
+                field_deg: f.to_degrees(),
+                foci: field_foci(an, object_point(an, f, object_distance_mm), image_z_mm),
+            }
         })
         .collect();
     let coarse = QualitySpec {
@@ -125,10 +144,10 @@ pub fn compute(
             let f = half_rad * i as f64 / MTF_FIELD_STEPS as f64;
             let q = field_quality(an, f, &coarse);
             let m = q.mtf.ok()?;
-            Some((
-                f.to_degrees(),
-                m.tangential.iter().zip(&m.sagittal).map(|(t, s)| [*t, *s]).collect(),
-            ))
+            Some(MtfAtField {
+                field_deg: f.to_degrees(),
+                tangential_sagittal: m.tangential.iter().zip(&m.sagittal).map(|(t, s)| [*t, *s]).collect(),
+            })
         })
         .collect();
     let wavelengths: Vec<f64> = (0..=30).map(|i| 0.40 + 0.01 * f64::from(i)).collect();

@@ -136,7 +136,10 @@ pub fn mtf_ui_ab(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
                     Color32::from_rgb(40, 180, 190),
                 ][i];
                 let curve = |part: usize| -> Vec<[f64; 2]> {
-                    q.mtf_against_field.iter().map(|(deg, v)| [*deg, v[i][part]]).collect()
+                    q.mtf_against_field
+                        .iter()
+                        .map(|m| [m.field_deg, m.tangential_sagittal[i][part]])
+                        .collect()
                 };
                 p.line(Line::new(format!("{f:.0} lp/mm"), curve(0)).color(colour));
                 p.line(
@@ -363,7 +366,7 @@ pub fn field_curves_ui(ui: &mut Ui, a: &Analysis) {
         let points = |pick: fn(&crate::optics::analysis::quality::FieldFoci) -> f64| -> Vec<[f64; 2]> {
             q.field_curves
                 .iter()
-                .filter_map(|(deg, f)| Some([pick(f.as_ref().ok()?), *deg]))
+                .filter_map(|c| Some([pick(c.foci.as_ref().ok()?), c.field_deg]))
                 .collect()
         };
         Plot::new("field-curves")
