@@ -81,6 +81,15 @@ impl ViewSettings {
         }
     }
 
+    /// The exposure: manual at `exposure_ev`, else auto.
+    #[must_use]
+    pub fn exposure(&self) -> Exposure {
+        match self.exposure_ev {
+            Some(ev) => Exposure::Manual { ev },
+            None => Exposure::Auto,
+        }
+    }
+
     /// The shot this view renders of `lens`: `render_width` wide, with the
     /// lens's film and the default seed (the viewer edits the film on the
     /// lens itself).
@@ -91,10 +100,7 @@ impl ViewSettings {
         s.focus_distance_m = self.focus_distance_m.is_finite().then_some(self.focus_distance_m);
         s.f_stop = self.f_stop;
         s.scene = self.scene.clone();
-        s.exposure = match self.exposure_ev {
-            Some(ev) => Exposure::Manual { ev },
-            None => Exposure::Auto,
-        };
+        s.exposure = self.exposure();
         s.dispersion = self.dispersion;
         s.sampler = self.sampler;
         s.lens_model = self.lens_model;

@@ -25,6 +25,7 @@ use crate::render::scene::Scene;
 use super::document::ViewSettings;
 use super::faults::{FaultInjector, caught};
 use crate::io::shot::{TextureCache, scene_of};
+use crate::render::shot::ShotSettings;
 
 /// The longest a render waits for the analysis's quick answer.
 pub const GATE_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
@@ -287,13 +288,6 @@ impl Engine {
     }
 }
 
-fn exposure_of(view: &ViewSettings) -> Exposure {
-    match view.exposure_ev {
-        Some(ev) => Exposure::Manual { ev },
-        None => Exposure::Auto,
-    }
-}
-
 /// The worker thread's state.
 struct Worker {
     inbox: Receiver<Message>,
@@ -349,7 +343,7 @@ impl Worker {
                 Message::Render(r) => return Some(Some(*r)),
                 Message::Export(reply) => {
                     let image = match (engine, view) {
-                        (Some(e), Some(v)) => caught(|| e.exposed_image(exposure_of(v)))
+                        (Some(e), Some(v)) => caught(|| e.exposed_image(v.exposure()))
                             .unwrap_or_else(|panic| Err(format!("export failed: {panic}"))),
                         _ => Err("nothing rendered yet".to_owned()),
                     };
@@ -468,10 +462,10 @@ impl Worker {
     /// The engine for `request`, on the GPU while it works; a GPU that
     /// fails here hands over to the CPU at once.
     fn setup(&mut self, request: &RenderRequest) -> Result<(Engine, DepthPicker), String> {
-        let (camera, scene) = on_pool(self.pool.as_ref(), || camera_and_scene(request, &mut self.textures))?;
+        let (shot, camera, scene) = on_pool(self.pool.as_ref(), || camera_and_scene(request, &mut self.textures))?;
         let picker = DepthPicker::new(camera.clone(), scene.clone());
         if let Some(ctx) = self.gpu.clone() {
-            match self.gpu_engine(&ctx, request, &camera, &scene) {
+            match self.gpu_engine(&ctx, request, &shot, &camera, &scene) {
                 Ok(engine) => {
                     self.notice = None;
                     return Ok((engine, picker));
@@ -479,7 +473,7 @@ impl Worker {
                 Err(e) => self.give_up_gpu(&e),
             }
         }
-        let render = render_settings(request, &camera, request.view.render_width.max(16), None);
+        let render = render_settings(&shot, &camera, request.view.render_width.max(16), None);
         Ok((Engine::Cpu(Box::new(Renderer::new(camera, scene, render))), picker))
     }
 
@@ -487,17 +481,18 @@ impl Worker {
         &mut self,
         ctx: &Arc<GpuContext>,
         request: &RenderRequest,
+        shot: &ShotSettings,
         camera: &LensCamera,
         scene: &Scene,
     ) -> Result<Engine, GpuError> {
         let render = match request.size_px {
             Some([w, h]) => render_settings(
-                request,
+                shot,
                 camera,
                 w.clamp(16, MAX_VIEWPORT_PX),
                 Some(h.clamp(1, MAX_VIEWPORT_PX)),
             ),
-            None => render_settings(request, camera, request.view.render_width.max(16), None),
+            None => render_settings(shot, camera, request.view.render_width.max(16), None),
         };
         // The photo's texels stay on the GPU from one request to the next.
         let previous = self.last_scene.take();
@@ -532,7 +527,7 @@ impl Worker {
         seconds: f64,
         picker: &Arc<DepthPicker>,
     ) -> Result<(), GpuError> {
-        let exposure = exposure_of(&request.view);
+        let exposure = request.view.exposure();
         let mut next = match engine {
             Engine::Cpu(r) => ViewportFrame::of(r, request.revision, request.view.exposure_ev, seconds),
             Engine::Gpu(g) => {
@@ -562,39 +557,39 @@ impl Worker {
     }
 }
 
-/// The camera and scene of a request, through its shot as `render` builds
-/// them (the backdrop photo decoded once per path).
-fn camera_and_scene(request: &RenderRequest, textures: &mut TextureCache) -> Result<(LensCamera, Scene), String> {
+/// The shot settings, camera and scene of a request, built through its
+/// shot as `render` builds them (the backdrop photo decoded once per path).
+fn camera_and_scene(
+    request: &RenderRequest,
+    textures: &mut TextureCache,
+) -> Result<(ShotSettings, LensCamera, Scene), String> {
     let shot = request.view.shot(&request.lens);
     let camera = shot.camera().map_err(|e| e.to_string())?;
     let framing = shot
         .framing_camera(&camera, request.scene_lens.as_ref())
         .map_err(|e| format!("the scene's lens: {e}"))?;
     let scene = scene_of(&shot, &framing, textures).map_err(|e| e.to_string())?;
-    Ok((camera, scene))
+    Ok((shot.settings, camera, scene))
 }
 
-/// The render settings of a request's shot at `width` pixels (a GPU's
+/// The render settings of a request's `shot` at `width` pixels (a GPU's
 /// viewport height, where given, replaces the film's): stratified points
 /// in blocks of 4 x 4, since a progressive render has no final spp to
 /// stratify for.
-fn render_settings(
-    request: &RenderRequest,
-    camera: &LensCamera,
-    width: usize,
-    height: Option<usize>,
-) -> RenderSettings {
-    let mut shot = request.view.shot(&request.lens);
-    shot.settings.width_px = width;
-    shot.settings.height_px = height;
-    shot.render_settings(camera, 4)
+fn render_settings(shot: &ShotSettings, camera: &LensCamera, width: usize, height: Option<usize>) -> RenderSettings {
+    ShotSettings {
+        width_px: width,
+        height_px: height,
+        ..shot.clone()
+    }
+    .render_settings(camera, 4)
 }
 
 /// The CPU renderer of a request (tests).
 #[cfg(test)]
 fn setup(request: &RenderRequest, textures: &mut TextureCache) -> Result<Renderer, String> {
-    let (camera, scene) = camera_and_scene(request, textures)?;
-    let render = render_settings(request, &camera, request.view.render_width.max(16), None);
+    let (shot, camera, scene) = camera_and_scene(request, textures)?;
+    let render = render_settings(&shot, &camera, request.view.render_width.max(16), None);
     Ok(Renderer::new(camera, scene, render))
 }
 

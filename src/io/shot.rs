@@ -59,7 +59,7 @@ pub fn scene_of(shot: &Shot, framing: &LensCamera, textures: &mut TextureCache) 
                     reason: format!(
                         "a backdrop {d} m from the film would sit inside or behind the lens \
                          (its first vertex is {:.3} m from the film)",
-                        (framing.lens().length_mm() + framing.focus().film_distance_mm) * 1e-3
+                        Shot::film_to_first_vertex_m(framing)
                     ),
                 })?,
             };

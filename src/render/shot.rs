@@ -123,6 +123,22 @@ impl Default for ShotSettings {
     }
 }
 
+impl ShotSettings {
+    /// Render settings for `camera` (the shot's camera): these settings'
+    /// size, seed, dispersion and sampler; stratified points in `strata` x
+    /// `strata` blocks.
+    #[must_use]
+    pub fn render_settings(&self, camera: &LensCamera, strata: u32) -> RenderSettings {
+        let mut render = RenderSettings::for_film(self.width_px, camera);
+        render.height = self.height_px.unwrap_or(render.height);
+        render.seed = self.seed;
+        render.dispersion = self.dispersion;
+        render.sampler = self.sampler;
+        render.strata = strata;
+        render
+    }
+}
+
 /// The focus distance a lens file names, if it is a usable one (finite and
 /// positive), m.
 #[must_use]
@@ -198,19 +214,19 @@ impl Shot {
         }
     }
 
-    /// Render settings for `camera` (the shot's): the shot's size, seed,
-    /// dispersion and sampler; stratified points in `strata` x `strata`
-    /// blocks.
+    /// Render settings for `camera` (the shot's): see
+    /// [`ShotSettings::render_settings`].
     #[must_use]
     pub fn render_settings(&self, camera: &LensCamera, strata: u32) -> RenderSettings {
-        let s = &self.settings;
-        let mut render = RenderSettings::for_film(s.width_px, camera);
-        render.height = s.height_px.unwrap_or(render.height);
-        render.seed = s.seed;
-        render.dispersion = s.dispersion;
-        render.sampler = s.sampler;
-        render.strata = strata;
-        render
+        self.settings.render_settings(camera, strata)
+    }
+
+    /// Distance from the film to the lens's first vertex, m, for `camera`'s
+    /// focus: what separates the shot's distances (from the film) from the
+    /// camera frame's (from the first vertex).
+    #[must_use]
+    pub fn film_to_first_vertex_m(camera: &LensCamera) -> f64 {
+        (camera.lens().length_mm() + camera.focus().film_distance_mm) * 1e-3
     }
 
     /// The camera-frame distance (from the first vertex, m) of a plane
@@ -218,8 +234,7 @@ impl Shot {
     /// None when that plane would lie inside the lens or behind it.
     #[must_use]
     pub fn scene_distance_m(camera: &LensCamera, distance_m: f64) -> Option<f64> {
-        let film_to_first_vertex_m = (camera.lens().length_mm() + camera.focus().film_distance_mm) * 1e-3;
-        let d = distance_m - film_to_first_vertex_m;
+        let d = distance_m - Self::film_to_first_vertex_m(camera);
         (d.is_finite() && d > 0.0).then_some(d)
     }
 }
