@@ -12,6 +12,7 @@ use lensbench::app::document::ViewSettings;
 use lensbench::app::{cross_section, table};
 use lensbench::io::library::default_lens;
 use lensbench::optics::ghost::Ghost;
+use lensbench::render::film::Exposure;
 
 fn default_analysis() -> lensbench::app::analysis::Analysis {
     compute(&ComputeRequest {
@@ -121,7 +122,7 @@ fn viewport_snapshot() {
     let render = RenderSettings::for_film(200, &camera);
     let mut renderer = Renderer::new(camera, scene, render);
     renderer.render_pass(16);
-    let mut frame = ViewportFrame::of(&renderer, 1, None, 0.1);
+    let mut frame = ViewportFrame::of(&renderer, 1, Exposure::Auto, 0.1);
     // The thread count is the machine's; the snapshot should not be.
     frame.device = "CPU: 2 threads".into();
     let view = ViewSettings::default();

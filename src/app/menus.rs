@@ -52,11 +52,18 @@ fn shipped_name(id: &str) -> String {
     shipped_info(id).0
 }
 
+/// One family of the library menu: its name and its lenses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LensFamily {
+    pub name: &'static str,
+    pub lenses: Vec<&'static ShippedLens>,
+}
+
 /// The shipped lenses that match `query` (id, name or family, any case),
 /// grouped by family: families in order of their shortest focal length,
 /// lenses by focal length within each.
 #[must_use]
-pub fn library_groups(query: &str) -> Vec<(&'static str, Vec<&'static ShippedLens>)> {
+pub fn library_groups(query: &str) -> Vec<LensFamily> {
     let q = query.trim().to_lowercase();
     let efl = |l: &ShippedLens| shipped_info(l.id).1.unwrap_or(f64::INFINITY);
     let matches = |l: &ShippedLens| {
@@ -65,17 +72,21 @@ pub fn library_groups(query: &str) -> Vec<(&'static str, Vec<&'static ShippedLen
                 .iter()
                 .any(|t| t.to_lowercase().contains(&q))
     };
-    let mut groups: Vec<(&'static str, Vec<&'static ShippedLens>)> = Vec::new();
+    let mut groups: Vec<LensFamily> = Vec::new();
     for lens in SHIPPED.iter().filter(|l| matches(l)) {
-        match groups.iter_mut().find(|(f, _)| *f == lens.family) {
-            Some((_, list)) => list.push(lens),
-            None => groups.push((lens.family, vec![lens])),
+        match groups.iter_mut().find(|g| g.name == lens.family) {
+            Some(group) => group.lenses.push(lens),
+            None => groups.push(LensFamily {
+                name: lens.family,
+                lenses: vec![lens],
+            }),
         }
     }
-    for (_, list) in &mut groups {
-        list.sort_by(|a, b| efl(a).total_cmp(&efl(b)));
+    for group in &mut groups {
+        group.lenses.sort_by(|a, b| efl(a).total_cmp(&efl(b)));
     }
-    groups.sort_by(|a, b| efl(a.1[0]).total_cmp(&efl(b.1[0])));
+    // Every group holds at least the lens that made it.
+    groups.sort_by(|a, b| efl(a.lenses[0]).total_cmp(&efl(b.lenses[0])));
     groups
 }
 
@@ -95,9 +106,9 @@ fn library_ui(ui: &mut Ui, query: &mut String, prefix: &str) -> Option<&'static 
         ui.weak("no lens matches");
     }
     let mut clicked = None;
-    for (family, lenses) in groups {
-        ui.label(egui::RichText::new(family).weak());
-        for lens in lenses {
+    for group in groups {
+        ui.label(egui::RichText::new(group.name).weak());
+        for lens in group.lenses {
             let efl = shipped_info(lens.id)
                 .1
                 .map_or_else(String::new, |f| format!("  {f:.0} mm"));
@@ -239,19 +250,19 @@ mod tests {
     #[test]
     fn the_library_groups_by_family_in_order_of_focal_length() {
         let all = library_groups("");
-        assert_eq!(all.iter().map(|(_, l)| l.len()).sum::<usize>(), SHIPPED.len());
-        assert_eq!(all[0].0, "Fisheye", "the shortest focal length first");
-        assert_eq!(all.last().unwrap().0, "Telephoto");
+        assert_eq!(all.iter().map(|g| g.lenses.len()).sum::<usize>(), SHIPPED.len());
+        assert_eq!(all[0].name, "Fisheye", "the shortest focal length first");
+        assert_eq!(all.last().unwrap().name, "Telephoto");
         let tele = library_groups("TELE");
         assert_eq!(tele.len(), 1);
-        let ids: Vec<&str> = tele[0].1.iter().map(|l| l.id).collect();
+        let ids: Vec<&str> = tele[0].lenses.iter().map(|l| l.id).collect();
         assert_eq!(
             ids,
             ["laikin-telephoto-135mm", "telephoto-250mm", "canon-fd-300mm"],
             "by focal length"
         );
         // By name too: the Cooke triplet's name says so.
-        assert!(library_groups("cooke").iter().any(|(f, _)| *f == "Triplet"));
+        assert!(library_groups("cooke").iter().any(|g| g.name == "Triplet"));
         assert!(library_groups("no such lens").is_empty());
         // The families the photographers' issue names are all there.
         for family in [
@@ -261,7 +272,7 @@ mod tests {
             "Tessar",
             "Retrofocus wide",
         ] {
-            assert!(all.iter().any(|(f, _)| *f == family), "{family}");
+            assert!(all.iter().any(|g| g.name == family), "{family}");
         }
     }
 }

@@ -529,7 +529,7 @@ impl Worker {
     ) -> Result<(), GpuError> {
         let exposure = request.view.exposure();
         let mut next = match engine {
-            Engine::Cpu(r) => ViewportFrame::of(r, request.revision, request.view.exposure_ev, seconds),
+            Engine::Cpu(r) => ViewportFrame::of(r, request.revision, request.view.exposure(), seconds),
             Engine::Gpu(g) => {
                 g.display.update(&g.renderer, exposure)?;
                 let (width, height) = g.display.size();
@@ -618,15 +618,11 @@ impl ViewportFrame {
     }
 
     /// The display-ready frame of `renderer`'s current image for
-    /// `revision`, exposed with `exposure_ev` (None: auto); `seconds` is
-    /// the last pass's time (for samples/s). No picker.
+    /// `revision`, exposed with `exposure`; `seconds` is the last pass's
+    /// time (for samples/s). No picker.
     #[must_use]
-    pub fn of(renderer: &Renderer, revision: u64, exposure_ev: Option<f64>, seconds: f64) -> Self {
+    pub fn of(renderer: &Renderer, revision: u64, exposure: Exposure, seconds: f64) -> Self {
         let image = renderer.image();
-        let exposure = match exposure_ev {
-            Some(ev) => Exposure::Manual { ev },
-            None => Exposure::Auto,
-        };
         let scale = exposure.scale(&image);
         let rgba = image
             .pixels

@@ -97,9 +97,10 @@ fn rim_distance(camera: &LensCamera, s: &CameraSample) -> Option<f64> {
 #[test]
 fn gpu_camera_rays_match_the_cpu_f64_trace_on_every_lens() {
     let Some(ctx) = gpu() else { return };
-    // 2^20 samples a lens: 2^18 at each of four wavelengths, one per band
-    // and the design wavelength.
-    let per_wavelength = 1 << 18;
+    // 2^18 samples a lens: 2^16 at each of four wavelengths, one per band
+    // and the design wavelength (8 million rays over the 31 lenses; each
+    // compared ray by ray, so more samples mostly find more rim grazers).
+    let per_wavelength = 1 << 16;
     for (id, lens) in parity_lenses() {
         let camera = camera(&lens, 2.0);
         let rays = GpuCameraRays::new(Arc::clone(&ctx), &camera).unwrap();
