@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the README's screenshots of the whole viewer window under a
-# virtual X server (apt-get install xvfb imagemagick). Run from the
+# virtual X server (apt-get install xvfb). Run from the
 # repository root after any change to src/app; look at every PNG before
 # committing it.
 set -euo pipefail
@@ -28,30 +28,6 @@ shot() {
     echo "screenshots/$name.png"
 }
 
-# clicked NAME SECONDS X,Y[;X,Y...] [APP ARGS...]: for views that need a
-# click the app has no option for (the material picker, a ghost's rays):
-# the window grabbed from the X server after clicks at (x, y) in turn.
-clicked() {
-    local name=$1 seconds=$2 clicks=$3
-    shift 3
-    "$bin" app "$@" >/dev/null 2>&1 &
-    local app=$!
-    sleep "$seconds"
-    local click
-    IFS=';' read -ra points <<< "$clicks"
-    for click in "${points[@]}"; do
-        xdotool mousemove "${click%,*}" "${click#*,}" click 1
-        sleep 2
-    done
-    # The pointer off the image, so no hover text shows.
-    xdotool mousemove 1430 850
-    sleep 1
-    import -window root -crop 1440x860+0+0 "screenshots/$name.png"
-    kill "$app"
-    wait "$app" 2>/dev/null || true
-    echo "screenshots/$name.png"
-}
-
 mkdir -p screenshots
 shot app-default 32 --stats
 shot app-fisheye 32 fisheye-10mm
@@ -61,8 +37,7 @@ shot app-mtf 32 dgauss-50mm --f-stop 5.6 --tab mtf
 shot app-split 32 wide-22mm --split-with thick
 # A/B: the double Gauss beside the wide angle.
 shot app-compare 32 dgauss-50mm --compare wide-22mm --f-stop 4
-# The material picker of surface 1 (its material button in the table).
-clicked app-picker 20 273,362 dgauss-50mm
-# The Ghosts tab with the strongest ghost's rays drawn (its row), and
-# focus peaking on (its checkbox above the image).
-clicked app-ghosts 30 "1041,203;861,112" dgauss-50mm --f-stop 2.8 --tab ghosts
+# The material picker of surface 1.
+shot app-picker 32 dgauss-50mm --material-picker 1
+# The Ghosts tab with the strongest ghost's rays drawn, and focus peaking on.
+shot app-ghosts 32 dgauss-50mm --f-stop 2.8 --tab ghosts --ghost 9-5 --focus-peaking

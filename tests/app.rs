@@ -794,19 +794,27 @@ fn every_shipped_lens_gets_fans_spots_and_rays_for_all_three_fields() {
 
 /// The app rendering its viewport on the harness's wgpu device (lavapipe
 /// in CI), as `lensbench` does on eframe's.
-fn gpu_app() -> Option<Harness<'static, LensbenchApp>> {
-    let harness = Harness::builder().with_size([1100.0, 700.0]).wgpu().build_eframe(|cc| {
-        let options = lensbench::app::AppOptions {
-            gpu: lensbench::app::GpuViewport::of(cc),
-            ..Default::default()
-        };
+/// The app on the default lens, `size` points, started with the options
+/// `options` gives for eframe's creation context.
+fn app_with(
+    size: [f32; 2],
+    options: impl Fn(&eframe::CreationContext<'_>) -> lensbench::app::AppOptions + 'static,
+) -> Harness<'static, LensbenchApp> {
+    Harness::builder().with_size(size).wgpu().build_eframe(move |cc| {
         LensbenchApp::with_options(
             &cc.egui_ctx,
             default_lens(),
             ViewSettings::default(),
             lensbench::app::dialogs::Persisted::default(),
-            &options,
+            &options(cc),
         )
+    })
+}
+
+fn gpu_app() -> Option<Harness<'static, LensbenchApp>> {
+    let harness = app_with([1100.0, 700.0], |cc| lensbench::app::AppOptions {
+        gpu: lensbench::app::GpuViewport::of(cc),
+        ..Default::default()
     });
     let on_gpu = harness.state().frame().is_none_or(|f| !f.device.starts_with("CPU"));
     (on_gpu || std::env::var("LENSBENCH_REQUIRE_GPU").as_deref() == Ok("1")).then_some(harness)
@@ -1204,4 +1212,40 @@ fn the_split_view_sets_a_second_lens_model_beside_the_first_with_a_draggable_div
     harness.run_steps(2);
     assert_eq!(harness.state().document().state().view.split, None);
     assert_eq!(harness.state().document().state().view.lens_model, LensModel::Exact);
+}
+
+/// `app --material-picker 1 --ghost 9-5 --focus-peaking --tab ghosts`:
+/// the views a screenshot script would otherwise have to click open.
+#[test]
+fn start_options_open_the_picker_draw_a_ghost_and_turn_on_peaking() {
+    let mut harness = app_with([1440.0, 860.0], |_| lensbench::app::AppOptions {
+        material_picker: Some(0),
+        ghost: Some((8, 4)),
+        focus_peaking: true,
+        tab: Some(Tab::Ghosts),
+        ..Default::default()
+    });
+    wait(&mut harness, |a| a.analysis().is_some_and(|x| x.ghosts.is_some()));
+    assert!(
+        harness.query_by_label("Material").is_some(),
+        "the picker window is open"
+    );
+    assert!(
+        harness
+            .query_by_label_contains("ghost 9-5 drawn in the cross-section")
+            .is_some(),
+        "ghost 9-5 (the strongest) is drawn"
+    );
+    // The checkbox is "focus peaking"; its line ("focus peaking: N% …",
+    // or "focus peaking —" without a depth of field) shows only while it
+    // is on: two labels then.
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        if harness.query_all_by_label_contains("focus peaking").count() == 2 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the peaking line shows");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }

@@ -112,6 +112,33 @@ pub fn selected_paths<'a>(a: &'a Analysis, view: &GhostView) -> Option<&'a [Vec<
     Some(list.iter().find(|s| pair_of(&s.ghost) == pair)?.paths.as_slice())
 }
 
+/// Parses a ghost's name as the tab shows it, `LATER-EARLIER` (1-based
+/// surface numbers, e.g. "8-3"), into its (later, earlier) 0-based pair,
+/// for a lens of `surface_count` surfaces.
+///
+/// # Errors
+/// Why the text names no two-bounce ghost of this lens.
+pub fn parse_ghost_name(text: &str, surface_count: usize) -> Result<(usize, usize), String> {
+    let number = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("\"{text}\": expected LATER-EARLIER surface numbers, e.g. 8-3"))
+    };
+    let (later, earlier) = text
+        .split_once('-')
+        .ok_or_else(|| format!("\"{text}\": expected LATER-EARLIER surface numbers, e.g. 8-3"))?;
+    let (later, earlier) = (number(later)?, number(earlier)?);
+    if earlier == 0 || later > surface_count {
+        return Err(format!("\"{text}\": the lens has surfaces 1 to {surface_count}"));
+    }
+    if later <= earlier {
+        return Err(format!(
+            "\"{text}\": the light reflects at the later surface first, so LATER is the larger number"
+        ));
+    }
+    Ok((later - 1, earlier - 1))
+}
+
 fn pair_of(g: &Ghost) -> (usize, usize) {
     (g.later_surface, g.earlier_surface)
 }
@@ -191,6 +218,27 @@ fn ghost_row(ui: &mut Ui, s: &ShownGhost, view: &mut GhostView) {
             dash(ui, why);
             ui.label(format!("{:.2e}", g.paraxial.irradiance_ratio))
                 .on_hover_text(format!("paraxial estimate: {why}"));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ghost_is_named_later_then_earlier_surface() {
+        assert_eq!(parse_ghost_name("8-3", 10), Ok((7, 2)));
+        assert_eq!(parse_ghost_name(" 10 - 1 ", 10), Ok((9, 0)));
+        for (text, says) in [
+            ("3-8", "LATER is the larger"),
+            ("11-3", "surfaces 1 to 10"),
+            ("3-0", "surfaces 1 to 10"),
+            ("8", "LATER-EARLIER"),
+            ("a-b", "LATER-EARLIER"),
+        ] {
+            let e = parse_ghost_name(text, 10).unwrap_err();
+            assert!(e.contains(says), "{text}: {e}");
         }
     }
 }

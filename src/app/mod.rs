@@ -73,6 +73,13 @@ pub struct AppOptions {
     pub tab: Option<Tab>,
     /// Capture the window when the picture is ready, then close.
     pub screenshot: Option<autoshot::AutoScreenshot>,
+    /// Start with the material picker open on this surface (0-based).
+    pub material_picker: Option<usize>,
+    /// Start with this ghost, (later, earlier) surfaces 0-based, drawn in
+    /// the cross-section.
+    pub ghost: Option<(usize, usize)>,
+    /// Start with focus peaking on.
+    pub focus_peaking: bool,
 }
 
 /// eframe's wgpu device, for the GPU viewport.
@@ -237,11 +244,31 @@ impl LensbenchApp {
             repaint: ctx.clone(),
             lens_search: String::new(),
         };
+        app.apply_start_views(options);
         app.send_requests();
         if let Some((lens, source)) = options.compare.clone() {
             app.compare_with(lens, source);
         }
         app
+    }
+
+    /// The views the start options open: the material picker (on a surface
+    /// the lens has), a ghost drawn, focus peaking.
+    fn apply_start_views(&mut self, options: &AppOptions) {
+        let lens = &self.doc.state().lens;
+        if let Some(surface) = options
+            .material_picker
+            .and_then(|i| lens.surfaces.get(i).map(|s| (i, s)))
+        {
+            self.selected = Some(surface.0);
+            self.picker = Some(MaterialPicker::new(
+                surface.0,
+                &surface.1.medium,
+                lens.design_wavelength_um,
+            ));
+        }
+        self.quality_view.ghosts.selected = options.ghost;
+        self.viewport.peaking.on = options.focus_peaking;
     }
 
     /// Starts comparing the document's lens (A) with `lens` (B), from

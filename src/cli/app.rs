@@ -48,6 +48,17 @@ pub struct AppArgs {
     /// through-focus, ghosts.
     #[arg(long)]
     pub tab: Option<String>,
+    /// Start with the material picker open on this surface (its number in
+    /// the prescription table, 1 = the front surface).
+    #[arg(long, value_name = "SURFACE")]
+    pub material_picker: Option<usize>,
+    /// Start with this ghost drawn in the cross-section, named as the
+    /// Ghosts tab names it: LATER-EARLIER surface numbers (e.g. 8-3).
+    #[arg(long, value_name = "LATER-EARLIER")]
+    pub ghost: Option<String>,
+    /// Start with focus peaking on.
+    #[arg(long)]
+    pub focus_peaking: bool,
     /// Write the window to this PNG once the picture holds --after-spp
     /// samples per pixel and the analysis is complete, then close.
     #[arg(long, value_name = "PNG")]
@@ -91,6 +102,23 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         .map(str::parse::<lensbench::app::analysis_panel::Tab>)
         .transpose()
         .map_err(|e| anyhow::anyhow!("--tab {e}"))?;
+    let surfaces = lens.surfaces.len();
+    let material_picker = args
+        .material_picker
+        .map(|n| {
+            anyhow::ensure!(
+                (1..=surfaces).contains(&n),
+                "--material-picker {n}: the lens has surfaces 1 to {surfaces}"
+            );
+            Ok(n - 1)
+        })
+        .transpose()?;
+    let ghost = args
+        .ghost
+        .as_deref()
+        .map(|g| lensbench::app::ghosts::parse_ghost_name(g, surfaces))
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--ghost {e}"))?;
     if let Some(path) = &args.screenshot {
         anyhow::ensure!(
             path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")),
@@ -110,6 +138,9 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         compare: compare.map(|(source, lens)| (lens, source)),
         tab,
         screenshot,
+        material_picker,
+        ghost,
+        focus_peaking: args.focus_peaking,
         ..Default::default()
     };
     lensbench::app::run_with(lens, view, options)
