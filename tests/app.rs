@@ -983,6 +983,17 @@ fn peaking_percent(harness: &Harness<'_, LensbenchApp>) -> f64 {
     number.parse().unwrap()
 }
 
+/// Steps until focus peaking's depth map of the frame shown is made (its
+/// line gives a share instead of "measuring").
+fn wait_for_peaking(harness: &mut Harness<'_, LensbenchApp>) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while harness.query_by_label_contains("% of the frame in focus").is_none() {
+        assert!(Instant::now() < deadline, "the depth map never came");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 #[test]
 fn focus_peaking_marks_more_of_the_frame_when_stopped_down() {
     let mut harness = app();
@@ -994,7 +1005,12 @@ fn focus_peaking_marks_more_of_the_frame_when_stopped_down() {
         "off by default"
     );
     harness.get_by_label("focus peaking").click();
-    harness.run_steps(2);
+    harness.step();
+    assert!(
+        harness.query_by_label("focus peaking (measuring depth…)").is_some(),
+        "the depth map is made off the UI thread: the first frame says so"
+    );
+    wait_for_peaking(&mut harness);
     let wide = peaking_percent(&harness);
     assert!(
         wide > 0.0 && wide < 100.0,
@@ -1008,7 +1024,7 @@ fn focus_peaking_marks_more_of_the_frame_when_stopped_down() {
         a.analysis().is_some_and(|x| x.revision == revision)
             && a.frame().is_some_and(|f| f.revision == revision && f.picker.is_some())
     });
-    harness.run_steps(2);
+    wait_for_peaking(&mut harness);
     let stopped = peaking_percent(&harness);
     assert!(stopped > wide, "f/16 deepens the sharp zone: {stopped}% vs {wide}%");
 }

@@ -6,6 +6,7 @@ use egui::{ColorImage, TextureHandle, TextureOptions, Ui};
 use glam::DVec2;
 
 use super::document::{SceneChoice, SplitView, ViewSettings};
+use super::peaking::PeakingLine;
 use super::render_worker::ViewportFrame;
 use crate::optics::FilmSize;
 
@@ -291,8 +292,14 @@ impl Viewport {
             return;
         };
         let aspect = f.height as f64 / f.width.max(1) as f64;
-        if let Some(share) = self.peaking.paint(ui, rect, f.revision, aspect, picker, &dof) {
-            ui.label(format!("focus peaking: {:.0}% of the frame in focus", 100.0 * share));
+        match self.peaking.paint(ui, rect, f.revision, aspect, picker, &dof) {
+            Some(PeakingLine::InFocus(share)) => {
+                ui.label(format!("focus peaking: {:.0}% of the frame in focus", 100.0 * share));
+            }
+            Some(PeakingLine::Measuring) => {
+                ui.weak("focus peaking (measuring depth…)");
+            }
+            None => {}
         }
     }
 
