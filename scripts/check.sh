@@ -10,10 +10,14 @@ echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 echo "== cargo build --no-default-features (the library and headless CLI, no GUI)"
 cargo build --no-default-features
-echo "== cargo clippy --no-default-features -- -D warnings"
-cargo clippy --no-default-features -- -D warnings
+echo "== cargo clippy --no-default-features --all-targets -- -D warnings"
+cargo clippy --no-default-features --all-targets -- -D warnings
 echo "== cargo test"
 cargo test
+# The parts the feature changes (the library without src/app, the CLI
+# that then refuses `app`); optics and render tests are the same code.
+echo "== cargo test --no-default-features --lib --bins --test cli"
+cargo test --no-default-features --lib --bins --test cli
 echo "== reference checks (release CLI against ../shared/reference and ../shared/reference-iq)"
 tools=../shared/tools
 if [ -f "$tools/check_reference.py" ]; then

@@ -367,11 +367,27 @@ fn convert_writes_zemax_and_pbrt_files_that_read_back() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+#[cfg(feature = "app")]
 #[test]
 fn app_refuses_a_missing_backdrop_before_opening_a_window() {
     let out = lensbench(&["app", "--backdrop", "/nonexistent/photo.jpg"]);
     assert!(!out.status.success());
     assert!(stderr(&out).contains("/nonexistent/photo.jpg"), "{}", stderr(&out));
+}
+
+/// The headless build (`--no-default-features`) says how to get the viewer.
+#[cfg(not(feature = "app"))]
+#[test]
+fn a_build_without_the_app_feature_says_how_to_get_the_viewer() {
+    for args in [&["app"][..], &[]] {
+        let out = lensbench(args);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(
+            stderr(&out).contains("cargo feature `app`"),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+    }
 }
 
 #[test]
