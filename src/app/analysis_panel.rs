@@ -42,20 +42,21 @@ pub enum Tab {
 }
 
 impl Tab {
-    /// Every tab with its command-line name (`app --tab`).
-    pub const NAMES: [(Self, &'static str); 12] = [
-        (Self::Fans, "fans"),
-        (Self::Spots, "spots"),
-        (Self::Distortion, "distortion"),
-        (Self::Illumination, "illumination"),
-        (Self::FirstOrder, "first-order"),
-        (Self::Mtf, "mtf"),
-        (Self::Psf, "psf"),
-        (Self::Wavefront, "wavefront"),
-        (Self::FieldCurves, "field-curves"),
-        (Self::ColourFocus, "colour-focus"),
-        (Self::ThroughFocus, "through-focus"),
-        (Self::Ghosts, "ghosts"),
+    /// Every tab in the panel's order, with its command-line name
+    /// (`app --tab`) and its button's label.
+    pub const ALL: [(Self, &'static str, &'static str); 12] = [
+        (Self::Fans, "fans", "Ray fans"),
+        (Self::Spots, "spots", "Spots"),
+        (Self::Distortion, "distortion", "Distortion"),
+        (Self::Illumination, "illumination", "Illumination"),
+        (Self::FirstOrder, "first-order", "First order"),
+        (Self::Mtf, "mtf", "MTF"),
+        (Self::Psf, "psf", "PSF"),
+        (Self::Wavefront, "wavefront", "Wavefront"),
+        (Self::FieldCurves, "field-curves", "Field curves"),
+        (Self::ColourFocus, "colour-focus", "Colour focus"),
+        (Self::ThroughFocus, "through-focus", "Through focus"),
+        (Self::Ghosts, "ghosts", "Ghosts"),
     ];
 }
 
@@ -63,12 +64,12 @@ impl std::str::FromStr for Tab {
     type Err = String;
 
     fn from_str(text: &str) -> Result<Self, Self::Err> {
-        Self::NAMES
+        Self::ALL
             .iter()
-            .find(|(_, n)| *n == text)
-            .map(|(t, _)| *t)
+            .find(|(_, n, _)| *n == text)
+            .map(|(t, _, _)| *t)
             .ok_or_else(|| {
-                let names: Vec<&str> = Self::NAMES.iter().map(|(_, n)| *n).collect();
+                let names: Vec<&str> = Self::ALL.iter().map(|(_, n, _)| *n).collect();
                 format!("{text:?} is not a tab ({})", names.join(", "))
             })
     }
@@ -145,18 +146,9 @@ pub fn analysis_ui_ab(
     view: &mut QualityView,
 ) {
     ui.horizontal_wrapped(|ui| {
-        ui.selectable_value(tab, Tab::Fans, "Ray fans");
-        ui.selectable_value(tab, Tab::Spots, "Spots");
-        ui.selectable_value(tab, Tab::Distortion, "Distortion");
-        ui.selectable_value(tab, Tab::Illumination, "Illumination");
-        ui.selectable_value(tab, Tab::FirstOrder, "First order");
-        ui.selectable_value(tab, Tab::Mtf, "MTF");
-        ui.selectable_value(tab, Tab::Psf, "PSF");
-        ui.selectable_value(tab, Tab::Wavefront, "Wavefront");
-        ui.selectable_value(tab, Tab::FieldCurves, "Field curves");
-        ui.selectable_value(tab, Tab::ColourFocus, "Colour focus");
-        ui.selectable_value(tab, Tab::ThroughFocus, "Through focus");
-        ui.selectable_value(tab, Tab::Ghosts, "Ghosts");
+        for (t, _, label) in Tab::ALL {
+            ui.selectable_value(tab, t, label);
+        }
     });
     let Some(a) = analysis else {
         ui.label("computing…");

@@ -112,6 +112,12 @@ pub fn selected_paths<'a>(a: &'a Analysis, view: &GhostView) -> Option<&'a [Vec<
     Some(list.iter().find(|s| pair_of(&s.ghost) == pair)?.paths.as_slice())
 }
 
+/// A ghost's name in the tab: "ghost LATER-EARLIER", 1-based surfaces
+/// (what [`parse_ghost_name`] reads back, without the word).
+fn ghost_name(g: &Ghost) -> String {
+    format!("ghost {}-{}", g.later_surface + 1, g.earlier_surface + 1)
+}
+
 /// Parses a ghost's name as the tab shows it, `LATER-EARLIER` (1-based
 /// surface numbers, e.g. "8-3"), into its (later, earlier) 0-based pair,
 /// for a lens of `surface_count` surfaces.
@@ -183,9 +189,8 @@ pub fn ghosts_ui(ui: &mut Ui, a: &Analysis, view: &mut GhostView) {
         ui.colored_label(
             GHOST_COLOUR,
             format!(
-                "ghost {}-{} drawn in the cross-section ({} of {DRAWN_RAYS} meridional rays reach the film)",
-                s.ghost.later_surface + 1,
-                s.ghost.earlier_surface + 1,
+                "{} drawn in the cross-section ({} of {DRAWN_RAYS} meridional rays reach the film)",
+                ghost_name(&s.ghost),
                 s.paths.len()
             ),
         );
@@ -194,7 +199,7 @@ pub fn ghosts_ui(ui: &mut Ui, a: &Analysis, view: &mut GhostView) {
 
 fn ghost_row(ui: &mut Ui, s: &ShownGhost, view: &mut GhostView) {
     let g = &s.ghost;
-    let name = format!("ghost {}-{}", g.later_surface + 1, g.earlier_surface + 1);
+    let name = ghost_name(g);
     let picked = view.selected == Some(pair_of(g));
     if ui
         .selectable_label(picked, name)

@@ -256,16 +256,9 @@ impl LensbenchApp {
     /// the lens has), a ghost drawn, focus peaking.
     fn apply_start_views(&mut self, options: &AppOptions) {
         let lens = &self.doc.state().lens;
-        if let Some(surface) = options
-            .material_picker
-            .and_then(|i| lens.surfaces.get(i).map(|s| (i, s)))
-        {
-            self.selected = Some(surface.0);
-            self.picker = Some(MaterialPicker::new(
-                surface.0,
-                &surface.1.medium,
-                lens.design_wavelength_um,
-            ));
+        if let Some((i, surface)) = options.material_picker.and_then(|i| Some((i, lens.surfaces.get(i)?))) {
+            self.selected = Some(i);
+            self.picker = Some(MaterialPicker::new(i, &surface.medium, lens.design_wavelength_um));
         }
         self.quality_view.ghosts.selected = options.ghost;
         self.viewport.peaking.on = options.focus_peaking;
