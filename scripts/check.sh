@@ -29,3 +29,10 @@ if [ -f "$tools/check_reference.py" ]; then
 else
   echo "no $tools beside the checkout; the vendored references in tests/data were checked by cargo test"
 fi
+echo "== optimisation check (release CLI on ../shared/optimize, independent evaluator)"
+if [ -f ../shared/optimize/eval_zmx.py ]; then
+  cargo build --release
+  python3 scripts/check_optimize.py --lensbench target/release/lensbench --shared ../shared/optimize
+else
+  echo "no ../shared/optimize beside the checkout; tests/optics/optimize.rs checked the vendored problem"
+fi

@@ -41,3 +41,6 @@ shot app-compare 32 dgauss-50mm --compare wide-22mm --f-stop 4
 shot app-picker 32 dgauss-50mm --material-picker 1
 # The Ghosts tab with the strongest ghost's rays drawn, and focus peaking on.
 shot app-ghosts 32 dgauss-50mm --f-stop 2.8 --tab ghosts --ghost 9-5 --focus-peaking
+# The Optimise window after a run of the default merit on the perturbed
+# Cooke triplet of the shared design problem.
+shot app-optimize 32 tests/data/optimize/triplet-start.zmx --optimize-run

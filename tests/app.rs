@@ -12,6 +12,7 @@ use lensbench::app::document::ViewSettings;
 use lensbench::app::{cross_section, table};
 use lensbench::io::library::default_lens;
 use lensbench::optics::ghost::Ghost;
+use lensbench::optics::optimize::Variable;
 use lensbench::render::film::Exposure;
 
 fn default_analysis() -> lensbench::app::analysis::Analysis {
@@ -1264,4 +1265,130 @@ fn start_options_open_the_picker_draw_a_ghost_and_turn_on_peaking() {
         harness.step();
         std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+#[test]
+fn optimize_panel_snapshot() {
+    let lens = default_lens();
+    let mut optimizer = lensbench::app::optimizer::Optimizer::new(&lens);
+    optimizer.evaluate(&lens, None);
+    assert!(optimizer.evaluation.is_some(), "{:?}", optimizer.message);
+    let mut add = lensbench::app::optimize_panel::AddRow::default();
+    let mut harness = Harness::builder().with_size([620.0, 760.0]).wgpu().build_ui(move |ui| {
+        lensbench::app::optimize_panel::optimize_ui(ui, &mut optimizer, &mut add);
+    });
+    harness.run();
+    harness.snapshot("optimize_panel");
+}
+
+#[test]
+fn optimising_marks_variables_runs_stops_and_undoes_as_one_step() {
+    let mut harness = app();
+    wait(&mut harness, |a| a.analysis().is_some());
+    let start = harness.state().document().state().lens.clone();
+    harness.state_mut().open_optimizer();
+    harness.run_steps(3);
+    let merit_start = harness
+        .state()
+        .optimizer()
+        .evaluation
+        .as_ref()
+        .expect("evaluated")
+        .merit;
+    // The V toggles come radius then thickness, row by row: surface 5's
+    // thickness is the tenth.
+    assert!(
+        !harness
+            .state()
+            .optimizer()
+            .merit
+            .variables
+            .contains(&Variable::Thickness(5))
+    );
+    harness.get_all_by_label("V").nth(9).expect("a V toggle").click();
+    harness.run_steps(2);
+    assert!(
+        harness
+            .state()
+            .optimizer()
+            .merit
+            .variables
+            .contains(&Variable::Thickness(5))
+    );
+    harness.get_by_label("Run").click();
+    harness.run_steps(2);
+    assert!(harness.state().optimizer().is_running());
+    wait(&mut harness, |a| {
+        a.optimizer().history.len() >= 3 || !a.optimizer().is_running()
+    });
+    if harness.state().optimizer().is_running() {
+        harness.get_by_label("Stop").click();
+    }
+    wait(&mut harness, |a| !a.optimizer().is_running());
+    let optimised = harness.state().document().state().lens.clone();
+    assert_ne!(optimised, start, "the run changed the lens");
+    let merit_end = harness.state().optimizer().evaluation.as_ref().unwrap().merit;
+    assert!(merit_end < merit_start, "{merit_end} < {merit_start}");
+    // The whole run is one undo step.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.step();
+    assert_eq!(harness.state().document().state().lens, start);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    harness.step();
+    assert_eq!(harness.state().document().state().lens, optimised);
+}
+
+#[test]
+fn holding_the_focal_length_while_editing_a_radius_by_hand() {
+    let mut harness = app();
+    harness.state_mut().open_optimizer();
+    harness.run_steps(2);
+    harness.get_by_label("hold the focal length").click();
+    harness.run_steps(2);
+    let efl = |a: &LensbenchApp| {
+        let l = &a.document().state().lens;
+        lensbench::optics::FirstOrder::compute(l, l.design_wavelength_um)
+            .unwrap()
+            .efl_mm
+    };
+    let before = efl(harness.state());
+    type_into_cell(&mut harness, 0, "35");
+    let lens = &harness.state().document().state().lens;
+    assert_eq!(lens.surfaces[0].radius_mm, 35.0);
+    assert_ne!(
+        lens.surfaces[10].radius_mm,
+        default_lens().surfaces[10].radius_mm,
+        "the last radius was solved"
+    );
+    assert!((efl(harness.state()) - before).abs() < 1e-9 * before, "EFL held");
+}
+
+#[test]
+fn the_merit_is_saved_beside_the_lens_and_reopens_with_it() {
+    let dir = std::env::temp_dir().join(format!("lensbench-app-merit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mine.ron");
+    let mut harness = app();
+    harness.state_mut().open_optimizer();
+    harness.run_steps(2);
+    // Drop the first operands (EFL, the axial spots): a merit unlike the
+    // default.
+    let count = harness.state().optimizer().merit.operands.len();
+    for _ in 0..20 {
+        if harness.state().optimizer().merit.operands.len() == count - 4 {
+            break;
+        }
+        harness.get_all_by_label("×").next().expect("a remove button").click();
+        harness.run_steps(3);
+    }
+    assert_eq!(harness.state().optimizer().merit.operands.len(), count - 4);
+    harness.state_mut().save_to(&path);
+    let beside = dir.join("mine.merit.ron");
+    assert!(beside.is_file(), "{:?}", harness.state().file_message());
+    let mut reopened = app();
+    reopened.state_mut().open_path(&path);
+    reopened.run_steps(2);
+    let merit = &reopened.state().optimizer().merit;
+    assert_eq!(merit.operands, harness.state().optimizer().merit.operands);
+    assert_eq!(merit.operands.len(), count - 4);
 }

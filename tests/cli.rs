@@ -854,3 +854,92 @@ fn lens_model_reports_what_each_model_costs() {
         stderr(&o)
     );
 }
+
+#[test]
+fn optimize_writes_the_lens_and_reports_the_documented_keys() {
+    let dir = temp_dir("optimize");
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/optimize");
+    let out = dir.join("best.zmx");
+    let run = lensbench(&[
+        "optimize",
+        &format!("{data}/triplet-start.zmx"),
+        "--merit",
+        &format!("{data}/triplet.merit.ron"),
+        "--out",
+        out.to_str().unwrap(),
+        "--max-iterations",
+        "15",
+        "--json",
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&run)).expect("one JSON object");
+    for key in [
+        "merit_start",
+        "merit_final",
+        "iterations",
+        "evaluations",
+        "seconds",
+        "operands",
+    ] {
+        assert!(!json[key].is_null(), "{key} missing");
+    }
+    assert!(json["merit_final"].as_f64().unwrap() < json["merit_start"].as_f64().unwrap());
+    let first = &json["operands"][0];
+    for key in ["quantity", "target", "weight", "start", "final"] {
+        assert!(!first[key].is_null(), "operands[].{key} missing");
+    }
+    assert_eq!(first["quantity"], "Efl");
+    // The written lens opens and carries the design's fields.
+    let back = lensbench(&["analyze", out.to_str().unwrap(), "--json"]);
+    assert!(back.status.success(), "{}", stderr(&back));
+    assert!(std::fs::read_to_string(&out).unwrap().contains("YFLN"));
+    // The table form names the operands.
+    let table = lensbench(&[
+        "optimize",
+        &format!("{data}/triplet-start.zmx"),
+        "--merit",
+        &format!("{data}/triplet.merit.ron"),
+        "--out",
+        dir.join("t.ron").to_str().unwrap(),
+        "--max-iterations",
+        "2",
+    ]);
+    assert!(table.status.success(), "{}", stderr(&table));
+    assert!(stdout(&table).contains("RmsSpot(field_deg: 14.0"), "{}", stdout(&table));
+}
+
+#[test]
+fn optimize_refuses_a_merit_that_does_not_fit_naming_the_line() {
+    let dir = temp_dir("optimize-bad");
+    let merit = dir.join("bad.merit.ron");
+    std::fs::write(
+        &merit,
+        "(\n    version: 1,\n    variables: [Radius(1), Radius(14)],\n    operands: [(quantity: Efl, target: 50.0, weight: 1.0)],\n)\n",
+    )
+    .unwrap();
+    let out = dir.join("never.ron");
+    let run = lensbench(&[
+        "optimize",
+        "cooke-triplet-50mm",
+        "--merit",
+        merit.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    let e = stderr(&run);
+    assert!(e.contains("bad.merit.ron:3:") && e.contains("Radius(14)"), "{e}");
+    assert!(!out.exists(), "nothing written");
+    // The output may not be an input.
+    let lens = dir.join("lens.ron");
+    assert!(
+        lensbench(&["convert", "cooke-triplet-50mm", lens.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let before = std::fs::read(&lens).unwrap();
+    let same = lensbench(&["optimize", lens.to_str().unwrap(), "--out", lens.to_str().unwrap()]);
+    assert!(!same.status.success());
+    assert!(stderr(&same).contains("is the lens being read"), "{}", stderr(&same));
+    assert_eq!(std::fs::read(&lens).unwrap(), before, "the input is untouched");
+}

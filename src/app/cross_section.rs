@@ -45,8 +45,9 @@ pub enum CrossSectionAction {
     Select(usize),
     /// Apply this lens; one undo step per `gesture` (handle drag).
     Edit {
-        /// The edited lens.
-        lens: Lens,
+        /// The edited lens (boxed: a lens is large beside the other
+        /// variants).
+        lens: Box<Lens>,
         /// The drag it belongs to.
         gesture: u64,
     },
@@ -260,7 +261,7 @@ fn handles_ui(ui: &mut Ui, lens: &Lens, view: &View, z: &[f64]) -> Option<CrossS
                 let mut next = lens.clone();
                 next.surfaces[i - 1].thickness_mm += dz;
                 edit = Some(CrossSectionAction::Edit {
-                    lens: next,
+                    lens: Box::new(next),
                     gesture: id.value(),
                 });
             }
@@ -285,7 +286,7 @@ fn handles_ui(ui: &mut Ui, lens: &Lens, view: &View, z: &[f64]) -> Option<CrossS
             let mut next = lens.clone();
             next.surfaces[i].radius_mm = radius_for_sag(sag + dz, a, s.conic);
             edit = Some(CrossSectionAction::Edit {
-                lens: next,
+                lens: Box::new(next),
                 gesture: id.value(),
             });
         }

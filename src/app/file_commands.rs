@@ -66,6 +66,7 @@ impl LensbenchApp {
                 self.persisted.remember(path);
                 self.path = Some(path.to_owned());
                 self.file_message = Some(format!("saved {}", path.display()));
+                self.save_merit_beside(path);
             }
             Err(e) => self.file_message = Some(format!("not saved: {e}")),
         }

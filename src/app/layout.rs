@@ -15,6 +15,17 @@ use crate::optics::Lens;
 impl LensbenchApp {
     pub(super) fn apply_lens_edit(&mut self, lens: Lens, gesture: Option<u64>) {
         let row = edited_row(&self.doc.state().lens, &lens);
+        let lens = if self.optimizer.hold_efl {
+            match super::optimize_window::hold_focal_length(&self.doc.state().lens, lens, row) {
+                Ok(held) => held,
+                Err(why) => {
+                    self.edit_error = Some((row, why));
+                    return;
+                }
+            }
+        } else {
+            lens
+        };
         match self.doc.edit_lens_in(lens, gesture) {
             Ok(()) => self.edit_error = None,
             Err(e) => self.edit_error = Some((row, e.to_string())),
@@ -23,6 +34,7 @@ impl LensbenchApp {
 
     pub(super) fn lens_panel(&mut self, ui: &mut Ui) {
         let lens = self.doc.state().lens.clone();
+        let running = self.optimizer.is_running();
         ui.horizontal(|ui| {
             ui.label("rays by");
             ui.radio_value(&mut self.ray_colour, cross_section::RayColour::ByField, "field");
@@ -46,17 +58,26 @@ impl LensbenchApp {
             ghost,
         ) {
             CrossSectionAction::Select(i) => self.selected = Some(i),
-            CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(lens, Some(gesture)),
+            CrossSectionAction::Edit { .. } if running => {}
+            CrossSectionAction::Edit { lens, gesture } => self.apply_lens_edit(*lens, Some(gesture)),
             CrossSectionAction::None => {}
         }
         egui::ScrollArea::vertical().show(ui, |ui| {
-            match table::table_ui(
-                ui,
-                &lens,
-                self.selected,
-                self.edit_error.as_ref().map(|(row, e)| (*row, e.as_str())),
-            ) {
-                TableAction::Edit { lens, gesture } => self.apply_lens_edit(lens, gesture),
+            let variables = self.optimizer.open.then_some(&mut self.optimizer.merit.variables);
+            let action = ui
+                .add_enabled_ui(!running, |ui| {
+                    table::table_ui_with(
+                        ui,
+                        &lens,
+                        self.selected,
+                        self.edit_error.as_ref().map(|(row, e)| (*row, e.as_str())),
+                        variables,
+                    )
+                })
+                .inner;
+            match action {
+                TableAction::VariablesChanged => self.evaluate_merit(),
+                TableAction::Edit { lens, gesture } => self.apply_lens_edit(*lens, gesture),
                 TableAction::Select(i) => self.selected = Some(i),
                 TableAction::PickMaterial(i) => {
                     self.selected = Some(i);

@@ -137,6 +137,11 @@ impl LensbenchApp {
                 ui.separator();
                 self.compare_menu(ui);
             });
+            ui.menu_button("Design", |ui| {
+                if item(ui, "Optimise…", None) {
+                    self.open_optimizer();
+                }
+            });
             ui.menu_button("Edit", |ui| {
                 if item(ui, "Undo", Some(&UNDO)) {
                     self.doc.undo();

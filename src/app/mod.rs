@@ -14,6 +14,8 @@ pub mod dialogs;
 pub mod document;
 pub mod faults;
 pub mod ghosts;
+pub mod optimize_panel;
+pub mod optimizer;
 pub mod peaking;
 pub mod photo;
 pub mod picker;
@@ -27,6 +29,7 @@ pub mod viewport;
 mod file_commands;
 mod layout;
 mod menus;
+mod optimize_window;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -80,6 +83,10 @@ pub struct AppOptions {
     pub ghost: Option<(usize, usize)>,
     /// Start with focus peaking on.
     pub focus_peaking: bool,
+    /// Start with the Optimise window open.
+    pub optimize: bool,
+    /// Start with an optimisation run (of the default merit) going.
+    pub optimize_run: bool,
 }
 
 /// eframe's wgpu device, for the GPU viewport.
@@ -166,6 +173,15 @@ pub struct LensbenchApp {
     repaint: egui::Context,
     /// The Lens menu's search text.
     lens_search: String,
+    /// The optimiser: its merit, a run, the window.
+    optimizer: optimizer::Optimizer,
+    /// The Optimise window's add-operand row.
+    optimize_add: optimize_panel::AddRow,
+    /// Where the catalogue glasses lie in (nd, Vd), for model-glass
+    /// variables.
+    glass_map: Option<crate::optics::optimize::GlassMap>,
+    /// The user set up a merit (saved beside the lens file on save).
+    optimizer_touched: bool,
 }
 
 impl LensbenchApp {
@@ -209,7 +225,13 @@ impl LensbenchApp {
             viewport = viewport.with_gpu(g.0.clone());
         }
         let render_state = options.gpu.as_ref().map(|g| g.0.clone());
+        let optimizer = optimizer::Optimizer::new(&doc.state().lens);
+        let glass_map = crate::optics::optimize::GlassMap::of(catalog.glasses());
         let mut app = Self {
+            optimizer,
+            optimize_add: optimize_panel::AddRow::default(),
+            glass_map,
+            optimizer_touched: false,
             doc,
             analysis_worker: AnalysisWorker::start_with_gate(Some(Arc::clone(&gate)), move || a.request_repaint()),
             render_worker: RenderWorker::start_on(Some(gate), gpu.clone(), move || r.request_repaint()),
@@ -262,6 +284,12 @@ impl LensbenchApp {
         }
         self.quality_view.ghosts.selected = options.ghost;
         self.viewport.peaking.on = options.focus_peaking;
+        if options.optimize || options.optimize_run {
+            self.open_optimizer();
+        }
+        if options.optimize_run {
+            self.run_optimizer();
+        }
     }
 
     /// Starts comparing the document's lens (A) with `lens` (B), from
@@ -413,6 +441,7 @@ impl LensbenchApp {
         if let Some(p) = &path {
             self.persisted.remember(p);
         }
+        self.merit_for_document(path.as_deref());
         self.path = path;
     }
 
@@ -485,7 +514,12 @@ impl LensbenchApp {
         if let Some(c) = &self.compare {
             spp = spp.min(spp_of(c.frame()));
         }
-        let analysed = self.analysis.as_ref().is_some_and(|a| a.complete);
+        // An optimisation run moves the lens on: wait for its end.
+        let analysed = self
+            .analysis
+            .as_ref()
+            .is_some_and(|a| a.complete && a.revision == self.doc.revision())
+            && !self.optimizer.is_running();
         if !pending.step(ctx, spp, analysed) {
             self.allow_close = true;
         }
@@ -527,6 +561,7 @@ impl eframe::App for LensbenchApp {
     fn ui(&mut self, ui: &mut Ui, frame: &mut eframe::Frame) {
         let start = Instant::now();
         self.receive();
+        self.receive_optimizer();
         self.shortcuts(ui);
         self.dropped_files(ui);
         self.confirm_ui(ui);
@@ -559,6 +594,7 @@ impl eframe::App for LensbenchApp {
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_panel(ui));
         self.picker_window(ui);
+        self.optimize_window(ui);
         self.send_requests();
         if let Some(c) = &mut self.compare {
             c.sync(self.doc.state(), self.doc.revision(), self.viewport_px);

@@ -4,6 +4,7 @@
 
 use egui::{DragValue, Grid, Response, RichText, Ui};
 
+use crate::optics::optimize::Variable;
 use crate::optics::{Lens, Surface};
 
 /// What the table asks of the document.
@@ -14,8 +15,9 @@ pub enum TableAction {
     /// Apply this lens; edits of one `gesture` (a cell being dragged) make
     /// one undo step.
     Edit {
-        /// The edited lens.
-        lens: Lens,
+        /// The edited lens (boxed: a lens is large beside the other
+        /// variants).
+        lens: Box<Lens>,
         /// The drag it belongs to, if any.
         gesture: Option<u64>,
     },
@@ -25,6 +27,8 @@ pub enum TableAction {
     PickMaterial(usize),
     /// A row operation that could not be done, and why.
     Refused(String),
+    /// A V toggle marked or unmarked an optimisation variable.
+    VariablesChanged,
 }
 
 /// The gesture of a dragged cell, None when it is typed into.
@@ -44,7 +48,42 @@ pub fn table_ui(
     selected: Option<usize>,
     error: Option<(Option<usize>, &str)>,
 ) -> TableAction {
+    table_ui_with(ui, lens, selected, error, None)
+}
+
+/// A "V" toggle: `variable` is in `variables` or not.
+fn variable_toggle(ui: &mut Ui, variables: &mut Vec<Variable>, variable: Variable, toggled: &mut bool) {
+    let on = variables.contains(&variable);
+    let text = if on {
+        RichText::new("V").strong().color(egui::Color32::from_rgb(230, 170, 40))
+    } else {
+        RichText::new("V").weak()
+    };
+    let r = ui.selectable_label(on, text).on_hover_text(format!(
+        "{}: an optimisation variable (click to toggle)",
+        variable.label()
+    ));
+    if r.clicked() {
+        if on {
+            variables.retain(|v| *v != variable);
+        } else {
+            variables.push(variable);
+        }
+        *toggled = true;
+    }
+}
+
+/// [`table_ui`] with a "V" toggle beside each radius and thickness that
+/// marks it as a variable of `variables` (the optimiser's merit).
+pub fn table_ui_with(
+    ui: &mut Ui,
+    lens: &Lens,
+    selected: Option<usize>,
+    error: Option<(Option<usize>, &str)>,
+    mut variables: Option<&mut Vec<Variable>>,
+) -> TableAction {
     let mut action = TableAction::None;
+    let mut toggled = false;
     let mut edited = lens.clone();
     let mut changed: Option<Option<u64>> = None;
     let mut stop_changed = false;
@@ -79,16 +118,38 @@ pub fn table_ui(
             let s: &mut Surface = &mut edited.surfaces[i];
             let mut radius = if s.radius_mm.is_finite() { s.radius_mm } else { 0.0 };
             let r = ui
-                .add(DragValue::new(&mut radius).speed(0.05).max_decimals(4))
-                .on_hover_text(format!("surface {} radius (0 = flat)", i + 1));
+                .horizontal(|ui| {
+                    let r = ui
+                        .add(DragValue::new(&mut radius).speed(0.05).max_decimals(4))
+                        .on_hover_text(format!("surface {} radius (0 = flat)", i + 1));
+                    if let Some(vars) = variables.as_deref_mut() {
+                        variable_toggle(ui, vars, Variable::Radius(i + 1), &mut toggled);
+                    }
+                    r
+                })
+                .inner;
             if r.changed() {
                 s.radius_mm = if radius == 0.0 { f64::INFINITY } else { radius };
             }
             note(r);
-            note(
-                ui.add(DragValue::new(&mut s.thickness_mm).speed(0.02).max_decimals(4))
-                    .on_hover_text(format!("surface {} thickness", i + 1)),
-            );
+            let last = i + 1 == count;
+            let t = ui
+                .horizontal(|ui| {
+                    let t = ui
+                        .add(DragValue::new(&mut s.thickness_mm).speed(0.02).max_decimals(4))
+                        .on_hover_text(format!("surface {} thickness", i + 1));
+                    if let Some(vars) = variables.as_deref_mut() {
+                        let v = if last {
+                            Variable::FilmDistance
+                        } else {
+                            Variable::Thickness(i + 1)
+                        };
+                        variable_toggle(ui, vars, v, &mut toggled);
+                    }
+                    t
+                })
+                .inner;
+            note(t);
             if ui
                 .button(s.medium.label())
                 .on_hover_text(format!("surface {}: pick the material after it", i + 1))
@@ -96,15 +157,23 @@ pub fn table_ui(
             {
                 action = TableAction::PickMaterial(i);
             }
-            note(
-                ui.add(
+            let aperture = ui
+                .add(
                     DragValue::new(&mut s.semi_aperture_mm)
                         .speed(0.02)
                         .range(0.001..=1e4)
                         .max_decimals(3),
                 )
-                .on_hover_text(format!("surface {} clear semi-aperture", i + 1)),
-            );
+                .on_hover_text(if s.automatic_aperture {
+                    format!("surface {} clear semi-aperture (automatic: sized from the beam)", i + 1)
+                } else {
+                    format!("surface {} clear semi-aperture", i + 1)
+                });
+            // A semi-aperture the user sets is prescribed from then on.
+            if aperture.changed() {
+                s.automatic_aperture = false;
+            }
+            note(aperture);
             note(
                 ui.add(DragValue::new(&mut s.conic).speed(0.01).max_decimals(4))
                     .on_hover_text(format!("surface {} conic", i + 1)),
@@ -130,7 +199,12 @@ pub fn table_ui(
     });
     if let Some(op) = row_operations_ui(ui, selected, edited.surfaces.len()) {
         match apply(&edited, op) {
-            Ok(lens) => return TableAction::Edit { lens, gesture: None },
+            Ok(lens) => {
+                return TableAction::Edit {
+                    lens: Box::new(lens),
+                    gesture: None,
+                };
+            }
             Err(why) => return TableAction::Refused(why),
         }
     }
@@ -142,7 +216,12 @@ pub fn table_ui(
         changed = Some(None);
     }
     if let Some(gesture) = changed {
-        action = TableAction::Edit { lens: edited, gesture };
+        action = TableAction::Edit {
+            lens: Box::new(edited),
+            gesture,
+        };
+    } else if toggled {
+        action = TableAction::VariablesChanged;
     }
     action
 }
@@ -216,6 +295,7 @@ pub fn apply(lens: &Lens, op: RowOp) -> Result<Lens, String> {
                 medium: s[i].medium.clone(),
                 semi_aperture_mm: a,
                 is_stop: false,
+                automatic_aperture: false,
             };
             s[i].thickness_mm = d;
             s.insert(i + 1, new);

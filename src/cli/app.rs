@@ -59,6 +59,13 @@ pub struct AppArgs {
     /// Start with focus peaking on.
     #[arg(long)]
     pub focus_peaking: bool,
+    /// Start with the Optimise window open (the default merit).
+    #[arg(long)]
+    pub optimize: bool,
+    /// Start with the Optimise window open and a run of the default merit
+    /// going.
+    #[arg(long)]
+    pub optimize_run: bool,
     /// Write the window to this PNG once the picture holds --after-spp
     /// samples per pixel and the analysis is complete, then close.
     #[arg(long, value_name = "PNG")]
@@ -141,6 +148,8 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
         material_picker,
         ghost,
         focus_peaking: args.focus_peaking,
+        optimize: args.optimize,
+        optimize_run: args.optimize_run,
         ..Default::default()
     };
     lensbench::app::run_with(lens, view, options)

@@ -1,5 +1,5 @@
 //! The command line: headless commands over the library (`analyze`, `pupil`,
-//! `quality`, `render`, `merge`, `lenses`, `convert`); with no command, the
+//! `quality`, `render`, `merge`, `optimize`, `lenses`, `convert`); with no command, the
 //! desktop app.
 
 mod analyze;
@@ -7,6 +7,7 @@ mod app;
 mod compare;
 mod lens_model;
 mod merge;
+mod optimize;
 mod pupil;
 mod quality;
 mod render;
@@ -59,6 +60,9 @@ pub enum Command {
     /// What the ray-table and thick-lens models cost against the exact
     /// trace: ray errors, misclassified rays, speed.
     LensModel(lens_model::LensModelArgs),
+    /// Optimise a lens by damped least squares on a merit file (or the
+    /// default merit) and write the result.
+    Optimize(optimize::OptimizeArgs),
     /// List the shipped lenses.
     Lenses,
     /// Convert a lens to another format, chosen by the output's extension:
@@ -81,6 +85,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Merge(args)) => merge::run(&args),
         Some(Command::Convert(args)) => convert(&args),
+        Some(Command::Optimize(args)) => optimize::run(&args),
         Some(Command::Lenses) => {
             list_lenses();
             Ok(())

@@ -9,6 +9,7 @@ pub mod error;
 pub mod glass_csv;
 pub mod image_io;
 pub mod library;
+pub mod merit;
 pub mod part;
 pub mod ron_lens;
 pub mod scene_ron;

@@ -47,6 +47,12 @@ pub struct LensDoc {
     /// from Zemax): diameter and the stop semi-aperture it gave, mm.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub entrance_pupil: Option<EntrancePupilDoc>,
+    /// Design field angles, object at infinity, degrees.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fields_deg: Vec<f64>,
+    /// Design wavelengths, um (the design wavelength among them).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wavelengths_um: Vec<f64>,
     /// Surfaces from the object side to the film.
     pub surfaces: Vec<SurfaceDoc>,
 }
@@ -143,6 +149,9 @@ pub struct SurfaceDoc {
     /// The aperture stop.
     #[serde(default, skip_serializing_if = "is_false")]
     pub stop: bool,
+    /// The clear semi-aperture is sized from the beam, not prescribed.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub automatic_aperture: bool,
 }
 
 fn default_wavelength() -> f64 {
@@ -218,6 +227,8 @@ fn lens_from_doc(doc: &LensDoc, path: &Path, catalog: &GlassCatalog) -> Result<L
     };
     lens.focus_distance_m = doc.focus_distance_m;
     lens.f_stop = doc.f_stop;
+    lens.fields_deg.clone_from(&doc.fields_deg);
+    lens.wavelengths_um.clone_from(&doc.wavelengths_um);
     lens.entrance_pupil = doc.entrance_pupil.map(|p| crate::optics::EntrancePupil {
         diameter_mm: p.diameter_mm,
         stop_semi_aperture_mm: p.stop_semi_aperture_mm,
@@ -262,6 +273,7 @@ fn surface_from_doc(s: &SurfaceDoc, number: usize, path: &Path, catalog: &GlassC
         medium: medium_from_doc(&s.material, number, path, catalog)?,
         semi_aperture_mm: s.semi_aperture_mm,
         is_stop: s.stop,
+        automatic_aperture: s.automatic_aperture,
     })
 }
 
@@ -313,6 +325,8 @@ fn doc_from_lens(lens: &Lens) -> LensDoc {
             diameter_mm: p.diameter_mm,
             stop_semi_aperture_mm: p.stop_semi_aperture_mm,
         }),
+        fields_deg: lens.fields_deg.clone(),
+        wavelengths_um: lens.wavelengths_um.clone(),
         surfaces: lens.surfaces.iter().map(doc_from_surface).collect(),
     }
 }
@@ -335,6 +349,7 @@ fn doc_from_surface(s: &Surface) -> SurfaceDoc {
         conic: s.conic,
         asphere: s.asphere[..used].to_vec(),
         stop: s.is_stop,
+        automatic_aperture: s.automatic_aperture,
     }
 }
 

@@ -87,6 +87,14 @@ pub struct Lens {
     /// The entrance pupil the source file defined the aperture by (Zemax
     /// ENPD or F/#), when it did: the stop was sized from it paraxially.
     pub entrance_pupil: Option<EntrancePupil>,
+    /// The field angles the prescription was designed for, object at
+    /// infinity, degrees off the axis (a Zemax file's YFLN angles); empty
+    /// when the source gives none (analyses then use the film's field).
+    pub fields_deg: Vec<f64>,
+    /// The wavelengths the prescription was designed for, um, the design
+    /// (primary) wavelength among them; empty when the source names only
+    /// the design wavelength (analyses then use F, d and C).
+    pub wavelengths_um: Vec<f64>,
 }
 
 /// An aperture given as an entrance-pupil diameter (as Zemax files give
@@ -124,6 +132,8 @@ impl Lens {
             f_stop: None,
             design_wavelength_um: D_LINE_UM,
             entrance_pupil: None,
+            fields_deg: Vec::new(),
+            wavelengths_um: Vec::new(),
         }
     }
 

@@ -1,7 +1,9 @@
 //! The optics core: prescriptions, media, paraxial and exact tracing, focus
 //! and analyses. Pure math in f64 (with one f32 lane path, `fast_lens`, for
-//! the renderer's camera rays): no UI, GPU, files or threads, so every
-//! number the app shows can be computed and tested headless.
+//! the renderer's camera rays): no UI, GPU or files, so every number the
+//! app shows can be computed and tested headless. One place uses threads:
+//! the optimiser's Jacobian columns (rayon), each independent, so a run
+//! is the same on any number of cores.
 
 pub mod aim;
 pub mod analysis;
@@ -19,6 +21,7 @@ pub mod intersect;
 pub mod kernel;
 pub mod lens;
 pub mod medium;
+pub mod optimize;
 pub mod paraxial;
 pub mod pupil;
 pub mod pupil_check;

@@ -35,6 +35,10 @@ pub struct Surface {
     pub semi_aperture_mm: f64,
     /// True for the aperture stop (exactly one per lens).
     pub is_stop: bool,
+    /// True when the clear semi-aperture is not part of the prescription
+    /// but sized from the beam (a Zemax file without DIAM): an optimiser
+    /// re-sizes it as the design changes instead of clipping rays with it.
+    pub automatic_aperture: bool,
 }
 
 impl Surface {
@@ -49,6 +53,7 @@ impl Surface {
             medium,
             semi_aperture_mm,
             is_stop: false,
+            automatic_aperture: false,
         }
     }
 

@@ -3,6 +3,7 @@
 //! The CLI prints it; tests compare it with reference numbers.
 
 pub mod ghost;
+pub mod optimize;
 pub mod quality;
 
 use crate::optics::analysis::fields::{CHIEF_RAY_FRACTIONS, fields_deg};

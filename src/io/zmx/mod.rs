@@ -17,6 +17,7 @@
 
 use std::path::Path;
 
+mod glass;
 mod text;
 mod write;
 
@@ -30,6 +31,7 @@ use crate::optics::medium::D_LINE_UM;
 use crate::optics::surface::ASPHERE_TERMS;
 use crate::optics::validate::validate;
 use crate::optics::{Lens, Medium, Surface};
+use glass::resolve_glass;
 
 /// The glass name Zemax writes for a model glass given by its nd/Vd
 /// columns (no catalog lookup, no warning).
@@ -134,6 +136,8 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
     let mut fields_y: Vec<f64> = Vec::new();
     let mut fields_x: Vec<f64> = Vec::new();
     let mut field_type = FieldType::Angle;
+    let mut field_count: Option<usize> = None;
+    let mut wavelength_count: Option<usize> = None;
     let mut name = String::new();
     let mut notes = Vec::new();
     let mut surfaces: Vec<RawSurface> = Vec::new();
@@ -189,7 +193,14 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
             "GCAT" => catalogs = t.map(str::to_owned).collect(),
             "YFLN" => fields_y = t.map(|v| num(Some(v), "YFLN")).collect::<Result<_, _>>()?,
             "XFLN" => fields_x = t.map(|v| num(Some(v), "XFLN")).collect::<Result<_, _>>()?,
-            "FTYP" => field_type = FieldType::from_code(num(t.next(), "FTYP")?, path, line)?,
+            "FTYP" => {
+                field_type = FieldType::from_code(num(t.next(), "FTYP")?, path, line)?;
+                // FTYP type, normalisation, field count, wavelength count:
+                // Zemax lists every slot of YFLN and WAVM, the used ones first.
+                let counts: Vec<usize> = t.skip(1).take(2).filter_map(|v| v.parse().ok()).collect();
+                field_count = counts.first().copied();
+                wavelength_count = counts.get(1).copied();
+            }
             "SURF" => surfaces.push(RawSurface {
                 line,
                 ..RawSurface::default()
@@ -230,6 +241,27 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
     let mut lens = Lens::new(if name.is_empty() { stem(path) } else { name }, out);
     lens.notes = notes.join("\n");
     lens.design_wavelength_um = design_um;
+    wavelengths.sort_by_key(|&(slot, _)| slot);
+    lens.wavelengths_um = wavelengths
+        .iter()
+        .take(wavelength_count.unwrap_or(usize::MAX))
+        .map(|&(_, w)| w)
+        .collect();
+    if !lens.wavelengths_um.contains(&design_um) && !lens.wavelengths_um.is_empty() {
+        lens.wavelengths_um.push(design_um);
+    }
+    if field_type == FieldType::Angle {
+        let used = fields_x
+            .len()
+            .max(fields_y.len())
+            .min(field_count.unwrap_or(usize::MAX));
+        lens.fields_deg = (0..used)
+            .map(|k| {
+                let x = fields_x.get(k).copied().unwrap_or(0.0);
+                x.hypot(fields_y.get(k).copied().unwrap_or(0.0))
+            })
+            .collect();
+    }
     // The largest radial field, in file units (degrees or lengths).
     let max_field = (0..fields_x.len().max(fields_y.len()))
         .map(|k| {
@@ -356,6 +388,7 @@ fn convert_surface(
     };
     surface.conic = s.conic;
     surface.is_stop = s.stop;
+    surface.automatic_aperture = surface.semi_aperture_mm <= 0.0;
     if asphere {
         for (i, a) in s.parms.iter().enumerate() {
             // A_2i r^2i: r in file units -> mm scales A by unit^(1 - 2i).
@@ -363,53 +396,6 @@ fn convert_surface(
         }
     }
     Ok(surface)
-}
-
-/// A resolved medium, maybe with a warning about how.
-struct Resolved(Medium, Option<String>);
-
-impl Resolved {
-    fn inspect_warning(self, number: usize, warnings: &mut Vec<String>) -> Medium {
-        if let Some(w) = self.1 {
-            warnings.push(format!("surface {number}: {w}"));
-        }
-        self.0
-    }
-}
-
-fn resolve_glass(
-    name: &str,
-    model: Option<(f64, f64)>,
-    catalog: &GlassCatalog,
-    catalogs: &[String],
-) -> Result<Resolved, String> {
-    if name == MODEL_GLASS {
-        return match model {
-            Some((nd, vd)) => Ok(Resolved(Medium::Model { nd, vd }, None)),
-            None => Err(format!("model glass {MODEL_GLASS} without its nd and Vd columns")),
-        };
-    }
-    for maker in catalogs {
-        if let Ok(glass) = catalog.find(Some(maker), name) {
-            return Ok(Resolved(Medium::Glass(Box::new(glass.clone())), None));
-        }
-    }
-    let searched = if catalogs.is_empty() {
-        "the catalogs the file names (it names none: no GCAT)".to_owned()
-    } else {
-        catalogs.join(", ")
-    };
-    match model {
-        Some((nd, vd)) => Ok(Resolved(
-            Medium::Model { nd, vd },
-            Some(format!(
-                "glass {name} is in none of {searched}; using its model nd {nd:.6}, Vd {vd:.3}"
-            )),
-        )),
-        None => Err(format!(
-            "glass {name} is in none of {searched}, and the file gives no model nd/Vd for it"
-        )),
-    }
 }
 
 #[cfg(test)]

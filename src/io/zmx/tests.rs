@@ -39,12 +39,12 @@ fn units_utf16_and_crlf() {
 
 #[test]
 fn glass_fallback_and_errors_name_the_surface() {
-    let z = parse_zmx(&ZMX.replace("N-BK7", "SK16"), Path::new("l.zmx")).unwrap();
+    let z = parse_zmx(&ZMX.replace("N-BK7", "UNOBTAINIUM"), Path::new("l.zmx")).unwrap();
     assert!(matches!(z.lens.surfaces[0].medium, Medium::Model { nd, .. } if nd == 1.5168));
     assert!(
         z.warnings
             .iter()
-            .any(|w| w.contains("surface 1: glass SK16 is in none of SCHOTT"))
+            .any(|w| w.contains("surface 1: glass UNOBTAINIUM is in none of SCHOTT nor any other catalog"))
     );
     check_err(
         &ZMX.replace("GLAS N-BK7 0 0 1.5168 64.17", "GLAS UNOBTAINIUM"),
@@ -319,4 +319,97 @@ fn an_entrance_pupil_aperture_exports_as_enpd_and_reads_back() {
     let stop = edited.stop_index().unwrap();
     edited.surfaces[stop].semi_aperture_mm *= 0.5;
     assert!(write_zmx(&edited).contains("\nFLOA\n"));
+}
+
+/// The glass surface 1 resolves to for GLAS `glas` under GCAT `gcat`
+/// (none for ""), and the import's warnings about it.
+fn resolve(gcat: &str, glas: &str) -> (Medium, Vec<String>) {
+    let gcat_line = if gcat.is_empty() {
+        String::new()
+    } else {
+        format!("GCAT {gcat}\n")
+    };
+    let text = ZMX
+        .replace("GCAT SCHOTT\n", &gcat_line)
+        .replace("GLAS N-BK7 0 0 1.5168 64.17", &format!("GLAS {glas}"));
+    let z = parse_zmx(&text, Path::new("l.zmx")).unwrap_or_else(|e| panic!("{glas}: {e}"));
+    let w = z
+        .warnings
+        .into_iter()
+        .filter(|w| w.starts_with("surface 1: glass"))
+        .collect();
+    (z.lens.surfaces[0].medium.clone(), w)
+}
+
+fn glass_of(m: &Medium) -> (String, String) {
+    match m {
+        Medium::Glass(g) => (g.maker.clone(), g.name.clone()),
+        other => panic!("not a catalog glass: {other:?}"),
+    }
+}
+
+#[test]
+fn every_glass_lookup_decision() {
+    // Where the file says: silent.
+    let (m, w) = resolve("SCHOTT", "N-BK7");
+    assert_eq!(glass_of(&m), ("SCHOTT".into(), "N-BK7".into()));
+    assert!(w.is_empty(), "{w:?}");
+    let (m, w) = resolve("CDGM SCHOTT", "F2");
+    assert_eq!(glass_of(&m).0, "CDGM", "the first GCAT maker that has it");
+    assert!(w.is_empty());
+    // In a catalog the file does not name: found, and said where.
+    let (m, w) = resolve("SCHOTT HOYA", "S-BSL7 0 0 1.5 40");
+    assert_eq!(glass_of(&m), ("OHARA".into(), "S-BSL 7".into()));
+    assert!(
+        w[0].contains("is in none of SCHOTT, HOYA; found in the OHARA catalog"),
+        "{w:?}"
+    );
+    // No GCAT, several makers: the first in lensbench's order, the others named.
+    let (m, w) = resolve("", "F2");
+    assert_eq!(glass_of(&m).0, "SCHOTT");
+    assert!(w[0].contains("also made by CDGM"), "{w:?}");
+    // Zemax's molded variant: the annealed glass, wherever it is.
+    let (m, w) = resolve("SCHOTT HOYA", "L-TIM28_MOLD 0 0 1.5 40");
+    assert_eq!(glass_of(&m), ("OHARA".into(), "L-TIM28".into()));
+    assert!(
+        w[0].contains("placeholder") && w[0].contains("molded variant, OHARA L-TIM28"),
+        "{w:?}"
+    );
+    // Legacy names: the maker's successor, both named.
+    let (m, w) = resolve("SCHOTT", "BK7");
+    assert_eq!(glass_of(&m), ("SCHOTT".into(), "N-BK7".into()));
+    assert!(w[0].contains("successor of this legacy name, SCHOTT N-BK7"), "{w:?}");
+    // With real model columns (the glass the file was designed in) those
+    // are used, the relative named.
+    let (m, w) = resolve("SCHOTT", "SK16 0 0 1.6204088870 60.2808737584");
+    assert_eq!(
+        m,
+        Medium::Model {
+            nd: 1.620408887,
+            vd: 60.2808737584
+        }
+    );
+    assert!(
+        w[0].contains("model nd 1.620409") && w[0].contains("SCHOTT N-SK16"),
+        "{w:?}"
+    );
+    let (m, _) = resolve("OHARA", "BSL7");
+    assert_eq!(glass_of(&m), ("OHARA".into(), "S-BSL 7".into()));
+    let (m, _) = resolve("CDGM", "K9L");
+    assert_eq!(glass_of(&m), ("CDGM".into(), "H-K9L".into()));
+    // A legacy name that is still sold is the glass itself.
+    let (m, w) = resolve("SCHOTT", "SF5");
+    assert_eq!(glass_of(&m), ("SCHOTT".into(), "SF5".into()));
+    assert!(w.is_empty());
+    // Nowhere: the model columns, never silently; a placeholder says so.
+    let (m, w) = resolve("SCHOTT", "MYSTERY 0 0 1.5 40");
+    assert_eq!(m, Medium::Model { nd: 1.5, vd: 40.0 });
+    assert!(w[0].contains("placeholder"), "{w:?}");
+    let (m, w) = resolve("SCHOTT", "MYSTERY 0 0 1.61 44");
+    assert_eq!(m, Medium::Model { nd: 1.61, vd: 44.0 });
+    assert!(w[0].contains("using its model nd 1.610000"), "{w:?}");
+    check_err(
+        &ZMX.replace("GLAS N-BK7 0 0 1.5168 64.17", "GLAS MYSTERY"),
+        "surface 1: glass MYSTERY is in none of SCHOTT nor any other catalog lensbench has, and the file gives no model",
+    );
 }

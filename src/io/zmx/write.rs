@@ -45,8 +45,30 @@ pub fn write_zmx(lens: &Lens) -> String {
         Some(pupil) => line(format!("ENPD {:.17E}", pupil.diameter_mm)),
         None => line("FLOA".into()),
     }
-    line(format!("WAVM 1 {:.10E} 1", lens.design_wavelength_um));
-    line("PWAV 1".into());
+    // The design wavelengths, the primary among them, and the design
+    // field angles, as Zemax lists them (FTYP: angles, count of each).
+    let mut wavelengths = lens.wavelengths_um.clone();
+    if !wavelengths.contains(&lens.design_wavelength_um) {
+        wavelengths.push(lens.design_wavelength_um);
+    }
+    let primary = wavelengths
+        .iter()
+        .position(|&w| w == lens.design_wavelength_um)
+        .map_or(1, |i| i + 1);
+    if !lens.fields_deg.is_empty() {
+        line(format!(
+            "FTYP 0 0 {} {} 0 0 0",
+            lens.fields_deg.len(),
+            wavelengths.len()
+        ));
+        let fields: Vec<String> = lens.fields_deg.iter().map(|f| format!("{f:.17E}")).collect();
+        line(format!("XFLN {}", vec!["0"; fields.len()].join(" ")));
+        line(format!("YFLN {}", fields.join(" ")));
+    }
+    for (k, w) in wavelengths.iter().enumerate() {
+        line(format!("WAVM {} {w:.10E} 1", k + 1));
+    }
+    line(format!("PWAV {primary}"));
     let mut makers: Vec<String> = Vec::new();
     for s in &lens.surfaces {
         if let Medium::Glass(g) = &s.medium
@@ -86,7 +108,12 @@ pub fn write_zmx(lens: &Lens) -> String {
             Medium::Model { nd, vd } => line(format!("  GLAS {MODEL_GLASS} 1 0 {nd:.10} {vd:.6} 0 0 0 0 0 0")),
             Medium::Constant { index } => line(format!("  GLAS {MODEL_GLASS} 1 0 {index:.10} 0 0 0 0 0 0 0")),
         }
-        line(format!("  DIAM {:.17E}", s.semi_aperture_mm));
+        // An automatic semi-aperture stays automatic (no DIAM); so does a
+        // stop floating on the entrance pupil.
+        let floating_stop = s.is_stop && lens.current_entrance_pupil().is_some();
+        if !(s.automatic_aperture || floating_stop) {
+            line(format!("  DIAM {:.17E}", s.semi_aperture_mm));
+        }
         if s.conic != 0.0 {
             line(format!("  CONI {:.17E}", s.conic));
         }
