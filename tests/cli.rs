@@ -119,9 +119,12 @@ fn bad_input_names_file_and_line_and_fails() {
         stderr(&out)
     );
 
-    let out = lensbench(&["analyze", "dgauss-50mm", "--wavelength-um", "1.5"]);
+    // Beyond what lenses are analysed at (an infrared 1.5 um is fine).
+    let out = lensbench(&["analyze", "dgauss-50mm", "--wavelength-um", "30"]);
     assert!(!out.status.success());
-    assert!(stderr(&out).contains("outside 0.36-0.83"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("outside 0.2-25"), "{}", stderr(&out));
+    let out = lensbench(&["analyze", "dgauss-50mm", "--wavelength-um", "1.5"]);
+    assert!(out.status.success(), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -520,7 +523,7 @@ fn impossible_lens_settings_are_refused_naming_the_setting() {
         ),
         ("fstop", |l| l.f_stop = Some(-2.0), "f_stop"),
         ("focus", |l| l.focus_distance_m = Some(0.0), "focus_distance_m"),
-        ("wavelength", |l| l.design_wavelength_um = 1.5, "design_wavelength_um"),
+        ("wavelength", |l| l.design_wavelength_um = 30.0, "design_wavelength_um"),
         (
             "index",
             |l| l.surfaces[0].medium = lensbench::optics::Medium::Constant { index: 0.7 },
@@ -942,4 +945,43 @@ fn optimize_refuses_a_merit_that_does_not_fit_naming_the_line() {
     assert!(!same.status.success());
     assert!(stderr(&same).contains("is the lens being read"), "{}", stderr(&same));
     assert_eq!(std::fs::read(&lens).unwrap(), before, "the input is untouched");
+}
+
+#[test]
+fn an_infrared_design_analyses_at_its_wavelength_and_renders_in_visible_light() {
+    let dir = temp_dir("infrared");
+    let zmx = dir.join("ir.zmx");
+    std::fs::write(
+        &zmx,
+        "UNIT MM X W X CM MR CPMM\nENPD 10\nWAVM 1 1.55 1\nPWAV 1\nGCAT SCHOTT\nYFLN 0 5\n\
+         SURF 0\n  DISZ INFINITY\nSURF 1\n  STOP\n  CURV 0.02\n  DISZ 5\n  GLAS N-BK7\nSURF 2\n  CURV -0.02\n  DISZ 95\nSURF 3\n",
+    )
+    .unwrap();
+    let out = lensbench(&["analyze", zmx.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["wavelength_um"], 1.55);
+    let png = dir.join("ir.png");
+    let out = lensbench(&[
+        "render",
+        "--lens",
+        zmx.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--spp",
+        "1",
+        "--device",
+        "cpu",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("outside the visible spectrum"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(png.is_file());
 }

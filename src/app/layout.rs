@@ -136,6 +136,12 @@ impl LensbenchApp {
             .compare
             .as_mut()
             .map(|c| (&mut c.viewport, b_frame.as_deref(), c.lens.name.as_str()));
+        let design_um = state.lens.design_wavelength_um;
+        if state.lens.designed_outside_visible() {
+            ui.weak(format!(
+                "designed at {design_um} µm, outside the visible: the render shows the lens in visible light, focused at the d line"
+            ));
+        }
         let action = self.viewport.ui_beside(ui, &view, film, frame.as_deref(), beside);
         if let Some(coc_mm) = super::photo::photo_ui(ui, self.analysis.as_ref(), view.coc_mm) {
             let mut next = view.clone();

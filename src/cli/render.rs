@@ -154,6 +154,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     limits::check_spp(spp)?;
     let (source, lens) = resolve_lens(args.lens.as_deref())?;
+    if lens.designed_outside_visible() {
+        eprintln!(
+            "lensbench: note: {source} is designed at {} um, outside the visible spectrum the renderer traces (0.36-0.83 um): the frame shows it in visible light, focused at the d line",
+            lens.design_wavelength_um
+        );
+    }
     if args.compare.is_some() {
         return super::compare::render(args, &source, &lens);
     }

@@ -81,11 +81,15 @@ pub enum LensError {
         /// Label of the medium found.
         medium: String,
     },
-    /// A wavelength outside the supported range.
-    #[error("wavelength {wavelength_um} um is outside 0.36-0.83 um")]
+    /// A wavelength outside the range lenses are analysed over.
+    #[error("wavelength {wavelength_um} um is outside {lo_um}-{hi_um} um")]
     WavelengthOutOfRange {
         /// The wavelength asked for.
         wavelength_um: f64,
+        /// The range's short end, um.
+        lo_um: f64,
+        /// The range's long end, um.
+        hi_um: f64,
     },
     /// The lens has no power (or the paraxial trace degenerates).
     #[error("the lens is afocal or degenerate: {0}")]

@@ -172,6 +172,14 @@ impl Lens {
             .sum()
     }
 
+    /// True when the design wavelength lies outside the visible spectrum
+    /// the renderer traces.
+    #[must_use]
+    pub fn designed_outside_visible(&self) -> bool {
+        let (lo, hi) = super::medium::VISIBLE_RANGE_UM;
+        !(lo..=hi).contains(&self.design_wavelength_um)
+    }
+
     /// Refractive index of the medium before each surface and after the last,
     /// at `wavelength_um`: element 0 is object space (air), element i + 1 the
     /// medium after surface i.

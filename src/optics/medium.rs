@@ -9,8 +9,14 @@ pub const D_LINE_UM: f64 = 0.587_561_8;
 pub const F_LINE_UM: f64 = 0.486_132_7;
 /// Fraunhofer C line (hydrogen), in um.
 pub const C_LINE_UM: f64 = 0.656_272_5;
-/// The visible range the media are meant to be evaluated over, in um.
+/// The visible range the media are meant to be evaluated over, in um:
+/// every lens's media must have an index across it (the renderer's
+/// spectrum).
 pub const VISIBLE_RANGE_UM: (f64, f64) = (0.36, 0.83);
+/// The widest range a lens's design wavelengths may take, um (deep UV to
+/// thermal IR); its media must also have a real index at each of them
+/// (see [`crate::optics::paraxial::check_wavelength_for`]).
+pub const DESIGN_RANGE_UM: (f64, f64) = (0.2, 25.0);
 
 /// A dispersion formula, exactly as glass makers publish it.
 ///

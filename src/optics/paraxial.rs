@@ -93,7 +93,7 @@ impl ParaxialModel {
     /// Builds the model; the lens must be valid.
     pub fn new(lens: &Lens, wavelength_um: f64) -> Result<Self, LensError> {
         validate(lens)?;
-        check_wavelength(wavelength_um)?;
+        check_wavelength_for(lens, wavelength_um)?;
         let indices = lens.indices_at(wavelength_um);
         let curvatures: Vec<f64> = lens.surfaces.iter().map(|s| s.paraxial_curvature()).collect();
         let powers = curvatures
@@ -171,14 +171,32 @@ impl ParaxialModel {
     }
 }
 
-/// Rejects wavelengths outside the range the media are defined over.
-pub fn check_wavelength(wavelength_um: f64) -> Result<(), LensError> {
-    let (lo, hi) = super::medium::VISIBLE_RANGE_UM;
-    if (lo..=hi).contains(&wavelength_um) {
-        Ok(())
-    } else {
-        Err(LensError::WavelengthOutOfRange { wavelength_um })
+/// Rejects a wavelength `lens` cannot be traced at: outside the design
+/// range (0.2-25 um), or where one of its media has no real index of at
+/// least 1 (a glass formula beyond its range). Any other wavelength the
+/// glasses' formulas cover may be analysed, infrared and ultraviolet
+/// included.
+pub fn check_wavelength_for(lens: &Lens, wavelength_um: f64) -> Result<(), LensError> {
+    let (lo, hi) = super::medium::DESIGN_RANGE_UM;
+    if !(lo..=hi).contains(&wavelength_um) {
+        return Err(LensError::WavelengthOutOfRange {
+            wavelength_um,
+            lo_um: lo,
+            hi_um: hi,
+        });
     }
+    for (i, s) in lens.surfaces.iter().enumerate() {
+        let index = s.medium.index_at(wavelength_um);
+        if !(index.is_finite() && index >= 1.0) {
+            return Err(LensError::IndexBelowOne {
+                surface: i + 1,
+                medium: s.medium.label(),
+                index,
+                wavelength_um,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// First-order data of a lens at one wavelength, for an object at infinity.

@@ -3,7 +3,7 @@
 
 use super::error::LensError;
 use super::lens::Lens;
-use super::medium::VISIBLE_RANGE_UM;
+use super::medium::{DESIGN_RANGE_UM, VISIBLE_RANGE_UM};
 use super::surface::Surface;
 
 /// Steps across the visible range (0.36-0.83 um) at which every medium
@@ -91,14 +91,11 @@ fn check_settings(lens: &Lens) -> Result<(), LensError> {
     {
         return bad("f_stop", n, "the f-number must be finite and above 0");
     }
-    let (lo, hi) = VISIBLE_RANGE_UM;
-    let w = lens.design_wavelength_um;
-    if !(w >= lo && w <= hi) {
-        return bad(
-            "design_wavelength_um",
-            w,
-            "the design wavelength must lie in 0.36-0.83 um",
-        );
+    let (lo, hi) = DESIGN_RANGE_UM;
+    for &w in std::iter::once(&lens.design_wavelength_um).chain(&lens.wavelengths_um) {
+        if !(w >= lo && w <= hi) {
+            return bad("design_wavelength_um", w, "a design wavelength must lie in 0.2-25 um");
+        }
     }
     if let Some(p) = lens.entrance_pupil
         && !(p.diameter_mm.is_finite() && p.diameter_mm > 0.0 && p.stop_semi_aperture_mm.is_finite())
@@ -182,10 +179,18 @@ fn conic_limit_mm(s: &Surface) -> Option<f64> {
 }
 
 fn check_media(lens: &Lens) -> Result<(), LensError> {
+    // The visible in 5 nm steps, and beyond it each design wavelength (a
+    // glass need not have an index between an IR design and the visible).
     let (lo, hi) = VISIBLE_RANGE_UM;
+    let outside = std::iter::once(lens.design_wavelength_um)
+        .chain(lens.wavelengths_um.iter().copied())
+        .filter(|w| !(lo..=hi).contains(w));
+    let wavelengths: Vec<f64> = (0..=INDEX_CHECK_STEPS)
+        .map(|k| lo + (hi - lo) * k as f64 / INDEX_CHECK_STEPS as f64)
+        .chain(outside)
+        .collect();
     for (i, s) in lens.surfaces.iter().enumerate() {
-        for k in 0..=INDEX_CHECK_STEPS {
-            let wavelength_um = lo + (hi - lo) * k as f64 / INDEX_CHECK_STEPS as f64;
+        for &wavelength_um in &wavelengths {
             let index = s.medium.index_at(wavelength_um);
             if !index.is_finite() || index < 1.0 {
                 return Err(LensError::IndexBelowOne {

@@ -413,3 +413,27 @@ fn every_glass_lookup_decision() {
         "surface 1: glass MYSTERY is in none of SCHOTT nor any other catalog lensbench has, and the file gives no model",
     );
 }
+
+#[test]
+fn an_infrared_design_opens_and_analyses_at_its_wavelength() {
+    let z = parse_zmx(&ZMX.replace("WAVM 1 0.5875618 1", "WAVM 1 1.55 1"), Path::new("ir.zmx")).unwrap();
+    assert_eq!(z.lens.design_wavelength_um, 1.55);
+    assert!(z.lens.designed_outside_visible());
+    // The thick-lens power of the N-BK7 singlet at 1.55 um, exactly.
+    let n = z.lens.surfaces[0].medium.index_at(1.55);
+    assert!((n - 1.5007).abs() < 5e-4, "N-BK7 at 1.55 um: {n}");
+    let (c1, c2, t) = (0.02, -0.02, 5.0);
+    let power = (n - 1.0) * (c1 - c2) + (n - 1.0).powi(2) * t * c1 * c2 / n;
+    let fo = FirstOrder::compute(&z.lens, 1.55).unwrap();
+    assert!(
+        (fo.efl_mm - 1.0 / power).abs() < 1e-9,
+        "{} vs {}",
+        fo.efl_mm,
+        1.0 / power
+    );
+    // Outside what any glass formula covers: refused, naming the setting.
+    check_err(
+        &ZMX.replace("WAVM 1 0.5875618 1", "WAVM 1 30 1"),
+        "a design wavelength must lie in 0.2-25 um",
+    );
+}

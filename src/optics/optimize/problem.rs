@@ -8,7 +8,7 @@ use super::variable::{Interval, Variable};
 use super::{Merit, OptimizeError};
 use crate::optics::auto_aperture::{ApertureSpec, MaxField, size_apertures};
 use crate::optics::medium::{C_LINE_UM, F_LINE_UM, Medium};
-use crate::optics::paraxial::check_wavelength;
+use crate::optics::paraxial::check_wavelength_for;
 use crate::optics::validate::validate;
 use crate::optics::{EntrancePupil, Lens};
 
@@ -585,9 +585,9 @@ fn check_operand(i: usize, op: &Operand, lens: &Lens) -> Result<(), OptimizeErro
         return bad("target and weight must be finite".into());
     }
     if let Some(w) = op.quantity.wavelength_um()
-        && check_wavelength(w).is_err()
+        && let Err(e) = check_wavelength_for(lens, w)
     {
-        return bad(format!("{w} um lies outside the glasses' range (0.36-0.83 um)"));
+        return bad(e.to_string());
     }
     if let Some(f) = op.quantity.field_deg()
         && !(f.is_finite() && f.abs() < 90.0)

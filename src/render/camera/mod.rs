@@ -196,6 +196,12 @@ impl LensCamera {
         if let Some(film) = settings.film {
             lens.film = film;
         }
+        // The renderer's spectrum is the visible: a lens designed outside
+        // it (infrared, ultraviolet) is focused and traced in visible
+        // light, at the d line (`lensbench render` and the viewer say so).
+        if lens.designed_outside_visible() {
+            lens.design_wavelength_um = crate::optics::medium::D_LINE_UM;
+        }
         let an = Analyzer::new(&lens, lens.design_wavelength_um)?;
         let focus = focus_with(&an, settings.focus_distance_m)?;
         let corner = lens.film.half_diagonal_mm();
