@@ -171,13 +171,23 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
                 }
             }
             "ENPD" => aperture = Some(ApertureSpec::EntrancePupilDiameterMm(num(t.next(), "ENPD")?)),
+            // FNUM value flag: 0 the image-space F/#, 1 the paraxial
+            // working F/#, which for an object at infinity (all lensbench
+            // images) is the same number.
             "FNUM" => aperture = Some(ApertureSpec::ImageFNumber(num(t.next(), "FNUM")?)),
             "FLOA" => aperture = Some(ApertureSpec::FloatByStop),
+            // OBNA value flag: 0 the object-space NA, 1 the object cone angle.
             "OBNA" | "OBSN" => {
+                let what = match t.nth(1) {
+                    Some("1") => "an object cone angle aperture",
+                    _ => "an object-space NA aperture",
+                };
                 return Err(FileError::parse(
                     path,
                     line,
-                    "object-space NA apertures need a finite object; not supported",
+                    format!(
+                        "{what} needs a finite object, and lensbench images objects at infinity; give the aperture as ENPD, FNUM or the stop's DIAM (FLOA)"
+                    ),
                 ));
             }
             "WAVM" => {

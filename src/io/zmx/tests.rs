@@ -437,3 +437,27 @@ fn an_infrared_design_opens_and_analyses_at_its_wavelength() {
         "a design wavelength must lie in 0.2-25 um",
     );
 }
+
+#[test]
+fn every_aperture_definition_opens_or_says_why_not() {
+    // Paraxial working F/# (FNUM's flag 1): at infinity, EFL / EPD.
+    let z = parse_zmx(&ZMX.replace("ENPD 10", "FNUM 5 1"), Path::new("l.zmx")).unwrap();
+    let fo = FirstOrder::compute(&z.lens, 0.5875618).unwrap();
+    assert!((fo.f_number - 5.0).abs() < 1e-9, "{}", fo.f_number);
+    // The stop's own size.
+    let z = parse_zmx(
+        &ZMX.replace("ENPD 10", "FLOA").replace("  STOP\n", "  STOP\n  DIAM 4\n"),
+        Path::new("l.zmx"),
+    )
+    .unwrap();
+    assert_eq!(z.lens.surfaces[0].semi_aperture_mm, 4.0);
+    // Object-space apertures need a finite object.
+    check_err(
+        &ZMX.replace("ENPD 10", "OBNA 0.1 0"),
+        "an object-space NA aperture needs a finite object",
+    );
+    check_err(
+        &ZMX.replace("ENPD 10", "OBNA 10 1"),
+        "an object cone angle aperture needs a finite object",
+    );
+}
