@@ -1,5 +1,5 @@
 //! `lensbench optimize LENS [--merit FILE.ron] --out OUT(.ron|.zmx|.dat)
-//! [--max-iterations N] [--substitute-glass MAKER,..] [--json]`: damped
+//! [--max-iterations N] [--global N] [--substitute-glass MAKER,..] [--json]`: damped
 //! least squares on a merit file (or the default merit), the optimised
 //! lens written, operands before and after printed.
 
@@ -11,8 +11,10 @@ use anyhow::Context;
 use clap::Args;
 use lensbench::io::merit::{load_merit, problem_for, write_merit};
 use lensbench::optics::Glass;
-use lensbench::optics::optimize::{GlassMap, Settings, default_merit, run as run_dls, substitute_glasses};
-use lensbench::report::optimize::{OptimizeReport, glass_rows, report};
+use lensbench::optics::optimize::{
+    GlassMap, GlobalSettings, Settings, default_merit, global_search, run as run_dls, substitute_glasses,
+};
+use lensbench::report::optimize::{GlobalRow, OptimizeReport, glass_rows, report};
 
 use super::{catalog, resolve_lens};
 
@@ -38,6 +40,10 @@ pub struct OptimizeArgs {
     /// optimise the other variables again.
     #[arg(long, value_delimiter = ',', value_name = "MAKER")]
     pub substitute_glass: Vec<String>,
+    /// A global search: this many runs, from the lens and from perturbed
+    /// starts (seeded, so the same every time); the best is kept.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub global: usize,
     /// Write the merit used (the default one, or the file's) to this file.
     #[arg(long, value_name = "FILE.ron")]
     pub save_merit: Option<PathBuf>,
@@ -52,6 +58,9 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
     refuse_overwriting_inputs(args, &label)?;
     if args.max_iterations == 0 {
         anyhow::bail!("--max-iterations must be at least 1");
+    }
+    if !(1..=1000).contains(&args.global) {
+        anyhow::bail!("--global {}: the number of starts must be 1 to 1000", args.global);
     }
     let (merit, text, merit_path) = match &args.merit {
         Some(path) => {
@@ -78,14 +87,41 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
     let stop = AtomicBool::new(false);
     let clock = Instant::now();
     let quiet = args.json;
-    let first = run_dls(&problem, &settings, &stop, &mut |it| {
+    let mut global = None;
+    let first = if args.global > 1 {
+        let g = global_search(
+            &problem,
+            &GlobalSettings {
+                starts: args.global,
+                ..GlobalSettings::default()
+            },
+            &settings,
+            &stop,
+        )?;
         if !quiet {
-            eprintln!(
-                "iteration {:>3}: merit {:.6e} damping {:.1e}",
-                it.iteration, it.merit, it.damping
-            );
+            for (k, m) in g.merits.iter().enumerate() {
+                let m = m.map_or_else(|| "no start could be drawn".to_owned(), |m| format!("{m:.6e}"));
+                eprintln!("start {k}: merit {m}");
+            }
         }
-    })?;
+        global = Some(GlobalRow {
+            starts: args.global,
+            best_start: g.best_start,
+            merits: g.merits.clone(),
+        });
+        let mut best = g.best;
+        best.evaluations = g.evaluations;
+        best
+    } else {
+        run_dls(&problem, &settings, &stop, &mut |it| {
+            if !quiet {
+                eprintln!(
+                    "iteration {:>3}: merit {:.6e} damping {:.1e}",
+                    it.iteration, it.merit, it.damping
+                );
+            }
+        })?
+    };
     let candidates = substitution_candidates(&args.substitute_glass)?;
     let substitution = if candidates.is_empty() {
         None
@@ -99,6 +135,7 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
     };
     let mut out = report(&problem, &first, last_problem, last);
     out.seconds = seconds;
+    out.global = global;
     out.iterations = first.iterations + substitution.as_ref().map_or(0, |s| s.result.iterations);
     out.evaluations = first.evaluations + substitution.as_ref().map_or(0, |s| s.result.evaluations);
     if let Some(s) = &substitution {

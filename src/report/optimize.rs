@@ -88,8 +88,23 @@ pub struct OptimizeReport {
     /// The merit with the catalogue glasses before re-optimising (null
     /// without a substitution).
     pub merit_substituted: Option<f64>,
+    /// A global search (`--global N`): the runs' final merits (null for
+    /// a start that could not be drawn) and which was best (0: from the
+    /// lens's own start); null for one local run.
+    pub global: Option<GlobalRow>,
     /// What setting up and finishing the run said.
     pub notes: Vec<String>,
+}
+
+/// A global search's runs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GlobalRow {
+    /// Runs in all.
+    pub starts: usize,
+    /// The best run, 0-based (0: the lens's own start).
+    pub best_start: usize,
+    /// Each run's final merit.
+    pub merits: Vec<Option<f64>>,
 }
 
 fn kind_name(kind: Kind) -> &'static str {
@@ -163,6 +178,7 @@ pub fn report(problem: &Problem, first: &RunResult, last_problem: &Problem, last
         variables,
         glass_substitutions: Vec::new(),
         merit_substituted: None,
+        global: None,
         notes: problem.notes().to_vec(),
     }
 }

@@ -9,8 +9,8 @@ use lensbench::io::merit::{load_merit, problem_for};
 use lensbench::io::zmx::{parse_zmx, write_zmx};
 use lensbench::io::{GlassCatalog, load_lens};
 use lensbench::optics::optimize::{
-    Bound, GlassMap, Kind, Merit, Operand, Problem, Quantity, SeidelTerm, Settings, Solve, Variable, default_merit,
-    run, substitute_glasses,
+    Bound, GlassMap, GlobalSettings, Kind, Merit, Operand, Problem, Quantity, SeidelTerm, Settings, Solve, Variable,
+    default_merit, global_search, run, substitute_glasses,
 };
 use lensbench::optics::{FirstOrder, Lens, Medium, Surface};
 
@@ -329,4 +329,28 @@ fn an_impossible_merit_is_refused_naming_what() {
         "also a variable",
     );
     refuse(m(vec![Variable::ModelGlass(2)], vec![], vec![]), "followed by air");
+}
+
+#[test]
+fn a_global_search_is_seeded_and_never_worse_than_the_local_run() {
+    let problem = triplet_problem();
+    let settings = Settings {
+        max_iterations: 15,
+        ..Settings::default()
+    };
+    let stop = AtomicBool::new(false);
+    let local = run(&problem, &settings, &stop, &mut |_| {}).unwrap();
+    let g = GlobalSettings {
+        starts: 3,
+        ..GlobalSettings::default()
+    };
+    let a = global_search(&problem, &g, &settings, &stop).unwrap();
+    let b = global_search(&problem, &g, &settings, &stop).unwrap();
+    assert_eq!(a.merits, b.merits, "seeded");
+    assert_eq!(a.best.x, b.best.x);
+    assert_eq!(a.merits.len(), 3);
+    assert_eq!(a.merits[0], Some(local.best.merit), "the first run is the local one");
+    assert!(a.best.best.merit <= local.best.merit);
+    assert_eq!(a.best.start_x, problem.start(), "reported from the lens's own start");
+    assert!(a.evaluations > local.evaluations);
 }

@@ -20,6 +20,7 @@
 pub mod default_merit;
 pub mod dls;
 pub mod glass_map;
+pub mod global;
 pub mod model;
 pub mod operand;
 pub mod solve;
@@ -33,6 +34,7 @@ mod problem;
 pub use default_merit::default_merit;
 pub use dls::{Iteration, RunResult, Settings, StopReason, run};
 pub use glass_map::{GlassChange, GlassMap, nearest_glass};
+pub use global::{GlobalResult, GlobalSettings, global_search};
 pub use operand::{Kind, Operand, Orientation, Quantity, SeidelTerm};
 pub use problem::{Evaluation, Problem};
 pub use solve::Solve;

@@ -233,6 +233,16 @@ impl Problem {
         (self.merit.variables[v], c)
     }
 
+    /// The same problem starting from parameters `x` (inside the bounds):
+    /// the apertures, held angles and pupil stay those of the original
+    /// start, so every start is judged alike.
+    #[must_use]
+    pub fn with_start(&self, x: &[f64]) -> Self {
+        let mut moved = self.clone();
+        moved.start = self.lens_with(&self.project(x));
+        moved
+    }
+
     /// The start parameters.
     #[must_use]
     pub fn start(&self) -> Vec<f64> {
