@@ -26,7 +26,7 @@ per variable per Jacobian), so "500 evaluations" runs several thousand merit eva
 "evaluations" printed here count every residual-vector call (each = full merit), Jacobian included.
 scipy 1.16 also made x_scale="jac" the lm default. Quote the scipy version with any timing.
 """
-import argparse, importlib.metadata, json, math, os, sys, time, warnings
+import argparse, contextlib, importlib.metadata, json, math, os, sys, time, warnings
 
 for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(v, "1")  # must precede the numpy import
@@ -192,7 +192,10 @@ def main():
                    seconds_per_evaluation=dt / calls["n"], evaluations_per_second=calls["n"] / dt)
     else:
         try:
-            res = opt.optimize(maxiter=a.max_evals, tol=1e-12)
+            # optiland prints its notes (a method switch) to stdout: keep
+            # stdout for the one JSON object.
+            with contextlib.redirect_stdout(sys.stderr):
+                res = opt.optimize(maxiter=a.max_evals, tol=1e-12)
             x_end, nfev, status, message = res.x, int(res.nfev), int(res.status), str(res.message)
         except OutOfTime:
             x_end, nfev, status, message = None, None, None, f"stopped after --max-seconds {a.max_seconds}"
