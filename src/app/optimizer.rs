@@ -6,7 +6,7 @@
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, channel};
+use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -146,39 +146,20 @@ impl Optimizer {
         let thread = std::thread::Builder::new()
             .name("optimiser".into())
             .spawn(move || {
-                let mut last_sent = Instant::now() - Duration::from_secs(1);
-                let settings = Settings {
-                    max_iterations: 500,
-                    ..Settings::default()
-                };
-                let result = run(&problem, &settings, &flag, &mut |it| {
-                    let due = last_sent.elapsed().as_secs_f64() >= 1.0 / UPDATES_PER_SECOND;
-                    let lens = due.then(|| problem.lens_at(&it.x).ok().map(|(l, _)| l)).flatten();
-                    if lens.is_some() {
-                        last_sent = Instant::now();
-                    }
-                    let _ = tx.send(Report::Iteration {
-                        iteration: it.iteration,
-                        merit: it.merit,
-                        evaluation: it.evaluation.clone(),
-                        lens,
-                    });
-                });
-                let report = match result {
-                    Ok(r) => {
-                        let improved = r.best.merit < r.start.merit;
-                        match improved.then(|| problem.finish(&r.x)).transpose() {
-                            Ok(kept) => Report::Done {
-                                lens: kept.map(|(l, _)| l),
-                                stop: r.stop,
-                                evaluation: r.best,
-                            },
-                            Err(e) => Report::Failed(format!("the optimised design cannot be kept: {e}")),
-                        }
-                    }
-                    Err(e) => Report::Failed(e.to_string()),
-                };
-                let _ = tx.send(report);
+                // The run and its probes at a lower priority (as the
+                // render's): the UI thread keeps a core the moment it
+                // wants one, so frames stay short while the run works.
+                super::render_worker::lower_this_threads_priority();
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .thread_name(|i| format!("optimiser-{i}"))
+                    .start_handler(|_| super::render_worker::lower_this_threads_priority())
+                    .build()
+                    .ok();
+                let work = move || run_reporting(&problem, &flag, &tx);
+                match pool {
+                    Some(p) => p.install(work),
+                    None => work(),
+                }
             })
             .ok();
         self.running = Some(Running { stop, reports, thread });
@@ -239,4 +220,41 @@ impl Drop for Optimizer {
     fn drop(&mut self) {
         self.stop();
     }
+}
+
+/// A run of `problem` that reports each iteration and its end on `tx`.
+fn run_reporting(problem: &Problem, stop: &AtomicBool, tx: &Sender<Report>) {
+    let mut last_sent = Instant::now() - Duration::from_secs(1);
+    let settings = Settings {
+        max_iterations: 500,
+        ..Settings::default()
+    };
+    let result = run(problem, &settings, stop, &mut |it| {
+        let due = last_sent.elapsed().as_secs_f64() >= 1.0 / UPDATES_PER_SECOND;
+        let lens = due.then(|| problem.lens_at(&it.x).ok().map(|(l, _)| l)).flatten();
+        if lens.is_some() {
+            last_sent = Instant::now();
+        }
+        let _ = tx.send(Report::Iteration {
+            iteration: it.iteration,
+            merit: it.merit,
+            evaluation: it.evaluation.clone(),
+            lens,
+        });
+    });
+    let report = match result {
+        Ok(r) => {
+            let improved = r.best.merit < r.start.merit;
+            match improved.then(|| problem.finish(&r.x)).transpose() {
+                Ok(kept) => Report::Done {
+                    lens: kept.map(|(l, _)| l),
+                    stop: r.stop,
+                    evaluation: r.best,
+                },
+                Err(e) => Report::Failed(format!("the optimised design cannot be kept: {e}")),
+            }
+        }
+        Err(e) => Report::Failed(e.to_string()),
+    };
+    let _ = tx.send(report);
 }

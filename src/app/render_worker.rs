@@ -235,8 +235,10 @@ fn on_pool<R: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> R +
     }
 }
 
+/// Lowers the calling thread's scheduling priority (nice 10 on Linux), so
+/// background work leaves the UI thread a core.
 #[cfg(target_os = "linux")]
-fn lower_this_threads_priority() {
+pub(super) fn lower_this_threads_priority() {
     // SAFETY: setpriority only reads its arguments; on Linux, who = 0 with
     // PRIO_PROCESS names the calling thread. A failure leaves the priority
     // as it was, which is harmless.
@@ -245,8 +247,9 @@ fn lower_this_threads_priority() {
     }
 }
 
+/// See the Linux version: elsewhere priorities stay as they are.
 #[cfg(not(target_os = "linux"))]
-fn lower_this_threads_priority() {}
+pub(super) fn lower_this_threads_priority() {}
 
 /// A render in progress on one of the two paths.
 enum Engine {
