@@ -23,7 +23,7 @@ use super::{catalog, resolve_lens};
 pub struct OptimizeArgs {
     /// A lens file or shipped lens id.
     pub lens: String,
-    /// The merit file (RON, README "Merit files"); without it, the
+    /// The merit file (RON, docs/optimisation.md "Merit files"); without it, the
     /// default merit (spots over the lens's fields and wavelengths, the
     /// focal length held, glass and air thicknesses kept).
     #[arg(long, value_name = "FILE.ron")]

@@ -1,5 +1,5 @@
 //! Merit files: an optimisation's variables, bounds, solves and operands
-//! as RON, version 1 (README.md, "Merit files"). Surfaces are numbered as
+//! as RON, version 1 (docs/optimisation.md, "Merit files"). Surfaces are numbered as
 //! the viewer's table numbers them (1 = the front surface).
 
 use std::path::Path;

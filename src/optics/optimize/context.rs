@@ -34,11 +34,13 @@ pub(crate) struct Context<'a> {
 
 impl<'a> Context<'a> {
     /// Prepares `lens` (valid) and `open` (the same lens with automatic
-    /// apertures unbounded); `wavelengths_um` lists every wavelength the
-    /// operands use, the primary among them.
-    pub fn new(lens: &'a Lens, open: &'a Lens, epd_mm: f64, wavelengths_um: &'a [f64]) -> Result<Self, String> {
+    /// apertures unbounded); `epd_mm` is the fixed entrance pupil, None
+    /// for the one the lens's stop gives; `wavelengths_um` lists every
+    /// wavelength the operands use, the primary among them.
+    pub fn new(lens: &'a Lens, open: &'a Lens, epd_mm: Option<f64>, wavelengths_um: &'a [f64]) -> Result<Self, String> {
         let primary_um = lens.design_wavelength_um;
         let first = FirstOrder::compute(lens, primary_um).map_err(|e| e.to_string())?;
+        let epd_mm = epd_mm.unwrap_or(first.entrance_pupil_diameter_mm);
         Ok(Self {
             lens,
             open,
@@ -196,21 +198,26 @@ impl<'a> Context<'a> {
             .ok_or_else(|| "no light reaches the film on the axis".to_owned())
     }
 
-    /// The gap after surface `k` (0-based) at the smaller clear
-    /// semi-aperture of it and the next.
+    /// See [`edge_thickness_mm`].
     pub fn edge_thickness(&self, k: usize) -> Result<f64, String> {
-        let (a, b) = match (self.lens.surfaces.get(k), self.lens.surfaces.get(k + 1)) {
-            (Some(a), Some(b)) => (a, b),
-            _ => return Err(format!("surface {} has no surface after it", k + 1)),
-        };
-        let h2 = a.semi_aperture_mm.min(b.semi_aperture_mm).powi(2);
-        match (a.sag(h2), b.sag(h2)) {
-            (Some(sa), Some(sb)) => Ok(a.thickness_mm + sb - sa),
-            _ => Err(format!(
-                "surfaces {} and {} do not reach their clear semi-aperture",
-                k + 1,
-                k + 2
-            )),
-        }
+        edge_thickness_mm(self.lens, k)
+    }
+}
+
+/// The gap after surface `k` (0-based) at the smaller clear semi-aperture
+/// of it and the next, mm, or why there is none.
+pub(crate) fn edge_thickness_mm(lens: &Lens, k: usize) -> Result<f64, String> {
+    let (a, b) = match (lens.surfaces.get(k), lens.surfaces.get(k + 1)) {
+        (Some(a), Some(b)) => (a, b),
+        _ => return Err(format!("surface {} has no surface after it", k + 1)),
+    };
+    let h2 = a.semi_aperture_mm.min(b.semi_aperture_mm).powi(2);
+    match (a.sag(h2), b.sag(h2)) {
+        (Some(sa), Some(sb)) => Ok(a.thickness_mm + sb - sa),
+        _ => Err(format!(
+            "surfaces {} and {} do not reach their clear semi-aperture",
+            k + 1,
+            k + 2
+        )),
     }
 }

@@ -3,6 +3,7 @@
 //! buildable.
 
 use super::Merit;
+use super::context::edge_thickness_mm;
 use super::operand::{Kind, Operand, Quantity};
 use super::variable::Variable;
 use crate::optics::analysis::{Analyzer, fields};
@@ -66,7 +67,7 @@ pub fn default_merit(lens: &Lens) -> Merit {
     }
     let n = lens.surfaces.len();
     for (i, s) in lens.surfaces.iter().enumerate().take(n - 1) {
-        let floor = |min: f64, now: f64| if now.is_finite() { min.min(now) } else { min };
+        let floor = |min: f64, now: Option<f64>| now.filter(|n| n.is_finite()).map_or(min, |n| min.min(n));
         let at_least = |quantity, target| Operand {
             kind: Kind::AtLeast,
             ..Operand::new(quantity, target, 1.0)
@@ -74,16 +75,16 @@ pub fn default_merit(lens: &Lens) -> Merit {
         if s.medium.is_air() {
             operands.push(at_least(
                 Quantity::EdgeThickness(i + 1),
-                floor(MIN_AIR_EDGE_MM, edge(lens, i)),
+                floor(MIN_AIR_EDGE_MM, edge_thickness_mm(lens, i).ok()),
             ));
         } else {
             operands.push(at_least(
                 Quantity::CenterThickness(i + 1),
-                floor(MIN_GLASS_MM, s.thickness_mm),
+                floor(MIN_GLASS_MM, Some(s.thickness_mm)),
             ));
             operands.push(at_least(
                 Quantity::EdgeThickness(i + 1),
-                floor(MIN_GLASS_MM, edge(lens, i)),
+                floor(MIN_GLASS_MM, edge_thickness_mm(lens, i).ok()),
             ));
         }
     }
@@ -92,14 +93,5 @@ pub fn default_merit(lens: &Lens) -> Merit {
         bounds: Vec::new(),
         solves: Vec::new(),
         operands,
-    }
-}
-
-fn edge(lens: &Lens, i: usize) -> f64 {
-    let (a, b) = (&lens.surfaces[i], &lens.surfaces[i + 1]);
-    let h2 = a.semi_aperture_mm.min(b.semi_aperture_mm).powi(2);
-    match (a.sag(h2), b.sag(h2)) {
-        (Some(sa), Some(sb)) => a.thickness_mm + sb - sa,
-        _ => f64::NAN,
     }
 }

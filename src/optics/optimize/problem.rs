@@ -380,8 +380,8 @@ impl Problem {
     pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation, String> {
         let (lens, open) = self.lens_at(x)?;
         let epd_mm = match self.pupil {
-            Pupil::Fixed(d) => d,
-            Pupil::FromStop => 2.0 * self.marginal_height_at(&lens)?,
+            Pupil::Fixed(d) => Some(d),
+            Pupil::FromStop => None,
         };
         let ctx = Context::new(&lens, &open, epd_mm, &self.wavelengths_um)?;
         let mut values = Vec::with_capacity(self.merit.operands.len());
@@ -418,13 +418,6 @@ impl Problem {
             clipped_rays: ctx.clipped.get(),
             hard_broken,
         })
-    }
-
-    /// The paraxial entrance-pupil semi-diameter of a lens whose stop keeps
-    /// its size.
-    fn marginal_height_at(&self, lens: &Lens) -> Result<f64, String> {
-        let first = crate::optics::FirstOrder::compute(lens, lens.design_wavelength_um).map_err(|e| e.to_string())?;
-        Ok(0.5 * first.entrance_pupil_diameter_mm)
     }
 
     /// The lens to keep for parameters `x`: solved, with automatic
