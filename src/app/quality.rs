@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use crate::optics::Lens;
 use crate::optics::analysis::quality::{
-    FieldFoci, FieldQuality, Psf, PupilSampling, QualitySpec, ZernikeFit, field_foci, field_quality, mtf_fft, psf,
-    pupil_stop_radius, through_focus, zernike_fit,
+    FieldFoci, FieldQuality, MtfRule, Psf, PupilSampling, QualitySpec, ZernikeFit, fft_resolves, field_foci,
+    field_quality, mtf_fft, psf, pupil_stop_radius, through_focus, zernike_fit,
 };
 use crate::optics::analysis::{Analyzer, chromatic_focal_shift, object_point};
 
@@ -40,6 +40,10 @@ pub struct FieldPlots {
     /// sampling, so the PSF shown is aliased (the numbers of the MTF and
     /// Strehl tabs are not).
     pub psf_aliased: bool,
+    /// The wavefront's phase slope (waves a pupil radius, tilt removed)
+    /// when the FFT's grid does not resolve it, so the MTF curves shown
+    /// are approximate (`quality` integrates such fields directly).
+    pub mtf_unresolved_slope: Option<f64>,
     /// The Zernike fit of the wavefront.
     pub zernike: Result<ZernikeFit, String>,
     /// (shift mm, T, S) at [`THROUGH_FOCUS_LPMM`].
@@ -99,6 +103,10 @@ pub fn compute(
         frequencies_lpmm: Vec::new(),
         stop_radius_mm,
         sampling: PupilSampling::INTERACTIVE,
+        // The viewer follows edits: its curves are the FFT's, and its
+        // few direct integrals (MTF against field) keep the coarse rule;
+        // a note says where that does not resolve the phase.
+        mtf_rule: MtfRule::Fixed,
     };
     // The curves run to the cut-off (about 1 / (λ N)) or to 250 lp/mm,
     // what photographs are judged by, whichever is lower.
@@ -175,6 +183,12 @@ fn field_plots(an: &Analyzer, field_rad: f64, spec: &QualitySpec, shifts: &[f64]
         quality.mtf = Ok(mtf_fft(w, &spec.frequencies_lpmm));
     }
     let aliased = quality.wavefront.as_ref().is_ok_and(|w| psf_window(w).1);
+    let unresolved = quality
+        .wavefront
+        .as_ref()
+        .ok()
+        .filter(|w| !fft_resolves(w))
+        .map(|w| w.phase_slope_waves);
     let (psf, zernike, through) = match &quality.wavefront {
         Ok(w) => (
             Ok(psf(w, psf_window(w).0)),
@@ -189,6 +203,7 @@ fn field_plots(an: &Analyzer, field_rad: f64, spec: &QualitySpec, shifts: &[f64]
         quality,
         psf,
         psf_aliased: aliased,
+        mtf_unresolved_slope: unresolved,
         zernike,
         through_focus: through,
     }

@@ -9,6 +9,7 @@ use egui_plot::{Legend, Line, LineStyle, Plot, PlotImage, PlotPoint};
 use super::analysis::Analysis;
 use super::quality::{FIELD_FREQUENCIES_LPMM, FieldPlots, THROUGH_FOCUS_LPMM, ViewerQuality};
 use crate::optics::analysis::quality::zernike::{fringe, term_name};
+use crate::optics::analysis::quality::{PupilSampling, fft_slope_limit_waves};
 
 /// Colours of the three fields.
 const FIELD_COLOURS: [Color32; 3] = [
@@ -62,6 +63,40 @@ pub fn mtf_ui(ui: &mut Ui, a: &Analysis) {
     mtf_ui_ab(ui, a, None);
 }
 
+/// A note naming the fields whose phase the FFT's grid does not resolve,
+/// so their curves are approximate.
+fn unresolved_ui(ui: &mut Ui, a: &Analysis, q: &ViewerQuality) {
+    let unresolved: Vec<(f64, f64)> = q
+        .fields
+        .iter()
+        .enumerate()
+        .filter_map(|(k, f)| Some((a.fields_deg[k], f.mtf_unresolved_slope?)))
+        .collect();
+    if unresolved.is_empty() {
+        return;
+    }
+    let angles: Vec<String> = unresolved.iter().map(|(deg, _)| format!("{deg:.1}°")).collect();
+    let slopes: Vec<String> = unresolved
+        .iter()
+        .map(|(deg, slope)| format!("{deg:.1}°: {slope:.0}"))
+        .collect();
+    ui.colored_label(
+        Color32::from_rgb(230, 170, 60),
+        format!(
+            "approximate at {}: too much aberration for this sampling",
+            angles.join(", ")
+        ),
+    )
+    .on_hover_text(format!(
+        "The FFT of the viewer's {n}-point pupil grid resolves a phase slope (tilt removed) of about {limit:.0} \
+         waves a pupil radius; these fields have {slopes}. `lensbench quality` integrates them directly, \
+         refined until stable.",
+        n = PupilSampling::INTERACTIVE.grid,
+        limit = fft_slope_limit_waves(PupilSampling::INTERACTIVE.grid),
+        slopes = slopes.join(", ")
+    ));
+}
+
 /// [`mtf_ui`] with lens B's tangential MTF (A/B) dotted, per field.
 pub fn mtf_ui_ab(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
     let Some(q) = quality_of(ui, a) else { return };
@@ -74,6 +109,7 @@ pub fn mtf_ui_ab(ui: &mut Ui, a: &Analysis, b: Option<&Analysis>) {
         }
     };
     ui.weak("diffraction MTF (FFT of the pupil function), T solid, S dashed; focused object on the focused film, design wavelength");
+    unresolved_ui(ui, a, q);
     verdicts_ui(ui, a, q);
     Plot::new("mtf")
         .height(190.0)

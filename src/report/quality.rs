@@ -7,7 +7,10 @@ use crate::optics::analysis::fields::{FIELD_FRACTIONS, fields_deg};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::optics::analysis::quality::{FieldQuality, PupilSampling, QualitySpec, field_quality, pupil_stop_radius};
+use crate::optics::analysis::quality::otf::{MTF_STABLE_TO, MtfSampling};
+use crate::optics::analysis::quality::{
+    FieldQuality, MtfRule, PupilSampling, QualitySpec, field_quality, pupil_stop_radius,
+};
 use crate::optics::analysis::{self, Analyzer};
 use crate::optics::aperture::{stop_down, working_lens};
 use crate::optics::focus::focus_with;
@@ -62,6 +65,61 @@ pub struct MtfReport {
     pub cutoff_tangential_lpmm: f64,
     /// The same, sagittal.
     pub cutoff_sagittal_lpmm: f64,
+    /// How the pupil was sampled for it.
+    pub sampling: MtfSamplingReport,
+}
+
+/// How one field's MTF sampled the pupil (the direct integral's rule).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MtfSamplingReport {
+    /// "direct" (Gauss-Legendre over the overlap at the exact shift) or
+    /// "fft".
+    pub method: &'static str,
+    /// Gauss-Legendre nodes across the overlap in the final rule (null for
+    /// an FFT).
+    pub nodes_across: Option<usize>,
+    /// FFT grid points across (null for the direct integral).
+    pub fft_grid: Option<usize>,
+    /// The wavefront's phase slope, tilt removed, waves per pupil radius,
+    /// that the first rule was chosen from.
+    pub phase_slope_waves: Option<f64>,
+    /// The largest change of any value from the rule before the final one
+    /// (half as many nodes fewer).
+    pub last_change: Option<f64>,
+    /// Whether that change is within `stable_to`.
+    pub converged: Option<bool>,
+    /// The change the rule is refined to.
+    pub stable_to: Option<f64>,
+}
+
+impl From<MtfSampling> for MtfSamplingReport {
+    fn from(s: MtfSampling) -> Self {
+        match s {
+            MtfSampling::Direct {
+                nodes_across,
+                phase_slope_waves,
+                last_change,
+                converged,
+            } => Self {
+                method: "direct",
+                nodes_across: Some(nodes_across),
+                fft_grid: None,
+                phase_slope_waves: Some(phase_slope_waves),
+                last_change,
+                converged: Some(converged),
+                stable_to: Some(MTF_STABLE_TO),
+            },
+            MtfSampling::Fft { grid } => Self {
+                method: "fft",
+                nodes_across: None,
+                fft_grid: Some(grid),
+                phase_slope_waves: None,
+                last_change: None,
+                converged: None,
+                stable_to: None,
+            },
+        }
+    }
 }
 
 /// One field of the report.
@@ -163,6 +221,7 @@ impl FieldReport {
                 diffraction_limit_sagittal: m.diffraction_limit[1].clone(),
                 cutoff_tangential_lpmm: m.cutoff_lpmm[0],
                 cutoff_sagittal_lpmm: m.cutoff_lpmm[1],
+                sampling: m.sampling.into(),
             }),
             mtf_reason,
         }
@@ -209,6 +268,7 @@ pub fn quality(lens: &Lens, options: &QualityOptions) -> Result<QualityReport, L
             .clone()
             .unwrap_or_else(|| default_frequencies(wavelength_um, an.first.f_number)),
         sampling: options.sampling,
+        mtf_rule: MtfRule::Converged,
     };
     let fields: Vec<FieldReport> = fields_deg
         .par_iter()

@@ -10,7 +10,8 @@ use lensbench::io::load_lens;
 use lensbench::optics::aim::ObjectPoint;
 use lensbench::optics::analysis::Analyzer;
 use lensbench::optics::analysis::quality::{
-    PupilSampling, QualitySpec, Wavefront, diffraction_limited_mtf, field_foci, field_quality, mtf, strehl,
+    MtfRule, MtfSampling, PupilSampling, QualitySpec, Wavefront, diffraction_limited_mtf, field_foci, field_quality,
+    mtf, mtf_fixed_rule, strehl,
 };
 use lensbench::optics::trace::{Ray, TraceOptions};
 use lensbench::optics::{Lens, Medium, Surface};
@@ -167,6 +168,7 @@ fn spec(an: &Analyzer, frequencies: Vec<f64>) -> QualitySpec {
             rim_points: 512,
             mtf_nodes: 96,
         },
+        mtf_rule: MtfRule::Converged,
     }
 }
 
@@ -507,6 +509,99 @@ fn the_fft_mtf_agrees_with_the_direct_integral() {
             assert!((a - b).abs() < 0.02, "{field} deg: direct {a} vs FFT {b}");
         }
     }
+}
+
+/// |∬ P(p + s/2) P*(p - s/2)| / π by the midpoint rule on a `cells` x
+/// `cells` square over the pupil (shift `s` along y, or x), W read from
+/// `w`: no Gauss-Legendre rule, no overlap parametrisation.
+fn brute_force_otf(w: &Wavefront, s: f64, along_y: bool, cells: usize) -> f64 {
+    let h = 2.0 / cells as f64;
+    let (mut re, mut im) = (0.0, 0.0);
+    for j in 0..cells {
+        let b = -1.0 + (j as f64 + 0.5) * h;
+        for k in 0..cells {
+            let a = -1.0 + (k as f64 + 0.5) * h;
+            let (x1, y1, x2, y2) = if along_y {
+                (a, b + 0.5 * s, a, b - 0.5 * s)
+            } else {
+                (b + 0.5 * s, a, b - 0.5 * s, a)
+            };
+            if x1 * x1 + y1 * y1 > 1.0 || x2 * x2 + y2 * y2 > 1.0 {
+                continue;
+            }
+            let p = -std::f64::consts::TAU * (w.at(x1, y1).unwrap() - w.at(x2, y2).unwrap());
+            re += p.cos();
+            im += p.sin();
+        }
+    }
+    f64::hypot(re, im) * h * h / std::f64::consts::PI
+}
+
+#[test]
+fn a_strongly_aberrated_mtf_has_no_floor() {
+    // An f/3.1 plano-convex singlet (n 1.5168, R 25.84 mm: Thorlabs LA1131
+    // with a constant index), the stop 5 mm in front: at the paraxial
+    // focus over 10 waves of spherical aberration (PV) on axis, and coma
+    // and astigmatism worth tens of waves at 10 degrees. A coarse rule over a
+    // pupil phase this steep sums to a floor of hundredths where the MTF
+    // is a few thousandths; against a midpoint sum on a 2000 x 2000 square
+    // over a wavefront traced twice as finely, the refined integral holds
+    // to 2e-3 and says how it sampled.
+    let mut stop = Surface::spherical(f64::INFINITY, 5.0, Medium::Air, 8.0);
+    stop.is_stop = true;
+    let front = Surface::spherical(25.84, 5.3, Medium::Constant { index: 1.5168 }, 12.0);
+    let back = Surface::spherical(f64::INFINITY, 0.0, Medium::Air, 12.0);
+    let lens = Lens::new("f/4 singlet", vec![stop, front, back]);
+    let an = Analyzer::new(&lens, 0.5875618).unwrap();
+    let frequencies = [30.0, 50.0, 80.0, 100.0, 150.0];
+    let sampling = |grid| PupilSampling {
+        grid,
+        rim_points: 256,
+        mtf_nodes: 96,
+    };
+    let mut floor = 0.0f64;
+    for field in [0.0f64, 10.0] {
+        let object = ObjectPoint::AtInfinity {
+            field_rad: field.to_radians(),
+        };
+        let z = an.paraxial_focus_z_mm();
+        let w = Wavefront::compute(&an, object, z, 8.0, sampling(256)).unwrap();
+        let fine = Wavefront::compute(&an, object, z, 8.0, sampling(512)).unwrap();
+        assert!(w.pv_waves > 10.0, "{field} deg: only {} waves PV", w.pv_waves);
+        let m = mtf(&w, &frequencies).unwrap();
+        let MtfSampling::Direct {
+            nodes_across,
+            converged,
+            last_change,
+            ..
+        } = m.sampling
+        else {
+            panic!("the direct integral says how it sampled")
+        };
+        assert!(
+            converged && last_change.is_some_and(|c| c <= 1e-3),
+            "{field} deg: {:?}",
+            m.sampling
+        );
+        assert!(nodes_across > 96, "{field} deg: the phase slope asks for more nodes");
+        let coarse = mtf_fixed_rule(&w, &frequencies).unwrap();
+        for (along_y, got, old, cutoff) in [
+            (true, &m.tangential, &coarse.tangential, m.cutoff_lpmm[0]),
+            (false, &m.sagittal, &coarse.sagittal, m.cutoff_lpmm[1]),
+        ] {
+            for ((&f, &v), &o) in frequencies.iter().zip(got).zip(old) {
+                let want = brute_force_otf(&fine, 2.0 * f / cutoff, along_y, 2000);
+                assert!(
+                    (v - want).abs() < 2e-3,
+                    "{field} deg, {f} lp/mm, {}: {v} against the brute force's {want}",
+                    if along_y { "T" } else { "S" }
+                );
+                floor = floor.max(o - want);
+            }
+        }
+    }
+    // The lens is hard enough to need it: the 96-node rule alone is off.
+    assert!(floor > 0.02, "the fixed rule's worst excess is only {floor}");
 }
 
 /// O'Neill's MTF of an aberration-free annular pupil of obscuration ratio

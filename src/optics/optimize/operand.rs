@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::context::Context;
 use crate::optics::aim::ObjectPoint;
 use crate::optics::analysis::chief_ray;
-use crate::optics::analysis::quality::{PupilSampling, Wavefront, mtf, pupil_stop_radius};
+use crate::optics::analysis::quality::{PupilSampling, Wavefront, mtf_fixed_rule, pupil_stop_radius};
 use crate::optics::analysis::{DistortionMapping, lateral_color_mm, longitudinal_color_mm};
 use crate::optics::seidel::SeidelSums;
 
@@ -329,7 +329,9 @@ pub(crate) fn value_of(quantity: &Quantity, ctx: &Context) -> Result<f64, String
             orientation,
         } => {
             let w = wavefront(ctx, field_deg, wavelength_um)?;
-            let m = mtf(&w, &[frequency_lp_mm]).ok_or("the MTF could not be integrated over the pupil")?;
+            // The fixed rule: an evaluation is one of thousands, compared
+            // with its neighbours (see `mtf_fixed_rule` for its floor).
+            let m = mtf_fixed_rule(&w, &[frequency_lp_mm]).ok_or("the MTF could not be integrated over the pupil")?;
             Ok(match orientation {
                 Orientation::Tangential => m.tangential[0],
                 Orientation::Sagittal => m.sagittal[0],

@@ -19,7 +19,10 @@ pub mod wavefront;
 pub mod zernike;
 
 pub use foci::{FieldFoci, field_foci};
-pub use otf::{Mtf, diffraction_limited_mtf, geometric_mtf, mtf, mtf_fft, strehl, through_focus};
+pub use otf::{
+    Mtf, MtfSampling, diffraction_limited_mtf, fft_resolves, fft_slope_limit_waves, geometric_mtf, mtf, mtf_fft,
+    mtf_fixed_rule, strehl, through_focus,
+};
 pub use psf::{Psf, psf};
 pub use wavefront::{PupilSampling, Wavefront};
 pub use zernike::{ZernikeFit, fit as zernike_fit};
@@ -44,6 +47,19 @@ pub struct QualitySpec {
     pub stop_radius_mm: f64,
     /// Pupil sampling.
     pub sampling: PupilSampling,
+    /// How the MTF's integral is sampled: refined until stable ([`mtf`]),
+    /// or the sampling's own rule ([`mtf_fixed_rule`], for interactive
+    /// views that must not wait on a strongly aberrated field).
+    pub mtf_rule: MtfRule,
+}
+
+/// See [`QualitySpec::mtf_rule`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MtfRule {
+    /// Refined until no value moves by more than [`otf::MTF_STABLE_TO`].
+    Converged,
+    /// `PupilSampling::mtf_nodes` across, no refinement.
+    Fixed,
 }
 
 /// Where the pupil's stop radius comes from.
@@ -145,7 +161,11 @@ pub fn field_quality(analyzer: &Analyzer, field_rad: f64, spec: &QualitySpec) ->
     };
     let strehl = wavefront.as_ref().map(strehl).map_err(|_| needs("PSF"));
     let mtf = match &wavefront {
-        Ok(w) => mtf(w, &spec.frequencies_lpmm).ok_or_else(|| needs("MTF")),
+        Ok(w) => match spec.mtf_rule {
+            MtfRule::Converged => mtf(w, &spec.frequencies_lpmm),
+            MtfRule::Fixed => mtf_fixed_rule(w, &spec.frequencies_lpmm),
+        }
+        .ok_or_else(|| needs("MTF")),
         Err(_) => Err(needs("MTF")),
     };
     FieldQuality {

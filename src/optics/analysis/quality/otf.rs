@@ -39,7 +39,47 @@ pub struct Mtf {
     pub diffraction_limit: [Vec<f64>; 2],
     /// The cut-offs, lp/mm (tangential, sagittal).
     pub cutoff_lpmm: [f64; 2],
+    /// How the pupil was sampled for it.
+    pub sampling: MtfSampling,
 }
+
+/// How an MTF's pupil was sampled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MtfSampling {
+    /// The direct integral ([`mtf`]).
+    Direct {
+        /// Gauss-Legendre nodes across the overlap in the final rule.
+        nodes_across: usize,
+        /// The wavefront's [`Wavefront::phase_slope_waves`] the first rule
+        /// was chosen from.
+        phase_slope_waves: f64,
+        /// The largest change of any value, tangential or sagittal, from
+        /// the rule before the final one (None: no refinement was made,
+        /// [`mtf_fixed_rule`]).
+        last_change: Option<f64>,
+        /// Whether that change is within [`MTF_STABLE_TO`] (false: the
+        /// rule reached [`MAX_MTF_NODES`] first, or was not refined).
+        converged: bool,
+    },
+    /// The FFT of the wavefront's N x N grid ([`mtf_fft`]).
+    Fft {
+        /// N.
+        grid: usize,
+    },
+}
+
+/// What the direct integral is refined to: no value changes by more when
+/// the rule gets half as many nodes again.
+pub const MTF_STABLE_TO: f64 = 1e-3;
+
+/// Nodes across per wave per pupil radius of the phase slope for the first
+/// rule: the phase difference of two pupil points then turns by well under
+/// a wave between neighbouring nodes. (On a synthetic 80ρ⁴ - 60ρ² wavefront,
+/// slope 200, 96 nodes give 0.024 where the exact value is 0.003; 200 hold it.)
+const NODES_PER_SLOPE: f64 = 1.5;
+
+/// The finest rule: about 4 M integrand points a frequency.
+pub const MAX_MTF_NODES: usize = 2048;
 
 /// The diffraction-limited MTF of a round pupil at normalised frequency
 /// ν = f / f_c: (2/π)(acos ν - ν sqrt(1 - ν²)).
@@ -55,9 +95,9 @@ pub fn diffraction_limited_mtf(nu: f64) -> f64 {
 /// The lit pupil in the overlap integral's measure, what the OTF is
 /// normalised by: π for the unit disc, the masked disc integrated by the
 /// same rule otherwise. Once per curve, not per frequency.
-fn lit_area(w: &Wavefront, along_y: bool) -> f64 {
+fn lit_area(w: &Wavefront, rule: &Rule, along_y: bool) -> f64 {
     if w.is_annular() {
-        aperture_overlap(w, 0.0, along_y).max(f64::MIN_POSITIVE)
+        aperture_overlap(w, rule, 0.0, along_y).max(f64::MIN_POSITIVE)
     } else {
         std::f64::consts::PI
     }
@@ -65,15 +105,15 @@ fn lit_area(w: &Wavefront, along_y: bool) -> f64 {
 
 /// |OTF| for the shift `s` (pupil units, 0..2) along y (`along_y`) or x,
 /// with the pupil's [`lit_area`] `lit`.
-fn otf_modulus(w: &Wavefront, s: f64, along_y: bool, lit: f64) -> Option<f64> {
-    Some(overlap(w, s, along_y, true)? / lit)
+fn otf_modulus(w: &Wavefront, rule: &Rule, s: f64, along_y: bool, lit: f64) -> Option<f64> {
+    Some(overlap(w, rule, s, along_y, true)? / lit)
 }
 
 /// |the aberration-free OTF| of `w`'s pupil for the shift `s`: the
 /// closed form of a round pupil, or the masked pupil integrated.
-fn limit_modulus(w: &Wavefront, s: f64, along_y: bool, lit: f64) -> f64 {
+fn limit_modulus(w: &Wavefront, rule: &Rule, s: f64, along_y: bool, lit: f64) -> f64 {
     if w.is_annular() {
-        aperture_overlap(w, s, along_y) / lit
+        aperture_overlap(w, rule, s, along_y) / lit
     } else {
         diffraction_limited_mtf(0.5 * s)
     }
@@ -81,18 +121,33 @@ fn limit_modulus(w: &Wavefront, s: f64, along_y: bool, lit: f64) -> f64 {
 
 /// [`overlap`] without the phase, which needs no interpolated W and so
 /// always has a value.
-fn aperture_overlap(w: &Wavefront, s: f64, along_y: bool) -> f64 {
-    overlap(w, s, along_y, false).unwrap_or(0.0)
+fn aperture_overlap(w: &Wavefront, rule: &Rule, s: f64, along_y: bool) -> f64 {
+    overlap(w, rule, s, along_y, false).unwrap_or(0.0)
+}
+
+/// Gauss-Legendre nodes and weights on [0, 1]: `across` the overlap, and
+/// half as many `along` each half of it.
+struct Rule {
+    across: Vec<(f64, f64)>,
+    along: Vec<(f64, f64)>,
+}
+
+impl Rule {
+    fn new(nodes_across: usize) -> Self {
+        Self {
+            across: gauss_legendre_unit(nodes_across),
+            along: gauss_legendre_unit(nodes_across.div_ceil(2)),
+        }
+    }
 }
 
 /// |∬ P(x1) P*(x2)| over the overlap of the pupil and its copy shifted by
 /// `s` (the phase left out without `with_phase`), dark points skipped.
-fn overlap(w: &Wavefront, s: f64, along_y: bool, with_phase: bool) -> Option<f64> {
+fn overlap(w: &Wavefront, rule: &Rule, s: f64, along_y: bool, with_phase: bool) -> Option<f64> {
     if s >= 2.0 {
         return Some(0.0);
     }
-    let across = gauss_legendre_unit(w.mtf_nodes);
-    let along = gauss_legendre_unit(w.mtf_nodes.div_ceil(2));
+    let Rule { across, along } = rule;
     let half = 1.0 - 0.5 * s;
     let root = half.sqrt();
     // The phase difference between the two points, None where either is
@@ -116,12 +171,12 @@ fn overlap(w: &Wavefront, s: f64, along_y: bool, with_phase: bool) -> Option<f64
     for sign in [1.0, -1.0] {
         // b = ±(half - u²): the overlap's half-width is then u sqrt(2 - u²),
         // smooth in u, so the rule converges fast up to the tips.
-        for &(tu, wu) in &along {
+        for &(tu, wu) in along {
             let u = tu * root;
             let b = sign * (half - u * u);
             let width = u * (2.0 - u * u).max(0.0).sqrt();
             let jac = 2.0 * u * root * wu * 2.0 * width;
-            for &(ta, wa) in &across {
+            for &(ta, wa) in across {
                 let a = width * (2.0 * ta - 1.0);
                 let Some(difference) = phase(a, b) else { continue };
                 let p = -std::f64::consts::TAU * difference?;
@@ -134,31 +189,131 @@ fn overlap(w: &Wavefront, s: f64, along_y: bool, with_phase: bool) -> Option<f64
 }
 
 /// The MTF of `w` at `frequencies_lpmm`; None where W cannot be
-/// interpolated over the pupil.
+/// interpolated over the pupil. The rule starts at the wavefront's own
+/// `mtf_nodes`, or more where its phase turns fast
+/// ([`Wavefront::phase_slope_waves`]), and grows by half until no value
+/// moves by more than [`MTF_STABLE_TO`]: a coarse rule over a pupil whose
+/// phase it does not resolve sums to a floor of a few hundredths, not to
+/// the near-zero MTF of a strongly aberrated field.
 #[must_use]
 pub fn mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<Mtf> {
+    let start = start_nodes(w);
+    let mut nodes = start;
+    let mut curves = curves_at(w, frequencies_lpmm, nodes)?;
+    let (mut last_change, mut converged) = (None, false);
+    while nodes < MAX_MTF_NODES {
+        let finer = (nodes + nodes / 2).min(MAX_MTF_NODES);
+        let next = curves_at(w, frequencies_lpmm, finer)?;
+        let change = largest_change(&curves, &next);
+        (nodes, curves, last_change) = (finer, next, Some(change));
+        if change <= MTF_STABLE_TO {
+            converged = true;
+            break;
+        }
+    }
+    Some(direct_mtf(w, frequencies_lpmm, curves, nodes, last_change, converged))
+}
+
+/// [`mtf`] with the wavefront's own rule (`mtf_nodes` across) and no
+/// refinement: for loops that evaluate many nearby MTFs (the optimiser,
+/// tolerancing, the viewer's through-focus curve) and compare them with
+/// each other. Where the phase turns faster than the rule resolves
+/// (`MtfSampling::Direct` says `converged` false, `last_change` None) the
+/// values carry a floor of a few hundredths.
+#[must_use]
+pub fn mtf_fixed_rule(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<Mtf> {
+    let nodes = w.mtf_nodes.max(8);
+    let curves = curves_at(w, frequencies_lpmm, nodes)?;
+    Some(direct_mtf(w, frequencies_lpmm, curves, nodes, None, false))
+}
+
+/// The [`Mtf`] of direct-integral curves with how they were sampled.
+fn direct_mtf(
+    w: &Wavefront,
+    frequencies_lpmm: &[f64],
+    [tangential, sagittal]: [Vec<f64>; 2],
+    nodes_across: usize,
+    last_change: Option<f64>,
+    converged: bool,
+) -> Mtf {
+    Mtf {
+        frequencies_lpmm: frequencies_lpmm.to_vec(),
+        tangential,
+        sagittal,
+        diffraction_limit: diffraction_limit(w, frequencies_lpmm),
+        cutoff_lpmm: w.cutoff_lpmm,
+        sampling: MtfSampling::Direct {
+            nodes_across,
+            phase_slope_waves: w.phase_slope_waves,
+            last_change,
+            converged,
+        },
+    }
+}
+
+/// The first rule's nodes across: the wavefront's own, or
+/// [`NODES_PER_SLOPE`] per wave of phase slope, whichever is more.
+fn start_nodes(w: &Wavefront) -> usize {
+    let from_slope = (NODES_PER_SLOPE * w.phase_slope_waves).ceil();
+    let from_slope = if from_slope.is_finite() {
+        from_slope.min(MAX_MTF_NODES as f64) as usize
+    } else {
+        MAX_MTF_NODES
+    };
+    w.mtf_nodes.max(from_slope).max(8)
+}
+
+/// The tangential and sagittal curves with `nodes` across.
+fn curves_at(w: &Wavefront, frequencies_lpmm: &[f64], nodes: usize) -> Option<[Vec<f64>; 2]> {
+    let rule = Rule::new(nodes);
     let [ft, fs] = w.cutoff_lpmm;
     let curve = |cutoff: f64, along_y: bool| -> Option<Vec<f64>> {
-        let lit = lit_area(w, along_y);
+        let lit = lit_area(w, &rule, along_y);
         frequencies_lpmm
             .iter()
-            .map(|&f| otf_modulus(w, 2.0 * f / cutoff, along_y, lit))
+            .map(|&f| otf_modulus(w, &rule, 2.0 * f / cutoff, along_y, lit))
             .collect()
     };
+    Some([curve(ft, true)?, curve(fs, false)?])
+}
+
+/// The aberration-free MTF of `w`'s pupil (tangential, sagittal) at its
+/// cut-offs: it has no phase, so the wavefront's own rule holds.
+fn diffraction_limit(w: &Wavefront, frequencies_lpmm: &[f64]) -> [Vec<f64>; 2] {
+    let rule = Rule::new(w.mtf_nodes);
+    let [ft, fs] = w.cutoff_lpmm;
     let limit = |cutoff: f64, along_y: bool| {
-        let lit = lit_area(w, along_y);
+        let lit = lit_area(w, &rule, along_y);
         frequencies_lpmm
             .iter()
-            .map(|&f| limit_modulus(w, 2.0 * f / cutoff, along_y, lit))
+            .map(|&f| limit_modulus(w, &rule, 2.0 * f / cutoff, along_y, lit))
             .collect()
     };
-    Some(Mtf {
-        frequencies_lpmm: frequencies_lpmm.to_vec(),
-        tangential: curve(ft, true)?,
-        sagittal: curve(fs, false)?,
-        diffraction_limit: [limit(ft, true), limit(fs, false)],
-        cutoff_lpmm: w.cutoff_lpmm,
-    })
+    [limit(ft, true), limit(fs, false)]
+}
+
+/// The largest |a - b| over both curves.
+fn largest_change(a: &[Vec<f64>; 2], b: &[Vec<f64>; 2]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// The largest phase slope (tilt removed, waves per pupil radius) the FFT
+/// of an N-point grid resolves: half the grid's Nyquist rate, (N - 1) / 4
+/// cycles a radius, so the sampled pupil function does not alias. (On a
+/// 64-point grid the FFT and the direct integral then agree to 0.008; at
+/// twice the slope, to 0.02.)
+#[must_use]
+pub fn fft_slope_limit_waves(grid: usize) -> f64 {
+    0.5 * grid.saturating_sub(1) as f64 / 4.0
+}
+
+/// Whether [`mtf_fft`] resolves `w`'s phase (see [`fft_slope_limit_waves`]).
+#[must_use]
+pub fn fft_resolves(w: &Wavefront) -> bool {
+    w.phase_slope_waves <= fft_slope_limit_waves(w.grid)
 }
 
 /// The MTF by FFT, as the common tools compute it: the pupil function on
@@ -205,19 +360,13 @@ pub fn mtf_fft(w: &Wavefront, frequencies_lpmm: &[f64]) -> Mtf {
             .collect()
     };
     let [ft, fs] = w.cutoff_lpmm;
-    let limit = |cutoff: f64, along_y: bool| {
-        let lit = lit_area(w, along_y);
-        frequencies_lpmm
-            .iter()
-            .map(|&f| limit_modulus(w, 2.0 * f / cutoff, along_y, lit))
-            .collect()
-    };
     Mtf {
         frequencies_lpmm: frequencies_lpmm.to_vec(),
         tangential: curve(ft, true),
         sagittal: curve(fs, false),
-        diffraction_limit: [limit(ft, true), limit(fs, false)],
+        diffraction_limit: diffraction_limit(w, frequencies_lpmm),
         cutoff_lpmm: w.cutoff_lpmm,
+        sampling: MtfSampling::Fft { grid: n },
     }
 }
 
@@ -253,14 +402,15 @@ pub fn geometric_mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<[Vec<f64
 
 /// The MTF at one frequency through focus: (image-plane shift mm, +
 /// beyond; tangential; sagittal) for each shift. None for a synthetic
-/// wavefront or where the pupil cannot be integrated.
+/// wavefront or where the pupil cannot be integrated. The wavefront's own
+/// rule ([`mtf_fixed_rule`]): the curve is for seeing where focus is best.
 #[must_use]
 pub fn through_focus(w: &Wavefront, frequency_lpmm: f64, shifts_mm: &[f64]) -> Option<Vec<[f64; 3]>> {
     shifts_mm
         .iter()
         .map(|&dz| {
             let moved = w.refocused(dz)?;
-            let m = mtf(&moved, &[frequency_lpmm])?;
+            let m = mtf_fixed_rule(&moved, &[frequency_lpmm])?;
             Some([dz, m.tangential[0], m.sagittal[0]])
         })
         .collect()

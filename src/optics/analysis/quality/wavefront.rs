@@ -86,6 +86,11 @@ pub struct Wavefront {
     pub rms_waves: f64,
     /// Largest minus smallest OPD over the disc and its rim, waves.
     pub pv_waves: f64,
+    /// How fast the pupil phase turns, tilt removed: the largest |∇W - the
+    /// mean ∇W| over the disc's grid points (central differences), waves
+    /// per pupil radius. A tilt leaves the MTF's modulus alone; the rest
+    /// sets how finely its integral must sample the pupil.
+    pub phase_slope_waves: f64,
     /// The real stop's radius, mm.
     pub stop_radius_mm: f64,
     /// The reference sphere's centre (the chief ray on the image plane),
@@ -266,6 +271,7 @@ impl Wavefront {
             mean_waves: 0.0,
             rms_waves: 0.0,
             pv_waves: 0.0,
+            phase_slope_waves: 0.0,
             stop_radius_mm,
             reference_center_mm: center,
             reference_radius_mm: tracer.radius,
@@ -308,6 +314,7 @@ impl Wavefront {
             mean_waves: 0.0,
             rms_waves: 0.0,
             pv_waves: 0.0,
+            phase_slope_waves: 0.0,
             stop_radius_mm: 1.0,
             reference_center_mm: DVec3::ZERO,
             reference_radius_mm: f64::INFINITY,
@@ -456,7 +463,35 @@ impl Wavefront {
             (lo.min(w), hi.max(w))
         });
         self.pv_waves = hi - lo;
+        self.phase_slope_waves = self.detilted_slope();
         Ok(())
+    }
+
+    /// [`Self::phase_slope_waves`] from the grid: the gradient by central
+    /// differences wherever both neighbours along x and y lie in the lit
+    /// disc, less its mean (the tilt); 0 for a grid too coarse to have any.
+    fn detilted_slope(&self) -> f64 {
+        let n = self.grid;
+        let h2 = 2.0 * self.spacing();
+        let mut gradients = Vec::with_capacity(n * n);
+        for j in 1..n - 1 {
+            for k in 1..n - 1 {
+                let (Some(l), Some(r), Some(d), Some(u)) = (
+                    self.in_disc(k - 1, j),
+                    self.in_disc(k + 1, j),
+                    self.in_disc(k, j - 1),
+                    self.in_disc(k, j + 1),
+                ) else {
+                    continue;
+                };
+                gradients.push(DVec2::new(r - l, u - d) / h2);
+            }
+        }
+        if gradients.is_empty() {
+            return 0.0;
+        }
+        let tilt = gradients.iter().sum::<DVec2>() / gradients.len() as f64;
+        gradients.iter().map(|g| (*g - tilt).length()).fold(0.0, f64::max)
     }
 
     /// The OPD at pupil point (x, y) (unit disc), waves: bicubic
