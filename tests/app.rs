@@ -1076,7 +1076,7 @@ fn comparing_two_lenses_renders_b_beside_a_and_swapping_is_one_undo_step() {
         "B is the wide angle: {}",
         b.first.efl_mm
     );
-    assert!(b.angle_of_view.diagonal_deg > a.angle_of_view.diagonal_deg);
+    assert!(b.angle_of_view.as_ref().unwrap().diagonal_deg > a.angle_of_view.as_ref().unwrap().diagonal_deg);
     // One scene, focus and film for both.
     assert_eq!(b.focus.focus_distance_m, a.focus.focus_distance_m);
     let b_frame = harness.state().compared().unwrap().frame().unwrap();

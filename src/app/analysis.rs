@@ -68,8 +68,10 @@ pub struct FieldFans {
 pub struct SpotPlot {
     /// Points relative to the centroid, um.
     pub points_um: Vec<[f64; 2]>,
-    /// RMS radius, um.
-    pub rms_radius_um: f64,
+    /// RMS radius, um, or why there is none (every ray vignetted; the
+    /// points are then empty, so the centroid they are drawn about does
+    /// not matter).
+    pub rms_radius_um: Result<f64, String>,
 }
 
 /// Everything the panels draw, for one revision.
@@ -113,7 +115,7 @@ pub struct Analysis {
     /// none.
     pub depth_of_field: Result<DepthOfField, String>,
     /// The angle of view over the film (real chief rays, infinity focus).
-    pub angle_of_view: AngleOfView,
+    pub angle_of_view: Result<AngleOfView, String>,
     /// The diagonal angle of view at the view's focus against infinity.
     pub breathing: Result<Breathing, String>,
     /// The strongest ghosts for a point source at 0.7 of the field (None
@@ -254,14 +256,18 @@ fn quick_analysis(lens: &Lens, an: &Analyzer, request: &ComputeRequest) -> Resul
                     fresnel: false,
                 },
             );
-            let points = spot
-                .points
-                .iter()
-                .map(|p| ((p.position_mm - spot.centroid_mm) * 1e3).to_array())
-                .collect();
+            let points = spot.centroid_mm.map_or_else(Vec::new, |centroid| {
+                spot.points
+                    .iter()
+                    .map(|p| ((p.position_mm - centroid) * 1e3).to_array())
+                    .collect()
+            });
             SpotPlot {
                 points_um: points,
-                rms_radius_um: spot.rms_radius_mm * 1e3,
+                rms_radius_um: spot.rms_radius_mm.map(|r| r * 1e3).ok_or_else(|| {
+                    spot.missing_reason()
+                        .unwrap_or_else(|| "the spot has no size".to_owned())
+                }),
             }
         })
         .collect();

@@ -292,7 +292,12 @@ fn spots_ui(ui: &mut Ui, a: &Analysis) {
             else {
                 continue;
             };
-            col.label(format!("{:.1}°  RMS {rms:.1} um", a.fields_deg[k]));
+            match rms {
+                Ok(rms) => col.label(format!("{:.1}°  RMS {rms:.1} um", a.fields_deg[k])),
+                Err(why) => col
+                    .label(format!("{:.1}°  RMS —", a.fields_deg[k]))
+                    .on_hover_text(why.as_str()),
+            };
             Plot::new(("spot", k))
                 .height(150.0)
                 .custom_x_axes(vec![narrow_x_axis()])

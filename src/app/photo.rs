@@ -21,7 +21,6 @@ fn metres(m: f64) -> String {
 /// The line's text, and the reasons for any value shown as —.
 #[must_use]
 pub fn photo_text(analysis: &Analysis) -> (String, Option<String>) {
-    let aov = &analysis.angle_of_view;
     let mut reasons = Vec::new();
     let at_focus = match &analysis.breathing {
         Ok(b) if b.change_percent == 0.0 => String::new(),
@@ -34,10 +33,16 @@ pub fn photo_text(analysis: &Analysis) -> (String, Option<String>) {
             ", at this focus —".to_owned()
         }
     };
-    let angles = format!(
-        "angle of view {:.1}° × {:.1}° ({:.1}° diagonal at ∞{at_focus})",
-        aov.horizontal_deg, aov.vertical_deg, aov.diagonal_deg
-    );
+    let angles = match &analysis.angle_of_view {
+        Ok(aov) => format!(
+            "angle of view {:.1}° × {:.1}° ({:.1}° diagonal at ∞{at_focus})",
+            aov.horizontal_deg, aov.vertical_deg, aov.diagonal_deg
+        ),
+        Err(e) => {
+            reasons.push(e.clone());
+            format!("angle of view —{at_focus}")
+        }
+    };
     let (text, reason) = match &analysis.depth_of_field {
         Ok(dof) => {
             let far = dof.far_m.map_or_else(|| "∞".to_owned(), metres);

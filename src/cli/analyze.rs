@@ -187,9 +187,9 @@ fn print_ghosts(g: &GhostReport, rows: usize) {
 
 /// A row whose value may be missing: "—" and the reason instead of a
 /// number.
-fn print_optional(label: &str, value: Option<f64>, reason: Option<&str>) {
+fn print_optional(label: &str, value: Option<f64>, reason: Option<&str>, unit: &str) {
     match value {
-        Some(v) => println!("  {label:<46} {v:>14.6} mm"),
+        Some(v) => println!("  {label:<46} {v:>14.6} {unit}"),
         None => println!("  {label:<46} {:>14} ({})", "—", reason.unwrap_or("not computed")),
     }
 }
@@ -224,20 +224,27 @@ fn print_table(r: &Report) {
         ("total track", r.total_track_mm, "mm"),
         ("Petzval sum", r.petzval_sum_per_mm, "1/mm"),
         ("half field (film diagonal)", r.half_field_deg, "deg"),
-        ("on-axis RMS spot (paraxial focus)", r.rms_spot_um_on_axis, "um"),
     ];
     for (label, value, unit) in rows {
         println!("  {label:<46} {value:>14.6} {unit}");
     }
     print_optional(
+        "on-axis RMS spot (paraxial focus)",
+        r.rms_spot_um_on_axis,
+        r.spot_reason.as_deref(),
+        "um",
+    );
+    print_optional(
         "longitudinal colour F-C",
         r.longitudinal_color_mm,
         r.longitudinal_color_reason.as_deref(),
+        "mm",
     );
     print_optional(
         &format!("lateral colour F-C at {:.2} deg", r.half_field_deg),
         r.lateral_color_mm,
         r.lateral_color_reason.as_deref(),
+        "mm",
     );
     println!();
     println!(
@@ -284,10 +291,12 @@ fn print_table(r: &Report) {
         (None, reason) => println!("  depth of field —: {}", reason.as_deref().unwrap_or("not computed")),
     }
     let a = &r.angle_of_view;
-    println!(
-        "  angle of view {:.2} x {:.2} deg, {:.2} deg diagonal (real chief rays, infinity focus)",
-        a.horizontal_deg, a.vertical_deg, a.diagonal_deg
-    );
+    match (a.horizontal_deg, a.vertical_deg, a.diagonal_deg) {
+        (Some(h), Some(v), Some(d)) => {
+            println!("  angle of view {h:.2} x {v:.2} deg, {d:.2} deg diagonal (real chief rays, infinity focus)");
+        }
+        _ => println!("  angle of view —: {}", a.reason.as_deref().unwrap_or("not computed")),
+    }
     match (a.diagonal_at_focus_deg, a.breathing_percent) {
         (Some(d), Some(b)) => println!("  at this focus {d:.2} deg diagonal (focus breathing {b:+.2} %)"),
         _ => println!(

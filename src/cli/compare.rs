@@ -89,7 +89,9 @@ pub fn render(args: &RenderArgs, source: &str, lens: &Lens) -> anyhow::Result<()
 fn matched_films(a: &Lens, b: &Lens) -> anyhow::Result<(FilmSize, FilmSize)> {
     let diagonal = |lens: &Lens| -> anyhow::Result<f64> {
         let an = Analyzer::new(lens, lens.design_wavelength_um).map_err(|e| anyhow::anyhow!("{}: {e}", lens.name))?;
-        Ok(angle_of_view(&an, lens.film.width_mm, lens.film.height_mm).diagonal_deg)
+        angle_of_view(&an, lens.film.width_mm, lens.film.height_mm)
+            .map(|a| a.diagonal_deg)
+            .map_err(|e| anyhow::anyhow!("{}: the angle of view: {e}", lens.name))
     };
     let (da, db) = (diagonal(a)?, diagonal(b)?);
     let crop = |from: f64, to: f64| {
@@ -138,8 +140,8 @@ pub fn print_reports(a: &lensbench::report::Report, b: &lensbench::report::Repor
         ),
         (
             "angle of view, diagonal deg",
-            num(Some(a.angle_of_view.diagonal_deg)),
-            num(Some(b.angle_of_view.diagonal_deg)),
+            num(a.angle_of_view.diagonal_deg),
+            num(b.angle_of_view.diagonal_deg),
         ),
         (
             "focus breathing %",
@@ -150,8 +152,8 @@ pub fn print_reports(a: &lensbench::report::Report, b: &lensbench::report::Repor
         ("relative illumination, corner", num(corner(a)), num(corner(b))),
         (
             "on-axis RMS spot um",
-            num(Some(a.rms_spot_um_on_axis)),
-            num(Some(b.rms_spot_um_on_axis)),
+            num(a.rms_spot_um_on_axis),
+            num(b.rms_spot_um_on_axis),
         ),
         (
             "longitudinal colour F-C mm",

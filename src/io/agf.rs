@@ -25,25 +25,31 @@ pub struct AgfGlass {
 /// Reads AGF text as the catalog of `maker`; `path` names it in errors.
 pub fn parse_agf(text: &str, maker: &str, path: &Path) -> Result<Vec<AgfGlass>, FileError> {
     let mut out: Vec<AgfGlass> = Vec::new();
-    let mut pending: Option<(usize, String, u32, f64, f64)> = None;
-    let finish = |pending: &mut Option<(usize, String, u32, f64, f64)>,
-                  coeffs: &[f64],
-                  out: &mut Vec<AgfGlass>|
-     -> Result<(), FileError> {
+    // The glass being read: its NM line, name, formula, and the nd and
+    // Vd the line states (None where it gives none).
+    let mut pending: Option<Pending> = None;
+    let finish = |pending: &mut Option<Pending>, coeffs: &[f64], out: &mut Vec<AgfGlass>| -> Result<(), FileError> {
         if let Some((line, name, formula, nd, vd)) = pending.take() {
-            let dispersion =
-                dispersion(formula, coeffs).map_err(|m| FileError::parse(path, line, format!("glass {name}: {m}")))?;
-            out.push(AgfGlass {
-                glass: Glass {
-                    maker: maker.to_owned(),
-                    name,
-                    dispersion,
-                    nd,
-                    vd,
-                    melt: crate::optics::Melt::default(),
-                },
-                range_um: None,
-            });
+            let at = |m: String| FileError::parse(path, line, format!("glass {name}: {m}"));
+            let dispersion = dispersion(formula, coeffs).map_err(at)?;
+            let mut glass = Glass {
+                maker: maker.to_owned(),
+                name: name.clone(),
+                dispersion,
+                nd: 0.0,
+                vd: 0.0,
+                melt: crate::optics::Melt::default(),
+            };
+            // A catalog line without nd or Vd: the formula's own, never 0.
+            glass.nd = nd.unwrap_or_else(|| glass.index_at(crate::optics::medium::D_LINE_UM));
+            glass.vd = vd.unwrap_or_else(|| glass.formula_abbe_number());
+            if !(glass.nd.is_finite() && glass.nd > 0.0 && glass.vd.is_finite()) {
+                return Err(at(format!(
+                    "no usable nd and Vd: the NM line gives none and the formula gives nd {} and Vd {}",
+                    glass.nd, glass.vd
+                )));
+            }
+            out.push(AgfGlass { glass, range_um: None });
         }
         Ok(())
     };
@@ -63,7 +69,9 @@ pub fn parse_agf(text: &str, maker: &str, path: &Path) -> Result<Vec<AgfGlass>, 
                 let num = |k: usize| fields.get(k).and_then(|v| v.parse::<f64>().ok());
                 let formula =
                     num(1).ok_or_else(|| FileError::parse(path, line, format!("glass {name}: no formula number")))?;
-                pending = Some((line, name, formula as u32, num(3).unwrap_or(0.0), num(4).unwrap_or(0.0)));
+                // Some catalogs write 0 for a value they do not state.
+                let stated = |k: usize| num(k).filter(|v| v.is_finite() && *v != 0.0);
+                pending = Some((line, name, formula as u32, stated(3), stated(4)));
             }
             Some("CD") => {
                 coeffs = t
@@ -95,8 +103,34 @@ pub fn parse_agf(text: &str, maker: &str, path: &Path) -> Result<Vec<AgfGlass>, 
     Ok(out)
 }
 
+/// A glass whose NM line has been read: the line, name, formula, and the
+/// stated nd and Vd.
+type Pending = (usize, String, u32, Option<f64>, Option<f64>);
+
+/// Coefficients each AGF formula takes (CD lines are often padded to 10
+/// with zeros; fewer than these is a cut line, not zeros).
+fn coefficient_count(formula: u32) -> Option<usize> {
+    Some(match formula {
+        1..=3 => 6,
+        4 | 9 => 5,
+        5 => 3,
+        7 | 8 => 4,
+        6 | 10 | 12 => 8,
+        11 => 10,
+        13 => 9,
+        _ => return None,
+    })
+}
+
 fn dispersion(formula: u32, c: &[f64]) -> Result<Dispersion, String> {
-    let get = |k: usize| c.get(k).copied().unwrap_or(0.0);
+    let needed = coefficient_count(formula).ok_or_else(|| format!("dispersion formula {formula} is not supported"))?;
+    if c.len() < needed {
+        return Err(format!(
+            "formula {formula} takes {needed} coefficients, but its CD line gives {} (a missing or cut CD line is not zeros)",
+            c.len()
+        ));
+    }
+    let get = |k: usize| c[k];
     let poles = |n: usize| (0..n).map(|i| (get(2 * i), get(2 * i + 1))).collect::<Vec<_>>();
     let powers = |exps: &[i32], from: usize| {
         exps.iter()
@@ -248,5 +282,34 @@ mod tests {
                 .to_string()
                 .contains("t.agf:2")
         );
+    }
+
+    #[test]
+    fn a_cut_cd_line_is_refused_and_a_missing_nd_comes_from_the_formula() {
+        // Sellmeier 1 takes six coefficients: four is a cut line, not two
+        // zero poles (the index would be wrong by the missing pole).
+        let err = parse_agf(
+            "NM A 2 0 1.5 60\nCD 1.04 0.006 0.23 0.02 1.01 103.6\nNM CUT 2 0 1.5 60\nCD 1.04 0.006 0.23 0.02\n",
+            "T",
+            Path::new("t.agf"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("t.agf:3: glass CUT: formula 2 takes 6 coefficients, but its CD line gives 4"),
+            "{err}"
+        );
+        let err = parse_agf("NM NONE 2 0 1.5 60\n", "T", Path::new("t.agf"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("t.agf:1: glass NONE") && err.contains("gives 0"), "{err}");
+        // N-BK7's Sellmeier terms with no nd or Vd on the NM line (or 0):
+        // the formula's own values, not 0.
+        let bk7 = "CD 1.03961212 0.00600069867 0.231792344 0.0200179144 1.01046945 103.560653\n";
+        for nm in ["NM BK7 2 0\n", "NM BK7 2 0 0 0\n"] {
+            let g = &parse_agf(&format!("{nm}{bk7}"), "T", Path::new("t.agf")).unwrap()[0].glass;
+            assert!((g.nd - 1.5168).abs() < 1e-4, "{nm:?}: nd {}", g.nd);
+            assert!((g.vd - 64.17).abs() < 0.05, "{nm:?}: Vd {}", g.vd);
+        }
     }
 }

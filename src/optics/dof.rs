@@ -201,15 +201,17 @@ pub struct AngleOfView {
 
 /// The angle of view of `an`'s lens over a `width_mm` x `height_mm` film:
 /// twice the field angle whose real chief ray lands at half the width,
-/// height and diagonal (up to 89.9 degrees each side).
-#[must_use]
-pub fn angle_of_view(an: &super::analysis::Analyzer, width_mm: f64, height_mm: f64) -> AngleOfView {
-    let full = |half_mm: f64| 2.0 * super::analysis::max_field_rad(an, half_mm).to_degrees();
-    AngleOfView {
-        horizontal_deg: full(0.5 * width_mm),
-        vertical_deg: full(0.5 * height_mm),
-        diagonal_deg: full(0.5 * width_mm.hypot(height_mm)),
-    }
+/// height and diagonal (up to 89.9 degrees each side); the reason where no
+/// real chief ray off the axis reaches the image plane.
+pub fn angle_of_view(an: &super::analysis::Analyzer, width_mm: f64, height_mm: f64) -> Result<AngleOfView, String> {
+    let full = |half_mm: f64| -> Result<f64, String> {
+        Ok(2.0 * super::analysis::chief::covered_field_rad(an, half_mm)?.to_degrees())
+    };
+    Ok(AngleOfView {
+        horizontal_deg: full(0.5 * width_mm)?,
+        vertical_deg: full(0.5 * height_mm)?,
+        diagonal_deg: full(0.5 * width_mm.hypot(height_mm))?,
+    })
 }
 
 /// Focus breathing: how the angle of view changes as the lens focuses
@@ -387,7 +389,7 @@ mod tests {
     fn the_double_gauss_sees_about_a_normal_lens_angle() {
         let lens = crate::io::library::default_lens();
         let an = crate::optics::analysis::Analyzer::new(&lens, lens.design_wavelength_um).unwrap();
-        let aov = angle_of_view(&an, 36.0, 24.0);
+        let aov = angle_of_view(&an, 36.0, 24.0).unwrap();
         // 2 atan(21.63 / 50), less a little barrel... within a degree.
         let paraxial = 2.0 * (0.5 * 36f64.hypot(24.0) / an.first.efl_mm).atan().to_degrees();
         assert!((aov.diagonal_deg - paraxial).abs() < 1.5, "{aov:?} vs {paraxial}");

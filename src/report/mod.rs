@@ -108,12 +108,16 @@ pub struct DepthOfFieldReport {
 /// focus).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AngleOfViewReport {
-    /// Across the film's width.
-    pub horizontal_deg: f64,
+    /// Across the film's width; null with `reason` where no real chief
+    /// ray off the axis reaches the image plane.
+    pub horizontal_deg: Option<f64>,
     /// Across its height.
-    pub vertical_deg: f64,
+    pub vertical_deg: Option<f64>,
     /// Across its diagonal.
-    pub diagonal_deg: f64,
+    pub diagonal_deg: Option<f64>,
+    /// Why the three above are null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
     /// Across the diagonal for objects on the focused plane (focus
     /// breathing); null with `breathing_reason` where it cannot be found.
     pub diagonal_at_focus_deg: Option<f64>,
@@ -188,10 +192,14 @@ pub struct Report {
     /// Chief rays at the requested fields.
     pub chief_rays: Vec<ChiefRayReport>,
     /// On-axis RMS spot radius at the paraxial focus, um (paraxial entrance
-    /// pupil uniformly filled, centroid reference, no clipping).
-    pub rms_spot_um_on_axis: f64,
-    /// On-axis geometric (largest) spot radius there, um.
-    pub geometric_spot_um_on_axis: f64,
+    /// pupil uniformly filled, centroid reference, no clipping); null when
+    /// no ray arrives.
+    pub rms_spot_um_on_axis: Option<f64>,
+    /// On-axis geometric (largest) spot radius there, um; likewise.
+    pub geometric_spot_um_on_axis: Option<f64>,
+    /// Why the two spot sizes are null.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spot_reason: Option<String>,
     /// Paraxial BFL(F) - BFL(C), mm; null (with the reason beside it) when
     /// the lens has no paraxial focus at F or C.
     pub longitudinal_color_mm: Option<f64>,
@@ -303,8 +311,9 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
         petzval_sum_per_mm: fo.petzval_sum_per_mm,
         half_field_deg: half_field.to_degrees(),
         chief_rays,
-        rms_spot_um_on_axis: spot.rms_radius_mm * 1000.0,
-        geometric_spot_um_on_axis: spot.geometric_radius_mm * 1000.0,
+        rms_spot_um_on_axis: spot.rms_radius_mm.map(|r| r * 1000.0),
+        geometric_spot_um_on_axis: spot.geometric_radius_mm.map(|r| r * 1000.0),
+        spot_reason: spot.missing_reason(),
         longitudinal_color_mm: longitudinal.as_ref().ok().copied(),
         longitudinal_color_reason: longitudinal.err(),
         lateral_color_mm: lateral.as_ref().ok().copied(),
@@ -339,9 +348,10 @@ pub fn analyze(lens: &Lens, options: &AnalyzeOptions) -> Result<Report, LensErro
         }),
         depth_of_field_reason: dof.err().map(|e| e.to_string()),
         angle_of_view: AngleOfViewReport {
-            horizontal_deg: aov.horizontal_deg,
-            vertical_deg: aov.vertical_deg,
-            diagonal_deg: aov.diagonal_deg,
+            horizontal_deg: aov.as_ref().ok().map(|a| a.horizontal_deg),
+            vertical_deg: aov.as_ref().ok().map(|a| a.vertical_deg),
+            diagonal_deg: aov.as_ref().ok().map(|a| a.diagonal_deg),
+            reason: aov.err(),
             diagonal_at_focus_deg: breathing.as_ref().ok().map(|b| b.diagonal_at_focus_deg),
             breathing_percent: breathing.as_ref().ok().map(|b| b.change_percent),
             breathing_reason: breathing.err().map(|e| e.to_string()),

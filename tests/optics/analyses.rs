@@ -132,14 +132,63 @@ fn aimed_spot_on_axis_agrees_with_the_paraxial_pupil_spot() {
     let z = an.paraxial_focus_z_mm();
     let aimed = spot_diagram(&an, 0.0, z, 12, TraceOptions::GEOMETRIC);
     let paraxial = on_axis_rms_spot(&an, z, 12);
-    assert!(
-        (aimed.rms_radius_mm / paraxial.rms_radius_mm - 1.0).abs() < 1e-6,
-        "{} vs {}",
-        aimed.rms_radius_mm,
-        paraxial.rms_radius_mm
+    let (a, p) = (aimed.rms_radius_mm.unwrap(), paraxial.rms_radius_mm.unwrap());
+    assert!((a / p - 1.0).abs() < 1e-6, "{a} vs {p}");
+    assert!(aimed.centroid_mm.unwrap().length() < 1e-9);
+    assert!(aimed.geometric_radius_mm.unwrap() >= a);
+}
+
+#[test]
+fn a_lens_no_chief_ray_leaves_the_axis_through_has_no_angle_of_view() {
+    // A 0.01 mm ball-like surface 100 mm behind the stop: a chief ray
+    // tilted by more than 1e-4 rad passes beside it, so the bisection for
+    // the film's corner collapses onto the axis. That is not an angle of
+    // view of 0 degrees: it is none, and the reason says why.
+    let mut stop = Surface::spherical(f64::INFINITY, 100.0, Medium::Air, 5.0);
+    stop.is_stop = true;
+    let tiny = Surface::spherical(0.01, 0.005, Medium::Constant { index: 1.5 }, 0.005);
+    let back = Surface::spherical(-0.01, 1.0, Medium::Air, 0.005);
+    let lens = Lens::new("pinhead", vec![stop, tiny, back]);
+    let an = Analyzer::new(&lens, D).unwrap();
+    let why = lensbench::optics::dof::angle_of_view(&an, 36.0, 24.0).unwrap_err();
+    assert!(why.contains("no real chief ray off the axis"), "{why}");
+    // A lens with chief rays gives an angle, however small the film.
+    let an = Analyzer::new(&plano_convex(), D).unwrap();
+    let aov = lensbench::optics::dof::angle_of_view(&an, 1e-3, 1e-3).unwrap();
+    assert!(aov.diagonal_deg > 0.0 && aov.diagonal_deg < 1e-3, "{aov:?}");
+}
+
+#[test]
+fn a_field_whose_rays_are_all_vignetted_has_no_spot_size() {
+    // The plano-convex lens with its clear apertures closed to a pinhole
+    // off the beam: every ray is clipped, and the spot says so instead of
+    // measuring 0.
+    let mut lens = plano_convex();
+    for s in &mut lens.surfaces {
+        if !s.is_stop {
+            s.semi_aperture_mm = 1e-6;
+        }
+    }
+    let an = Analyzer::new(&lens, D).unwrap();
+    let z = an.paraxial_focus_z_mm();
+    let clipped = TraceOptions {
+        clip: true,
+        fresnel: false,
+    };
+    let spot = spot_diagram(&an, 0.0, z, 8, clipped);
+    assert!(spot.points.is_empty(), "{} rays arrived", spot.points.len());
+    assert_eq!(
+        (spot.rms_radius_mm, spot.geometric_radius_mm, spot.centroid_mm),
+        (None, None, None)
     );
-    assert!(aimed.centroid_mm.length() < 1e-9);
-    assert!(aimed.geometric_radius_mm >= aimed.rms_radius_mm);
+    let why = spot.missing_reason().unwrap();
+    assert!(
+        why.contains("vignetted") && why.contains(&spot.launched.to_string()),
+        "{why}"
+    );
+    // With rays through, there is a size and no reason.
+    let open = spot_diagram(&an, 0.0, z, 8, TraceOptions::GEOMETRIC);
+    assert!(open.rms_radius_mm.is_some() && open.missing_reason().is_none());
 }
 
 #[test]
@@ -148,7 +197,7 @@ fn best_focus_at_infinity_minimises_the_rms_spot() {
     let an = Analyzer::new(&lens, D).unwrap();
     let f = focus(&lens, None, D).unwrap();
     let z = an.system.last_vertex_z_mm() + f.film_distance_mm;
-    let rms = |dz: f64| on_axis_rms_spot(&an, z + dz, 24).rms_radius_mm;
+    let rms = |dz: f64| on_axis_rms_spot(&an, z + dz, 24).rms_radius_mm.unwrap();
     assert!(
         rms(0.0) < rms(0.01) && rms(0.0) < rms(-0.01),
         "{} {} {}",

@@ -34,17 +34,13 @@ fn cartesian_conic_lens_is_stigmatic() {
         "paraxial focus {}",
         an.paraxial_focus_z_mm()
     );
-    let spot = on_axis_rms_spot(&an, focus_z, 16);
-    assert!(
-        spot.geometric_radius_mm < 1e-10,
-        "geometric radius {} mm",
-        spot.geometric_radius_mm
-    );
+    let radius = on_axis_rms_spot(&an, focus_z, 16).geometric_radius_mm.unwrap();
+    assert!(radius < 1e-10, "geometric radius {radius} mm");
     // The same lens with a plain sphere has plenty of spherical aberration.
     let mut sphere = lens.clone();
     sphere.surfaces[0].conic = 0.0;
     let an = Analyzer::new(&sphere, D).unwrap();
-    assert!(on_axis_rms_spot(&an, focus_z, 16).rms_radius_mm > 1e-3);
+    assert!(on_axis_rms_spot(&an, focus_z, 16).rms_radius_mm.unwrap() > 1e-3);
 }
 
 #[test]
@@ -78,12 +74,8 @@ fn asphere_series_of_the_conic_is_stigmatic_too() {
         asph.surfaces[0].asphere[m] = conic[m] - sphere[m];
     }
     let an = Analyzer::new(&asph, D).unwrap();
-    let spot = on_axis_rms_spot(&an, focus_z, 16);
-    assert!(
-        spot.geometric_radius_mm < 2e-6,
-        "geometric radius {} mm",
-        spot.geometric_radius_mm
-    );
+    let radius = on_axis_rms_spot(&an, focus_z, 16).geometric_radius_mm.unwrap();
+    assert!(radius < 2e-6, "geometric radius {radius} mm");
 }
 
 #[test]

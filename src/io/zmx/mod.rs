@@ -142,13 +142,51 @@ pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
     parse_zmx_in(text, path, GlassCatalog::builtin())
 }
 
+/// The design (primary) wavelength, µm: the WAVM/WAVL slot PWAV names
+/// (slot 1 without a PWAV). A PWAV naming no listed slot is refused at its
+/// line; a file listing no wavelength at all is read at the d line with a
+/// warning that says so.
+fn design_wavelength_um(
+    wavelengths: &[(usize, f64)],
+    primary: Option<(usize, usize)>,
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<f64, FileError> {
+    if wavelengths.is_empty() {
+        warnings.push(format!(
+            "the file lists no wavelength (WAVM or WAVL): the lens is analysed at the d line, {D_LINE_UM} um"
+        ));
+        return Ok(D_LINE_UM);
+    }
+    let slot = primary.map_or(1, |(slot, _)| slot);
+    if let Some(&(_, w)) = wavelengths.iter().find(|(n, _)| *n == slot) {
+        return Ok(w);
+    }
+    let mut slots: Vec<usize> = wavelengths.iter().map(|(n, _)| *n).collect();
+    slots.sort_unstable();
+    let listed = slots.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ");
+    let (what, line) = match primary {
+        Some((_, line)) => (format!("PWAV {slot} names no listed wavelength"), line),
+        None => (
+            "without a PWAV the primary wavelength is slot 1, which is not listed".to_owned(),
+            0,
+        ),
+    };
+    Err(FileError::parse(
+        path,
+        line,
+        format!("{what} (the file lists slots {listed})"),
+    ))
+}
+
 /// Parses `.zmx` text, resolving glasses in `catalog` (the GCAT names are
 /// its makers).
 pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<ZmxImport, FileError> {
     let mut unit_mm = 1.0;
     let mut aperture = None;
     let mut wavelengths: Vec<(usize, f64)> = Vec::new();
-    let mut primary = 1usize;
+    // The primary wavelength's slot and the PWAV line naming it.
+    let mut primary: Option<(usize, usize)> = None;
     let mut catalogs: Vec<String> = Vec::new();
     let mut fields_y: Vec<f64> = Vec::new();
     let mut fields_x: Vec<f64> = Vec::new();
@@ -217,7 +255,7 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
                     wavelengths.push((k + 1, num(Some(w), "WAVL")?));
                 }
             }
-            "PWAV" => primary = num(t.next(), "PWAV")? as usize,
+            "PWAV" => primary = Some((num(t.next(), "PWAV")? as usize, line)),
             "GCAT" => catalogs = t.map(str::to_owned).collect(),
             "YFLN" => fields_y = t.map(|v| num(Some(v), "YFLN")).collect::<Result<_, _>>()?,
             "XFLN" => fields_x = t.map(|v| num(Some(v), "XFLN")).collect::<Result<_, _>>()?,
@@ -246,11 +284,8 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
             "a lens needs an object surface, at least one surface and an image surface",
         ));
     }
-    let design_um = wavelengths
-        .iter()
-        .find(|(n, _)| *n == primary)
-        .map_or(D_LINE_UM, |(_, w)| *w);
     let mut warnings = Vec::new();
+    let design_um = design_wavelength_um(&wavelengths, primary, path, &mut warnings)?;
     let lens_surfaces: Vec<RawSurface> = surfaces[1..surfaces.len() - 1].to_vec();
     let resolved =
         breaks::resolve(&lens_surfaces, unit_mm).map_err(|(line, what)| FileError::parse(path, line, what))?;

@@ -576,3 +576,29 @@ fn a_renamed_glass_series_is_found_under_its_present_name() {
             .any(|w| w.contains("present name of this renamed glass, HIKARI J-LAFH3"))
     );
 }
+
+#[test]
+fn a_primary_wavelength_is_one_the_file_lists() {
+    // PWAV naming a slot no WAVM fills is refused at its line, not read
+    // as the d line.
+    let bad = ZMX.replace("PWAV 1", "PWAV 3");
+    check_err(&bad, "l.zmx:5");
+    check_err(&bad, "PWAV 3 names no listed wavelength (the file lists slots 1)");
+    // No PWAV: slot 1.
+    let z = parse_zmx(
+        &ZMX.replace("WAVM 1 0.5875618 1\nPWAV 1\n", "WAVM 1 0.55 1\n"),
+        Path::new("l.zmx"),
+    )
+    .unwrap();
+    assert_eq!(z.lens.design_wavelength_um, 0.55);
+    // No wavelength at all: the d line, and a warning that says so.
+    let z = parse_zmx(&ZMX.replace("WAVM 1 0.5875618 1\nPWAV 1\n", ""), Path::new("l.zmx")).unwrap();
+    assert_eq!(z.lens.design_wavelength_um, 0.5875618);
+    assert!(
+        z.warnings
+            .iter()
+            .any(|w| w.contains("lists no wavelength") && w.contains("d line")),
+        "{:?}",
+        z.warnings
+    );
+}

@@ -132,6 +132,31 @@ pub fn distortion_curve(analyzer: &Analyzer, max_field_rad: f64, steps: usize) -
         .collect()
 }
 
+/// The narrowest half field a lens is said to cover, radians (0.01°): a
+/// bisection that ends below it found no real chief ray off the axis, not
+/// an angle.
+pub const MIN_COVERED_FIELD_RAD: f64 = 1.745e-4;
+
+/// [`max_field_rad`], or why there is no such angle: no real chief ray
+/// beyond [`MIN_COVERED_FIELD_RAD`] reaches the image plane (the reason is
+/// the chief ray's own at that field).
+pub fn covered_field_rad(analyzer: &Analyzer, image_height_mm: f64) -> Result<f64, String> {
+    let field = max_field_rad(analyzer, image_height_mm);
+    if field >= MIN_COVERED_FIELD_RAD {
+        return Ok(field);
+    }
+    // A small field can be the film's own (a tiny film, a long lens):
+    // only a chief ray that fails just past it makes it no angle.
+    let z = analyzer.paraxial_focus_z_mm();
+    match chief_ray(analyzer, MIN_COVERED_FIELD_RAD, z) {
+        Ok(_) => Ok(field),
+        Err(e) => Err(format!(
+            "no real chief ray off the axis reaches the image plane (at {:.2} deg: {e})",
+            MIN_COVERED_FIELD_RAD.to_degrees()
+        )),
+    }
+}
+
 /// The half field angle that fills the film: the smaller of the angle whose
 /// real chief ray reaches `image_height_mm` and the largest angle with a
 /// real chief ray at all (found by bisection, to 1e-6 rad).

@@ -26,12 +26,12 @@ pub struct SpotPoint {
 pub struct SpotDiagram {
     /// The rays that arrived.
     pub points: Vec<SpotPoint>,
-    /// Weighted centroid, mm.
-    pub centroid_mm: DVec2,
-    /// RMS radius about the centroid, mm.
-    pub rms_radius_mm: f64,
-    /// Largest distance from the centroid, mm.
-    pub geometric_radius_mm: f64,
+    /// Weighted centroid, mm; None when no ray arrived.
+    pub centroid_mm: Option<DVec2>,
+    /// RMS radius about the centroid, mm; None when no ray arrived.
+    pub rms_radius_mm: Option<f64>,
+    /// Largest distance from the centroid, mm; None when no ray arrived.
+    pub geometric_radius_mm: Option<f64>,
     /// Rays launched.
     pub launched: usize,
 }
@@ -39,12 +39,12 @@ pub struct SpotDiagram {
 impl SpotDiagram {
     fn from_points(points: Vec<SpotPoint>, launched: usize) -> Self {
         let total: f64 = points.iter().map(|p| p.weight).sum();
-        if total == 0.0 {
+        if total <= 0.0 {
             return Self {
                 points,
-                centroid_mm: DVec2::ZERO,
-                rms_radius_mm: 0.0,
-                geometric_radius_mm: 0.0,
+                centroid_mm: None,
+                rms_radius_mm: None,
+                geometric_radius_mm: None,
                 launched,
             };
         }
@@ -60,11 +60,23 @@ impl SpotDiagram {
             .fold(0.0, f64::max);
         Self {
             points,
-            centroid_mm,
-            rms_radius_mm: ms.sqrt(),
-            geometric_radius_mm,
+            centroid_mm: Some(centroid_mm),
+            rms_radius_mm: Some(ms.sqrt()),
+            geometric_radius_mm: Some(geometric_radius_mm),
             launched,
         }
+    }
+
+    /// Why the spot has no size: every launched ray was blocked (None when
+    /// some arrived).
+    #[must_use]
+    pub fn missing_reason(&self) -> Option<String> {
+        self.rms_radius_mm.is_none().then(|| {
+            format!(
+                "none of the {} rays launched through the pupil reaches the image plane (all vignetted)",
+                self.launched
+            )
+        })
     }
 }
 
