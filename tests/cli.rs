@@ -943,7 +943,7 @@ fn optimize_refuses_a_merit_that_does_not_fit_naming_the_line() {
     let before = std::fs::read(&lens).unwrap();
     let same = lensbench(&["optimize", lens.to_str().unwrap(), "--out", lens.to_str().unwrap()]);
     assert!(!same.status.success());
-    assert!(stderr(&same).contains("is the lens being read"), "{}", stderr(&same));
+    assert!(stderr(&same).contains("is also an input"), "{}", stderr(&same));
     assert_eq!(std::fs::read(&lens).unwrap(), before, "the input is untouched");
 }
 
@@ -1119,4 +1119,71 @@ fn tolerance_takes_a_merit_files_operands_as_its_criterion() {
     assert!(v["nominal"]["value"].as_f64().unwrap() > 0.0);
     let without = lensbench(&["tolerance", &lens, "--criterion", "merit"]);
     assert!(!without.status.success() && stderr(&without).contains("--merit FILE.ron"));
+}
+
+#[test]
+fn an_output_that_is_an_input_or_read_only_is_refused_and_nothing_is_lost() {
+    let dir = temp_dir("data-loss");
+    let lenses = concat!(env!("CARGO_MANIFEST_DIR"), "/lenses");
+    let zmx = dir.join("heliar.zmx");
+    std::fs::copy(format!("{lenses}/heliar-135mm.zmx"), &zmx).unwrap();
+    let original = std::fs::read(&zmx).unwrap();
+    let path = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    let refused = |args: &[&str], want: &str| {
+        let out = lensbench(args);
+        assert!(!out.status.success(), "{args:?} should be refused");
+        assert!(stderr(&out).contains(want), "{args:?}: {}", stderr(&out));
+    };
+    // convert X.zmx X.zmx, also through another spelling of the same file.
+    refused(&["convert", &path(&zmx), &path(&zmx)], "also an input");
+    let dotted = dir.join(".").join("heliar.zmx");
+    refused(&["convert", &path(&zmx), &path(&dotted)], "also an input");
+    // render's backdrop photo as its own output.
+    let photo = dir.join("photo.png");
+    // Its bytes need not be a PNG: the check runs before anything is read.
+    std::fs::write(&photo, b"a photo").unwrap();
+    let photo_bytes = std::fs::read(&photo).unwrap();
+    refused(
+        &[
+            "render",
+            "--backdrop",
+            &path(&photo),
+            "--out",
+            &path(&photo),
+            "--spp",
+            "1",
+        ],
+        "also an input",
+    );
+    // merge a part into itself.
+    let part = dir.join("a.exr");
+    std::fs::write(&part, b"a part").unwrap();
+    refused(
+        &["merge", &path(&part), &path(&dir.join("b.exr")), "--out", &path(&part)],
+        "also an input",
+    );
+    // A read-only target is refused, not replaced.
+    let locked = dir.join("locked.ron");
+    std::fs::write(&locked, b"keep me").unwrap();
+    let mut perms = std::fs::metadata(&locked).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(&locked, perms).unwrap();
+    refused(&["convert", "dgauss-50mm", &path(&locked)], "read-only");
+    // A missing output folder is named before any work.
+    refused(
+        &["convert", "dgauss-50mm", &path(&dir.join("nowhere").join("x.ron"))],
+        "does not exist",
+    );
+    assert_eq!(
+        std::fs::read(&zmx).unwrap(),
+        original,
+        "the Zemax original is untouched"
+    );
+    assert_eq!(std::fs::read(&photo).unwrap(), photo_bytes);
+    assert_eq!(std::fs::read(&part).unwrap(), b"a part");
+    assert_eq!(std::fs::read(&locked).unwrap(), b"keep me");
+    // A different output is written as before.
+    let out = lensbench(&["convert", &path(&zmx), &path(&dir.join("heliar.ron"))]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -139,7 +139,6 @@ pub fn run(args: &AppArgs, glass_catalogs: Vec<PathBuf>) -> anyhow::Result<()> {
             "--screenshot {}: the screenshot is written as .png",
             path.display()
         );
-        super::render::check_output_folder(path)?;
     }
     let screenshot = args
         .screenshot

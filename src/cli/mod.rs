@@ -81,6 +81,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         let user = GlassCatalog::with_agf_files(&cli.glass_catalogs).context("reading --glass-catalog")?;
         CATALOG.set(user).ok();
     }
+    if let Some(command) = &cli.command {
+        check_paths(command, &cli.glass_catalogs)?;
+    }
     match cli.command {
         Some(Command::Analyze(args)) => analyze::run(&args),
         Some(Command::Pupil(args)) => pupil::run(&args),
@@ -98,6 +101,66 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         None => app::run_default(cli.glass_catalogs),
     }
+}
+
+/// Refuses, before anything is loaded or computed, an output that is also
+/// an input or cannot be written (see [`lensbench::io::outputs`]): the
+/// inputs are every file a command reads by name (lens and compared lens,
+/// scene, backdrop, merit and tolerance files, parts, glass catalogs), the
+/// outputs every file it writes.
+fn check_paths(command: &Command, catalogs: &[std::path::PathBuf]) -> anyhow::Result<()> {
+    let named = |s: &Option<String>| s.as_deref().map(std::path::PathBuf::from);
+    let mut inputs: Vec<std::path::PathBuf> = catalogs.to_vec();
+    let mut outputs: Vec<std::path::PathBuf> = Vec::new();
+    match command {
+        Command::Convert(a) => {
+            inputs.push(a.lens.clone().into());
+            outputs.push(a.out.clone());
+        }
+        Command::Render(a) => {
+            inputs.extend(named(&a.lens));
+            inputs.extend(named(&a.compare));
+            inputs.push(a.scene.clone().into());
+            inputs.extend(a.backdrop.clone());
+            outputs.push(a.out.clone());
+        }
+        Command::Merge(a) => {
+            inputs.extend(a.parts.iter().cloned());
+            outputs.push(a.out.clone());
+        }
+        Command::Optimize(a) => {
+            inputs.push(a.lens.clone().into());
+            inputs.extend(a.merit.clone());
+            outputs.push(a.out.clone());
+            outputs.extend(a.save_merit.clone());
+        }
+        Command::Tolerance(a) => {
+            if let Some(dir) = &a.keep_copies {
+                // Created when missing: then its parent must take it.
+                let folder = if dir.exists() {
+                    dir.as_path()
+                } else {
+                    dir.parent()
+                        .filter(|p| !p.as_os_str().is_empty())
+                        .unwrap_or(Path::new("."))
+                };
+                lensbench::io::outputs::check_output_folder(folder)
+                    .with_context(|| format!("--keep-copies {}", dir.display()))?;
+            }
+            return Ok(());
+        }
+        Command::App(a) => {
+            inputs.extend(named(&a.lens));
+            inputs.extend(named(&a.compare));
+            inputs.extend(a.backdrop.clone());
+            outputs.extend(a.screenshot.clone());
+        }
+        _ => return Ok(()),
+    }
+    let inputs: Vec<&Path> = inputs.iter().map(std::path::PathBuf::as_path).collect();
+    let outputs: Vec<&Path> = outputs.iter().map(std::path::PathBuf::as_path).collect();
+    lensbench::io::outputs::check_outputs(&inputs, &outputs)?;
+    Ok(())
 }
 
 /// Arguments of `convert`.

@@ -55,7 +55,6 @@ pub struct OptimizeArgs {
 /// Runs `optimize`.
 pub fn run(args: &OptimizeArgs) -> anyhow::Result<()> {
     let (label, lens) = resolve_lens(Some(&args.lens))?;
-    refuse_overwriting_inputs(args, &label)?;
     if args.max_iterations == 0 {
         anyhow::bail!("--max-iterations must be at least 1");
     }
@@ -183,27 +182,6 @@ fn substitution_candidates(makers: &[String]) -> anyhow::Result<Vec<Glass>> {
 }
 
 /// The output must not be the lens or the merit file read.
-fn refuse_overwriting_inputs(args: &OptimizeArgs, lens_label: &str) -> anyhow::Result<()> {
-    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    };
-    for (what, input) in [
-        ("lens", Some(Path::new(lens_label))),
-        ("merit file", args.merit.as_deref()),
-    ] {
-        if let Some(input) = input
-            && same(input, &args.out)
-        {
-            anyhow::bail!(
-                "--out {} is the {what} being read; write the optimised lens to another file",
-                args.out.display()
-            );
-        }
-    }
-    Ok(())
-}
-
 fn print_table(r: &OptimizeReport, label: &str, out: &Path) {
     println!("{} ({label})", r.lens);
     for note in &r.notes {

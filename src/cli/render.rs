@@ -144,8 +144,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         Some((a, b)) => (a, b - a),
         None => (0, args.spp),
     };
-    // What can be refused is refused before anything is loaded or drawn.
-    check_output_folder(&args.out)?;
+    // What can be refused is refused before anything is loaded or drawn
+    // (the output against the inputs and its folder: `cli::check_paths`).
     if let Some(width) = args.width {
         limits::check_side("width", width)?;
     }
@@ -314,35 +314,6 @@ pub(super) struct Rendered {
     pub(super) timings: FrameTimings,
     /// The GPU it ran on, for the stats.
     gpu: Option<Arc<GpuContext>>,
-}
-
-/// Refuses an output whose folder is missing, not a folder, or not
-/// writable (found out now, not after the render).
-pub(super) fn check_output_folder(out: &std::path::Path) -> anyhow::Result<()> {
-    let folder = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => std::path::Path::new("."),
-    };
-    anyhow::ensure!(
-        folder.is_dir(),
-        "{}: the folder {} does not exist",
-        out.display(),
-        folder.display()
-    );
-    let probe = folder.join(format!(".lensbench-write-test-{}", std::process::id()));
-    std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&probe)
-        .map_err(|e| {
-            anyhow::anyhow!(
-                "{}: the folder {} is not writable: {e}",
-                out.display(),
-                folder.display()
-            )
-        })?;
-    std::fs::remove_file(&probe).ok();
-    Ok(())
 }
 
 /// Memory the system can give now (Linux: MemAvailable), bytes.

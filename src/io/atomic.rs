@@ -6,7 +6,9 @@
 //! is not followed), given the target's permissions, synced, renamed over
 //! the target, and the folder synced so the rename itself survives a
 //! power cut. On any failure the temporary file is removed and the target
-//! is as it was.
+//! is as it was. A target without any write permission (the user
+//! protected it) is refused, not replaced, and temporaries of this naming
+//! left by a process that no longer runs (a killed write) are removed.
 
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -23,6 +25,13 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         path: path.to_owned(),
         source,
     };
+    if std::fs::metadata(path).is_ok_and(|m| m.permissions().readonly()) {
+        return Err(FileError::refused(
+            path,
+            "the file is read-only; it is not replaced (make it writable, or write to another file)",
+        ));
+    }
+    remove_stale_temps(path);
     let (mut file, temp) = create_temp(path).map_err(io)?;
     let result = (|| {
         file.write_all(bytes)?;
@@ -39,14 +48,56 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     result.map_err(io)
 }
 
-/// A new, exclusively created temporary file beside `path`.
-fn create_temp(path: &Path) -> std::io::Result<(File, PathBuf)> {
+/// The temporary name of `path` for process `pid`, attempt `attempt`:
+/// `.NAME.PID-ATTEMPT.tmp` beside it.
+fn temp_name(path: &Path, pid: u32, attempt: u32) -> PathBuf {
     let name = path
         .file_name()
         .map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{name}.{pid}-{attempt}.tmp"))
+}
+
+/// Removes `path`'s temporaries (see [`temp_name`]) whose process no
+/// longer runs: a write killed between create and rename leaves one.
+/// Linux only (a process runs while /proc/PID exists); best effort.
+fn remove_stale_temps(path: &Path) {
+    #[cfg(target_os = "linux")]
+    {
+        let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+            return;
+        };
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let Ok(entries) = std::fs::read_dir(folder) else { return };
+        let prefix = format!(".{name}.");
+        for entry in entries.flatten() {
+            let file = entry.file_name().to_string_lossy().into_owned();
+            let Some(pid) = file
+                .strip_prefix(&prefix)
+                .and_then(|rest| rest.strip_suffix(".tmp"))
+                .and_then(|rest| rest.split_once('-'))
+                .filter(|(_, attempt)| attempt.parse::<u32>().is_ok())
+                .and_then(|(pid, _)| pid.parse::<u32>().ok())
+            else {
+                continue;
+            };
+            if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                // Another writer's file may vanish meanwhile: nothing to do then.
+                std::fs::remove_file(entry.path()).ok();
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = path;
+}
+
+/// A new, exclusively created temporary file beside `path`.
+fn create_temp(path: &Path) -> std::io::Result<(File, PathBuf)> {
     let mut last = None;
     for attempt in 0..TEMP_NAME_TRIES {
-        let temp = path.with_file_name(format!(".{name}.{}-{attempt}.tmp", std::process::id()));
+        let temp = temp_name(path, std::process::id(), attempt);
         match OpenOptions::new().write(true).create_new(true).open(&temp) {
             Ok(file) => return Ok((file, temp)),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
@@ -148,6 +199,39 @@ mod tests {
         assert!(blocked.is_dir());
         assert_eq!(std::fs::read(&target).unwrap(), b"old");
         assert!(leftovers(&dir).is_empty());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_read_only_target_is_refused_and_kept() {
+        let dir = folder("readonly");
+        let target = dir.join("frame.png");
+        std::fs::write(&target, b"old").unwrap();
+        let mut perms = std::fs::metadata(&target).unwrap().permissions();
+        perms.set_readonly(true);
+        std::fs::set_permissions(&target, perms).unwrap();
+        let err = write_atomically(&target, b"new").unwrap_err().to_string();
+        assert!(err.contains("read-only") && err.contains("frame.png"), "{err}");
+        assert_eq!(std::fs::read(&target).unwrap(), b"old");
+        assert!(leftovers(&dir).is_empty());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_killed_writers_temporary_is_cleaned_up_and_a_live_ones_kept() {
+        let dir = folder("stale");
+        let target = dir.join("lens.ron");
+        // No process has this id (above the kernel's pid_max).
+        let dead = temp_name(&target, 4_000_000_000, 0);
+        let live = temp_name(&target, 1, 0);
+        let unrelated = dir.join(".lens.ron.notes.tmp");
+        for f in [&dead, &live, &unrelated] {
+            std::fs::write(f, b"half").unwrap();
+        }
+        write_atomically(&target, b"lens").unwrap();
+        assert!(!dead.exists(), "the dead writer's temporary is removed");
+        assert!(live.exists() && unrelated.exists(), "others' files are left alone");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -11,6 +11,7 @@ pub mod glass_csv;
 pub mod image_io;
 pub mod library;
 pub mod merit;
+pub mod outputs;
 pub mod part;
 pub mod ron_lens;
 pub mod scene_ron;
