@@ -41,6 +41,16 @@ What it does
   |Vd(formula) - vd| <= 0.05).
 * Absorption data ("tabulated k") and thermal/physical properties are not carried over.
 
+* Five more obsolete glasses the database lacks, which real Zemax files name (SSK4A, SK1,
+  F15, LAFN21, SF53), come from Schott's own Zemax catalog of 26 February 2008 "plus B270 and
+  obsolete glasses" (status 2, obsolete), as redistributed in KrakenOS (github.com/Garchupiter/
+  Kraken-Optical-Simulator, KrakenOS/Cat/SCHOTT.AGF, blob 2927bad8, commit d8635337): their
+  NM/CD/LD lines are embedded below (SCHOTT_AGF_2008) and written with status
+  "legacy:schott-agf-2008:obsolete". Dispersion coefficients are measured facts, published by
+  Schott for use in any program. Cross-checked against Robb and Mercado's independent 1983 fits
+  of the 1980 Schott catalogue (mjhoptics/opticalglass, BSD-3-Clause): within 5.4e-5 in index
+  over 0.40-0.70 um for SSK4, SK1, F15 and LAF21 (LAFN21's 1980 name).
+
 --verify also prints: the requested reference glasses (BK7, SF5, SK1, F15) evaluated from
 the database where it has them, and a comparison of every Schott glass the database shares
 with schott.csv (coefficients identical? formula nd/vd difference).
@@ -213,6 +223,51 @@ def load_main_csv(path):
     return rows
 
 
+# Schott's Zemax catalog, 26 February 2008, obsolete glasses (see the docstring): formula 2,
+# Sellmeier 1, CD = B1 C1 B2 C2 B3 C3 (C in um^2), exactly as written there.
+SCHOTT_AGF_2008 = """
+NM SSK4A 2 618551 1.617650 55.141867 0 2 0
+CD 1.383361690E+000 7.871549850E-003 1.871251070E-001 2.893522210E-002 9.441709020E-001 1.057424240E+002 0 0 0 0
+LD 3.34000000E-001 2.32500000E+000
+NM SK1 2 610567 1.610250 56.712386 0 2 0
+CD 1.239979390E+000 6.764607880E-003 3.088295190E-001 2.338307160E-002 1.033662660E+000 1.145858820E+002 0 0 0 0
+LD 3.34000000E-001 2.32500000E+000
+NM F15 2 606378 1.605651 37.830856 0 2 0
+CD 1.310315270E+000 9.540348900E-003 2.026368840E-001 4.558070510E-002 9.200492220E-001 1.098647110E+002 0 0 0 0
+LD 3.34000000E-001 2.32500000E+000
+NM LAFN21 2 788475 1.788309 47.470398 0 2 0
+CD 1.882983470E+000 9.360297440E-003 2.402146680E-001 3.540263710E-002 1.235376230E+000 8.439199340E+001 0 0 0 0
+LD 3.34000000E-001 2.50000000E+000
+NM SF53 2 728287 1.728301 28.686670 0 2 0
+CD 1.569735340E+000 1.208519050E-002 3.063660170E-001 5.416940510E-002 1.030214290E+000 1.173537330E+002 0 0 0 0
+LD 3.34000000E-001 2.32500000E+000
+"""
+
+
+def agf_2008_rows():
+    """CSV rows of SCHOTT_AGF_2008, in the database rows' form."""
+    rows, cur = [], None
+    for line in SCHOTT_AGF_2008.strip().splitlines():
+        t = line.split()
+        if t[0] == "NM":
+            cur = {"name": t[1], "nd": float(t[4]), "vd": float(t[5])}
+        elif t[0] == "CD":
+            k = [float(v) for v in t[1:7]]
+            cur["coeffs"] = [k[0], k[2], k[4], k[1], k[3], k[5]]
+        elif t[0] == "LD":
+            lo, hi = float(t[1]), float(t[2])
+            c = cur["coeffs"]
+            nd_s, vd_s = num(round(cur["nd"], 6)), num(round(cur["vd"], 4))
+            ne_c, ve_c = abbe(c, WL_E, WL_F1, WL_C1)
+            nd_f, vd_f = abbe(c, WL_D, WL_F, WL_C)
+            ok = abs(nd_f - float(nd_s)) <= TOL_ND and abs(vd_f - float(vd_s)) <= TOL_VD
+            rows.append(",".join(
+                ["SCHOTT", cur["name"], "sellmeier3"] + [num(x) for x in c] + [""] * 4
+                + [nd_s, vd_s, num(round(ne_c, 5)), num(round(ve_c, 2)), num(lo), num(hi),
+                   "legacy:schott-agf-2008:obsolete", "ok" if ok else "fail"]))
+    return rows
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repo", default=os.environ.get("RII_DB_REPO", DEFAULT_REPO))
@@ -267,6 +322,8 @@ def main(argv):
                   f"  vd {vd_s:6s} formula {vd_f:.3f} (d={vd_f - float(vd_s):+.3f})"
                   f"  {'ok' if ok else 'FAIL'}  {note}", file=sys.stderr)
 
+    have = {norm(r.split(",")[1]) for r in rows}
+    rows += [r for r in agf_2008_rows() if norm(r.split(",")[1]) not in have]
     text = HEADER + "\n" + "".join(r + "\n" for r in rows)
     if a.out == "-":
         sys.stdout.write(text)

@@ -12,9 +12,11 @@ Each tests/data/wild/*.zmx is loaded with optiland's Zemax reader
 
 and writes tests/data/wild/reference.json.
 
+  (VENV: a virtual environment with optiland 0.6.3:
+   python3 -m venv VENV && VENV/bin/pip install optiland==0.6.3)
 Usage (from the repository root):
-  /work/optiland-venv/bin/python scripts/wild_reference.py          # writes the JSON
-  /work/optiland-venv/bin/python scripts/wild_reference.py --print  # also prints a table
+  VENV/bin/python scripts/wild_reference.py          # writes the JSON
+  VENV/bin/python scripts/wild_reference.py --print  # also prints a table
 
 What the script corrects, checks or refuses (each case says so in the file's "note"):
   * UNIT: optiland ignores the UNIT line; lengths of a UNIT IN / CM / METER file are converted to mm.
@@ -36,6 +38,26 @@ What the script corrects, checks or refuses (each case says so in the file's "no
     primary wavelength; in the FLOA fallback copy the WAVL line is spelled as WAVM slots.
   * Tilted or decentred powered surfaces (a COORDBRK that moves something ahead of them): optiland's
     paraxial trace runs about each leg's local axis; "reliable" is then "approximate".
+  * Glass substitutions: optiland 0.6.3's Zemax reader resolves a GLAS name fuzzily (parser.py,
+    _read_glass -> _resolve_glass_by_catalog_and_index: Material(name, mfg, match_policy=BEST) takes
+    the database entry nearest in edit distance, silently, then the catalog whose candidate is
+    nearest the GLAS line's nd/Vd, which in most files is the 1.5/40 placeholder).  So the script
+    wraps the parser's GLAS handler and records, for every GLAS line naming a catalog glass (not
+    MIRROR, not ___BLANK), the database file optiland used ("optiland_glasses": file surface number
+    -> e.g. "glass/schott/SF15.yml", or null where optiland fell back to the line's nd/Vd).
+    Rule: names are compared after normalising (upper case, all whitespace removed, a trailing
+    "_MOLD" dropped); a surface is a SUBSTITUTION when its normalised GLAS name equals neither the
+    normalised file stem nor the normalised "name" of the database entry optiland used (schott/SF15
+    for F15, sumita/K-SK16RH for SK16, schott/N-SF11 for SF11).  Each substitution is listed in
+    "glass_substitutions" and named in the note, with Delta nd = nd(used) - nd(requested) at
+    0.5875618 um when the requested glass is known: from the GLAS line's nd if that is not the 1.5/40
+    (or 0) placeholder, else from a database entry bearing exactly the requested (normalised) name
+    (the used entry's catalog first, then the file's GCAT order), else unknown.  |Delta nd| < 1e-4 is
+    called near-identical.  The file is made unreliable (values nulled, optiland's raw numbers under
+    "optiland_raw") when some substitution is a fuzzy match, i.e. its requested name is the exact
+    (normalised) stem or name of no entry in optiland's whole database, or when a known |Delta nd|
+    is >= 1e-4.  A substitution of an existing name by a near-identical entry (optiland's
+    equivalence groups, e.g. schott N-SF11 for SF11) is only noted.
   * Model glasses (___BLANK, or nd/Vd fallbacks) away from the d line: optiland's Buchdahl model is
     one of several; the note says so.
   * Cross-check: for centred systems (no COORDBRK) an independent y-nu trace of the file's CURV/DISZ
@@ -61,11 +83,18 @@ warnings.simplefilter("ignore")
 
 import numpy as np  # noqa: E402
 from optiland.fileio import load_zemax_file  # noqa: E402
+from optiland.fileio.zemax.reader.parser import ZemaxDataParser  # noqa: E402
+from optiland.materials import BaseMaterial  # noqa: E402
+from optiland.materials._material_matching import _row_to_path  # noqa: E402
+from optiland.materials.material_file import MaterialFile  # noqa: E402
+from optiland.materials.registry import MaterialRegistry  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 WILD = ROOT / "tests" / "data" / "wild"
 OUT = WILD / "reference.json"
 UNIT_MM = {"MM": 1.0, "CM": 10.0, "IN": 25.4, "METER": 1000.0, "M": 1000.0}
+WL_D = 0.5875618
+NEAR_IDENTICAL_DND = 1e-4
 
 # What a number alone does not say about a file (kept short; the automatic notes cover the rest).
 NOTES = {
@@ -152,6 +181,7 @@ def scan(text: str) -> dict:
             if not cur["mirror"] and len(w) > 5:
                 flag, nd, vd = int(float(w[2])), float(w[4]), float(w[5])
                 cur["placeholder"] = flag == 0 and ((nd, vd) == (1.5, 40.0) or nd == 0.0)
+                cur["nd"] = nd
     s = info["surfaces"]
     info["object_distance"] = s[0]["t"] if s else None
     info["types"] = Counter(x["type"] for x in s)
@@ -177,9 +207,133 @@ def scalar(x) -> float:
     return float(np.ravel(np.asarray(x, dtype=float))[0])
 
 
+# GLAS lines as optiland's parser resolved them: file surface number -> (GLAS name, material object).
+# Keyed by surface so that a parse pass repeated under another encoding overwrites, not duplicates.
+GLAS_LOG: dict[int, tuple[str, object]] = {}
+_read_glass = ZemaxDataParser._read_glass
+
+
+def _logged_read_glass(self, data):
+    _read_glass(self, data)
+    if data[1].upper() != "MIRROR":
+        GLAS_LOG[self._current_surf] = (data[1], self._current_surf_data.get("material"))
+
+
+ZemaxDataParser._read_glass = _logged_read_glass
+
+
 def quiet_load(path: str):
+    GLAS_LOG.clear()
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         return load_zemax_file(path)
+
+
+def norm_glass(name: str) -> str:
+    """The substitution rule's normal form: upper case, no whitespace, no trailing _MOLD."""
+    n = "".join(str(name).split()).upper()
+    return n[: -len("_MOLD")] if n.endswith("_MOLD") else n
+
+
+_EXACT: dict[str, list[dict]] | None = None
+
+
+def exact_entries(name: str) -> list[dict]:
+    """Database rows whose file stem or name is exactly `name` (normalised)."""
+    global _EXACT
+    if _EXACT is None:
+        _EXACT = {}
+        df = MaterialRegistry.instance().built_in_df
+        for row in df.to_dict("records"):
+            for key in {norm_glass(row["filename_no_ext"]), norm_glass(row["name"])}:
+                _EXACT.setdefault(key, []).append(row)
+    return _EXACT.get(norm_glass(name), [])
+
+
+def row_catalog(row: dict) -> str:
+    parts = row["filename"].split("/")
+    return parts[-2] if len(parts) >= 3 else ""
+
+
+def nd_of(material) -> float:
+    return scalar(material.n(WL_D))
+
+
+def glass_substitutions(text: str, info: dict, optic) -> tuple[dict, list[dict]]:
+    """Which database file optiland used for each catalog GLAS line, and the substitutions."""
+    used = {id(s.material_post) for s in optic.surfaces}
+    gcat = []
+    for ln in text.splitlines():
+        w = ln.split()
+        if w and w[0] == "GCAT":
+            gcat = [c.lower() for c in w[1:]]
+    glasses, subs = {}, []
+    for surf, (req, mat) in sorted(GLAS_LOG.items()):
+        if norm_glass(req) == "___BLANK" or id(mat) not in used:
+            continue
+        md = getattr(mat, "material_data", None)
+        if not isinstance(mat, BaseMaterial) or not md:
+            glasses[str(surf)] = None  # optiland fell back to the GLAS line's nd/Vd
+            continue
+        glasses[str(surf)] = md["filename"]
+        if norm_glass(req) in (norm_glass(md["filename_no_ext"]), norm_glass(md["name"])):
+            continue
+        cat = row_catalog(md)
+        sub = {"surface": surf, "glass": req, "optiland_material": md["filename"],
+               "optiland_nd": nd_of(mat), "exact_name_in_database": False,
+               "delta_nd": None, "delta_nd_against": None}
+        line = info["surfaces"][surf] if surf < len(info["surfaces"]) else None
+        exact = exact_entries(req)
+        sub["exact_name_in_database"] = bool(exact)
+        if line is not None and line.get("nd") and not line["placeholder"]:
+            sub["delta_nd"] = sub["optiland_nd"] - line["nd"]
+            sub["delta_nd_against"] = "the GLAS line's nd"
+        elif exact:
+            rank = {c: i for i, c in enumerate(gcat)}
+            ref = min(exact, key=lambda r: (row_catalog(r) != cat,
+                                            rank.get(row_catalog(r).lower(), len(rank))))
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+                ref_nd = nd_of(MaterialFile(_row_to_path(ref)))
+            sub["delta_nd"] = sub["optiland_nd"] - ref_nd
+            sub["delta_nd_against"] = ref["filename"]
+        sub["label"] = f"{cat} {md['filename_no_ext']}" if cat else md["filename_no_ext"]
+        subs.append(sub)
+    return glasses, subs
+
+
+def describe_substitutions(subs: list[dict]) -> tuple[str, bool]:
+    """The note for a file's substitutions, and whether they make it unreliable."""
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for s in subs:
+        groups.setdefault((s["label"], s["glass"]), []).append(s)
+    parts, near, far, unknown, fuzzy = [], [], [], [], []
+    for (label, req), ss in groups.items():
+        surfs = ", ".join(str(s["surface"]) for s in ss)
+        parts.append(f"{label} for {req} (surface{'s' if len(ss) > 1 else ''} {surfs})")
+        s = ss[0]
+        pair = f"{label} for {req}"
+        if s["delta_nd"] is None:
+            unknown.append(pair)
+        elif abs(s["delta_nd"]) < NEAR_IDENTICAL_DND:
+            near.append(f"{pair} (dnd {s['delta_nd']:+.1e} against {s['delta_nd_against']})")
+        else:
+            far.append(f"{pair} (dnd {s['delta_nd']:+.4f} against {s['delta_nd_against']})")
+        if not s["exact_name_in_database"]:
+            fuzzy.append(req)
+    note = "optiland substituted " + ", ".join(parts) + " (names compared ignoring case, spaces and _MOLD)."
+    if near:
+        note += " Near-identical (|dnd| < 1e-4): " + "; ".join(near) + "."
+    if far:
+        note += " Not near-identical (|dnd| >= 1e-4): " + "; ".join(far) + "."
+    if unknown:
+        note += (" dnd unknown (the GLAS line holds the 1.5/40 placeholder and optiland's database "
+                 "has no glass of that exact name): " + ", ".join(unknown) + ".")
+    bad = bool(fuzzy or far)
+    if fuzzy:
+        note += (" " + ", ".join(fuzzy) + (" is" if len(fuzzy) == 1 else " are")
+                 + " in no catalog of optiland's database under that exact name: a fuzzy match.")
+    if bad:
+        note += " Not the design: values nulled, optiland's raw numbers under optiland_raw."
+    return note, bad
 
 
 def ynu_efl(info: dict, optic) -> float | None:
@@ -303,6 +457,21 @@ def reference(path: Path) -> dict:
         except Exception:  # noqa: BLE001
             bad.append(f"{i} (index error)")
 
+    glasses, subs = glass_substitutions(text, info, optic)
+    if glasses:
+        meta["optiland_glasses"] = glasses
+    subs_bad = False
+    if subs:
+        grouped: dict[tuple[str, str], dict] = {}
+        for s in subs:
+            g = grouped.setdefault((s["glass"], s["optiland_material"]),
+                                   {"glass": s["glass"], "surfaces": [],
+                                    **{k: v for k, v in s.items()
+                                       if k not in ("glass", "surface", "label")}})
+            g["surfaces"].append(s["surface"])
+        meta["glass_substitutions"] = list(grouped.values())
+        sub_note, subs_bad = describe_substitutions(subs)
+
     model = [i for i, s in enumerate(optic.surfaces) if type(s.material_post).__name__ == "AbbeMaterial"]
     if model and abs(wl - 0.5875618) > 2e-4:
         notes.append(f"model glasses (nd/Vd) on surface(s) {', '.join(map(str, model))} are evaluated at "
@@ -316,17 +485,20 @@ def reference(path: Path) -> dict:
     if scale != 1.0:
         notes.append(f"UNIT {info['unit']}: optiland ignores UNIT; lengths converted to mm (x{scale}).")
 
-    if bad:
+    if bad or subs_bad:
         entry["optiland_raw"] = {k: entry[k] for k in ("efl_mm", "f_number", "epd_mm")}
         for k in ("efl_mm", "f_number", "epd_mm"):
             entry[k] = None
+    if subs:
+        notes.append(sub_note)
+    if bad:
         notes.append("optiland found no catalog glass for surface(s) " + ", ".join(sorted(set(bad)))
                      + " and used the GLAS line's placeholder nd/Vd (1.5/40 or 0): not the design; "
                      "values nulled, optiland's raw numbers under optiland_raw.")
 
     if info["mirrors"] and vals.get("efl_mm") is not None and math.isfinite(vals["efl_mm"]):
         sign = -1.0 if info["mirrors"] % 2 else 1.0
-        entry["efl_mm_index_weighted"] = sign * vals["efl_mm"] * scale if not bad else None
+        entry["efl_mm_index_weighted"] = sign * vals["efl_mm"] * scale if not (bad or subs_bad) else None
         if info["mirrors"] % 2:
             notes.append(f"{info['mirrors']} reflection(s), odd: optiland's f2 (and F/#) carry the opposite "
                          "sign of the index-weighted convention (-n0*y1/(n'*u'), believed to be OpticStudio's; unverified); see efl_mm_index_weighted.")
@@ -377,6 +549,10 @@ def main() -> None:
             "primary_wavelength_um": "optic.primary_wavelength",
             "reliable": "true; false (values null); 'approximate' (tilted or decentred powered "
                         "surfaces); 'efl only' (the file defines no aperture size)",
+            "optiland_glasses": "file surface -> the optiland database file used for its GLAS glass "
+                                "(null: optiland used the GLAS line's nd/Vd)",
+            "glass_substitutions": "GLAS names optiland resolved to a differently named glass (see the "
+                                   "script's docstring for the rule and delta_nd)",
         },
         "lenses": {},
     }
@@ -386,7 +562,8 @@ def main() -> None:
             r = out["lenses"][f.name]
             print(f"{f.name:40s} efl={r['efl_mm']!s:>22} F/#={r['f_number']!s:>22} "
                   f"epd={r['epd_mm']!s:>22} wl={r['primary_wavelength_um']}")
-    OUT.write_text(json.dumps(out, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    # layout of the committed file: one-space indent, no trailing newline
+    OUT.write_text(json.dumps(out, indent=1, ensure_ascii=False), encoding="utf-8")
     print(f"wrote {OUT.relative_to(ROOT)} ({len(files)} lenses)", file=sys.stderr)
 
 

@@ -211,8 +211,8 @@ mod tests {
             cat.makers(),
             ["SCHOTT", "OHARA", "HIKARI", "CDGM", "HOYA", "SUMITA", "MISC"]
         );
-        // 1004 vendor rows, 19 legacy Schott glasses, 6 MISC materials.
-        assert_eq!(cat.glasses().len(), 1029);
+        // 1004 vendor rows, 24 legacy Schott glasses, 6 MISC materials.
+        assert_eq!(cat.glasses().len(), 1034);
         for name in [
             "N-BK7", "N-SK16", "N-SF5", "F2", "SF10", "N-LAK9", "N-SSK2", "N-SK2", "F5",
         ] {
@@ -232,6 +232,19 @@ mod tests {
         assert!((silica.dispersion.index_at(D_LINE_UM) - 1.45846).abs() < 1e-5);
         let caf2 = cat.find(Some("misc"), "caf2").unwrap();
         assert!((caf2.dispersion.index_at(D_LINE_UM) - 1.43385).abs() < 1e-5);
+        // The obsolete glasses from Schott's 2008 Zemax catalog, at their
+        // stated nd and Vd.
+        for (name, nd, vd) in [
+            ("SSK4A", 1.61765, 55.1419),
+            ("SK1", 1.61025, 56.7124),
+            ("F15", 1.605651, 37.8309),
+            ("LAFN21", 1.788309, 47.4704),
+            ("SF53", 1.728301, 28.6867),
+        ] {
+            let g = cat.find(Some("SCHOTT"), name).unwrap();
+            assert!((g.dispersion.index_at(D_LINE_UM) - nd).abs() < 1e-6, "{name}");
+            assert!((g.formula_abbe_number() - vd).abs() < 1e-3, "{name}");
+        }
     }
 
     #[test]

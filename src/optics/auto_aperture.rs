@@ -146,15 +146,23 @@ pub fn size_apertures(lens: &mut Lens, aperture: ApertureSpec, field: MaxField) 
     let stop = lens.stop_index().ok_or(LensError::NoStop)?;
     // Given apertures that cross are limited before the model is built.
     limit_crossings(lens, warnings);
-    // The stop's own size is the aperture: without one there is none.
+    // The stop's own size is the aperture: without one, the widest axial
+    // beam the other surfaces' sizes pass, said aloud; else there is none.
     if aperture == ApertureSpec::FloatByStop && lens.surfaces[stop].semi_aperture_mm <= 0.0 {
-        return Err(LensError::NotAnalysable {
-            what: "the aperture",
-            reason: format!(
-                "it floats with the stop's size (Zemax FLOA), but the stop, surface {}, has no size (DIAM); give the stop a semi-diameter, or the aperture as ENPD or FNUM",
-                stop + 1
-            ),
-        });
+        let Some((semi, limit)) = stop_from_other_apertures(lens, stop)? else {
+            return Err(LensError::NotAnalysable {
+                what: "the aperture",
+                reason: format!(
+                    "it floats with the stop's size (Zemax FLOA), but the stop, surface {}, has no size (DIAM), and not every other surface has one to size it by; give the stop a semi-diameter, or the aperture as ENPD or FNUM",
+                    stop + 1
+                ),
+            });
+        };
+        lens.surfaces[stop].semi_aperture_mm = semi;
+        warnings.push(format!(
+            "the aperture floats with the stop's size (FLOA) but the stop, surface {}, has no size (DIAM): it is opened to the widest axial beam the other surfaces' clear apertures pass, semi-aperture {semi:.4} mm (surface {limit} limits it); give the stop a DIAM to set the aperture",
+            stop + 1
+        ));
     }
     // A provisional stop size so the paraxial model can be built.
     if lens.surfaces[stop].semi_aperture_mm <= 0.0 {
@@ -258,6 +266,59 @@ pub fn size_apertures(lens: &mut Lens, aperture: ApertureSpec, field: MaxField) 
     }
     limit_crossings(lens, warnings);
     Ok(std::mem::take(warnings))
+}
+
+/// The stop semi-aperture, mm, of the widest on-axis beam from infinity
+/// that every other surface's clear aperture passes (real rays aimed at
+/// the stop's edge, bisected on its height), and the surface (1-based)
+/// that limits it; None when another surface has no size either (nothing
+/// to size the stop by) or no ray passes at all.
+fn stop_from_other_apertures(lens: &Lens, stop: usize) -> Result<Option<(f64, usize)>, LensError> {
+    let others = lens.surfaces.iter().enumerate().filter(|&(i, _)| i != stop);
+    if others.clone().any(|(_, s)| s.semi_aperture_mm <= 0.0) {
+        return Ok(None);
+    }
+    let widest = others.map(|(_, s)| s.semi_aperture_mm).fold(0.0, f64::max);
+    let mut open = lens.clone();
+    // Wide enough that the stop itself never clips the rays tried.
+    let ceiling = 4.0 * widest;
+    open.surfaces[stop].semi_aperture_mm = ceiling;
+    let wavelength_um = lens.design_wavelength_um;
+    let model = ParaxialModel::new(&open, wavelength_um)?;
+    let system = TraceSystem::new(&open, wavelength_um);
+    let aimer = Aimer::new(&system, &model);
+    let axis = ObjectPoint::AtInfinity { field_rad: 0.0 };
+    let clipped = TraceOptions {
+        clip: true,
+        fresnel: false,
+    };
+    // Where the ray through the stop at height h is blocked (None: it
+    // passes).
+    let blocked_at = |h: f64| -> Option<usize> {
+        let Some(entry) = aimer.aim(axis, DVec2::new(0.0, h), None) else {
+            return Some(stop + 1);
+        };
+        match system.trace(aimer.ray_through(axis, entry), clipped) {
+            super::trace::Outcome::Passed { .. } => None,
+            super::trace::Outcome::Blocked { surface, .. } => Some(surface),
+        }
+    };
+    let (mut lo, mut hi) = (1e-6 * ceiling, ceiling);
+    if blocked_at(lo).is_some() {
+        return Ok(None);
+    }
+    let mut limit = match blocked_at(hi) {
+        None => return Ok(Some((hi, stop + 1))),
+        Some(surface) => surface,
+    };
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        match blocked_at(mid) {
+            None => lo = mid,
+            Some(surface) => (hi, limit) = (mid, surface),
+        }
+    }
+    Ok(Some((lo, limit)))
 }
 
 /// Where neighbouring surfaces cross inside their clear apertures (the

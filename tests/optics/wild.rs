@@ -20,15 +20,24 @@ const REFUSED: &[(&str, &str)] = &[
         "object-space NA aperture needs a finite object",
     ),
     ("underwater_yu2024_seawater.zmx", "must be air"),
-    ("canon_ef35_f2_deeplens.zmx", "surface 6, has no size (DIAM)"),
 ];
 
-/// Files that open but name glasses lensbench has no data for (legacy
-/// Schott glasses), so their numbers cannot match a reader that has them:
-/// the warnings must name each.
-const MISSING_GLASS: &[(&str, &[&str])] = &[
-    ("double_gauss_us2532751_floa.zmx", &["SSK4", "SK1", "F15"]),
-    ("triplet_smith1998a.zmx", &["LAFN21", "SF53"]),
+/// Files whose aperture lensbench has to infer, and what the warning says.
+const INFERRED_APERTURE: &[(&str, &str)] = &[(
+    "canon_ef35_f2_deeplens.zmx",
+    "the stop, surface 6, has no size (DIAM): it is opened to the widest axial beam",
+)];
+
+/// Files that name obsolete Schott glasses (SSK4, SK1, F15; LAFN21,
+/// SF53), which lensbench reads from Schott's 2008 Zemax catalog and
+/// optiland does not have (it takes nearby names: SF15 for F15, N-SK10 for
+/// SK1, or the 1.5/40 placeholder). The focal length expected instead is
+/// that of an independent y-nu trace with the catalog's nd (the file's
+/// own image distance agrees with it to 0.05 mm, optiland's to 12 mm):
+/// (file, EFL mm, glasses that must resolve without a placeholder).
+const OBSOLETE_GLASS: &[(&str, f64, &[&str])] = &[
+    ("double_gauss_us2532751_floa.zmx", 27.439988, &["SSK4", "SK1", "F15"]),
+    ("triplet_smith1998a.zmx", 52.03, &["LAFN21", "SF53"]),
 ];
 
 fn wild() -> PathBuf {
@@ -68,24 +77,47 @@ fn real_zemax_files_open_and_agree_with_an_independent_reader() {
                 continue;
             }
         };
-        if let Some((_, glasses)) = MISSING_GLASS.iter().find(|(f, _)| *f == name) {
+        if let Some((_, efl, glasses)) = OBSOLETE_GLASS.iter().find(|(f, _, _)| *f == name) {
             for g in *glasses {
-                if !import
+                if import
                     .warnings
                     .iter()
-                    .any(|w| w.contains(&format!("glass {g} is in no catalog")))
+                    .any(|w| w.contains(&format!("glass {g} ")) && w.contains("placeholder some exporters write"))
                 {
-                    problems.push(format!("{name}: no warning names glass {g}: {:?}", import.warnings));
+                    problems.push(format!(
+                        "{name}: glass {g} fell back to the placeholder: {:?}",
+                        import.warnings
+                    ));
                 }
             }
+            let first = FirstOrder::compute(&import.lens, import.lens.design_wavelength_um).unwrap();
+            // The triplet's trace was quoted to 4 digits.
+            if relative(first.image_space_efl_mm, *efl) > 2e-4 {
+                problems.push(format!("{name}: EFL {} vs {efl}", first.image_space_efl_mm));
+            }
+            agreed += 1;
             continue;
+        }
+        if let Some((_, why)) = INFERRED_APERTURE.iter().find(|(f, _)| *f == name)
+            && !import.warnings.iter().any(|w| w.contains(why))
+        {
+            problems.push(format!("{name}: no warning says {why:?}: {:?}", import.warnings));
         }
         let lens = &import.lens;
         let first = FirstOrder::compute(lens, lens.design_wavelength_um).unwrap();
         let r = &reference["lenses"][name];
-        let (Some(efl), Some(f_number)) = (r["efl_mm"].as_f64(), r["f_number"].as_f64()) else {
+        let Some(efl) = r["efl_mm"].as_f64() else {
             // optiland had no value (it used a placeholder glass lensbench
             // resolves): the file must still open, which it did.
+            continue;
+        };
+        let Some(f_number) = r["f_number"].as_f64() else {
+            // The file defines no aperture size ("efl only"): the focal
+            // length does not depend on it.
+            if relative(first.image_space_efl_mm, efl) > 1e-4 {
+                problems.push(format!("{name}: EFL {} vs {efl}", first.image_space_efl_mm));
+            }
+            agreed += 1;
             continue;
         };
         let ours = (

@@ -24,11 +24,17 @@ const SUCCESSORS: [(&str, &str); 4] = [("SCHOTT", "N-"), ("OHARA", "S-"), ("CDGM
 /// glasses are its "J-" glasses today (E-LAFH3 is J-LAFH3).
 const RENAMED: [(&str, &str, &str); 1] = [("HIKARI", "E-", "J-")];
 
-/// One material under another maker's name: (name in files, maker, name
-/// in lensbench's catalogs). Corning's HPFS 7980 (CORNING.AGF's C79-80)
-/// and INFRARED.AGF's F_SILICA are fused silica, MISC's SILICA (Malitson
-/// 1965) to about 1e-5 in index.
-const EQUIVALENTS: [(&str, &str, &str); 2] = [("C79-80", "MISC", "SILICA"), ("F_SILICA", "MISC", "SILICA")];
+/// One material under another name: (name in files, maker, name in
+/// lensbench's catalogs). Corning's HPFS 7980 (CORNING.AGF's C79-80) and
+/// INFRARED.AGF's F_SILICA are fused silica, MISC's SILICA (Malitson
+/// 1965) to about 1e-5 in index; SSK4 is Schott's SSK4A before the
+/// suffix (code 618551 both; Sumita's old SSK4 fit and Robb and Mercado's
+/// 1983 fit of the 1980 catalogue's SSK4 agree with SSK4A to 3e-5).
+const EQUIVALENTS: [(&str, &str, &str); 3] = [
+    ("C79-80", "MISC", "SILICA"),
+    ("F_SILICA", "MISC", "SILICA"),
+    ("SSK4", "SCHOTT", "SSK4A"),
+];
 
 /// The nd and Vd some exporters write for a glass they do not know.
 const PLACEHOLDER: (f64, f64) = (1.5, 40.0);

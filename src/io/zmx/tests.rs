@@ -602,3 +602,29 @@ fn a_primary_wavelength_is_one_the_file_lists() {
         z.warnings
     );
 }
+
+#[test]
+fn a_floating_stop_without_a_size_opens_to_the_beam_the_other_apertures_pass() {
+    // FLOA with no DIAM on the stop: the axial beam is as wide as the lens
+    // lets it be (a parallel beam meets the front element at the stop's
+    // height, so its 4 mm DIAM sets it), and a warning says so.
+    let text = "VERS 240000\nUNIT MM X W X CM MR CPMM\nFLOA\nWAVM 1 0.5875618 1\nPWAV 1\nGCAT SCHOTT\n\
+        SURF 0\n  DISZ INFINITY\nSURF 1\n  STOP\n  DISZ 5\nSURF 2\n  CURV 0.02\n  DISZ 5\n  GLAS N-BK7 0 0 1.5168 64.17\n  DIAM 4\n\
+        SURF 3\n  CURV -0.02\n  DISZ 90\n  DIAM 6\nSURF 4\n";
+    let z = parse_zmx(text, Path::new("l.zmx")).unwrap();
+    let stop = z.lens.surfaces[0].semi_aperture_mm;
+    assert!((stop - 4.0).abs() < 1e-6, "stop {stop}");
+    assert!(
+        z.warnings.iter().any(
+            |w| w.contains("has no size (DIAM): it is opened to the widest axial beam")
+                && w.contains("surface 2 limits it")
+        ),
+        "{:?}",
+        z.warnings
+    );
+    // With another surface unsized too there is nothing to size it by.
+    check_err(
+        &text.replace("  DIAM 6\n", ""),
+        "not every other surface has one to size it by",
+    );
+}
