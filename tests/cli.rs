@@ -1187,3 +1187,114 @@ fn an_output_that_is_an_input_or_read_only_is_refused_and_nothing_is_lost() {
     assert!(out.status.success(), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[cfg(unix)]
+#[test]
+fn inputs_that_are_not_regular_files_or_too_big_are_refused_unread() {
+    let dir = temp_dir("inputs");
+    let path = |p: &std::path::Path| p.to_str().unwrap().to_owned();
+    // A FIFO would block the reader forever; /dev/zero would never end.
+    let fifo = dir.join("lens.zmx");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let zero = dir.join("zero.ron");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    // 20 MiB of lens file (sparse): over the 16 MiB a lens may be.
+    let huge = dir.join("huge.zmx");
+    std::fs::File::create(&huge).unwrap().set_len(20 << 20).unwrap();
+    let scene_fifo = dir.join("scene.ron");
+    assert!(Command::new("mkfifo").arg(&scene_fifo).status().unwrap().success());
+    let part_fifo = dir.join("part.exr");
+    assert!(Command::new("mkfifo").arg(&part_fifo).status().unwrap().success());
+    let out = dir.join("out.exr");
+    for (args, want) in [
+        (
+            vec!["analyze".to_owned(), path(&fifo)],
+            "only a regular file is read as a lens file",
+        ),
+        (
+            vec!["analyze".to_owned(), path(&zero)],
+            "only a regular file is read as a lens file",
+        ),
+        (
+            vec!["analyze".to_owned(), path(&huge)],
+            "a lens file may be at most 16 MiB",
+        ),
+        (
+            vec![
+                "render".into(),
+                "--scene".into(),
+                path(&scene_fifo),
+                "--out".into(),
+                path(&out),
+                "--spp".into(),
+                "1".into(),
+            ],
+            "only a regular file is read as a scene file",
+        ),
+        (
+            vec!["merge".into(), path(&part_fifo), "--out".into(), path(&out)],
+            "only a regular file is read as a render part",
+        ),
+    ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let run = lensbench(&args);
+        assert!(!run.status.success(), "{args:?}");
+        assert!(stderr(&run).contains(want), "{args:?}: {}", stderr(&run));
+    }
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_render_is_refused_within_a_lowered_address_space_limit() {
+    // Under `ulimit -v` (as a container's limit would be) a frame the
+    // system's free memory could hold, but the process may not, is
+    // refused before anything is allocated, naming the memory.
+    let dir = temp_dir("ulimit");
+    let out = dir.join("big.exr");
+    let script = format!(
+        "ulimit -v 1500000 && exec {} render --width 8192 --height 8192 --spp 1 --device cpu --out {}",
+        env!("CARGO_BIN_EXE_lensbench"),
+        out.display()
+    );
+    let run = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    let e = stderr(&run);
+    assert!(!run.status.success(), "{e}");
+    assert!(e.contains("MiB") && e.contains("available"), "{e}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_number_that_is_not_one_is_refused_by_every_command_alike() {
+    // NaN and -inf meant infinity in some commands; now each says what a
+    // distance is. `inf` still means infinity.
+    let dir = temp_dir("numbers");
+    let out = dir.join("x.exr");
+    let out = out.to_str().unwrap();
+    for focus in ["nan", "-inf", "-2", "0"] {
+        for cmd in [
+            vec!["analyze", "--focus-m", focus],
+            vec!["quality", "--focus-m", focus],
+            vec!["lens-model", "--focus-m", focus],
+            vec!["render", "--focus-m", focus, "--spp", "1", "--out", out],
+        ] {
+            let run = lensbench(&cmd);
+            assert!(!run.status.success(), "{cmd:?}");
+            assert!(stderr(&run).contains("is not a distance"), "{cmd:?}: {}", stderr(&run));
+        }
+    }
+    let run = lensbench(&["render", "--exposure-ev", "nan", "--spp", "1", "--out", out]);
+    assert!(stderr(&run).contains("is not an exposure"), "{}", stderr(&run));
+    let run = lensbench(&["analyze", "--f-stop", "nan"]);
+    assert!(
+        stderr(&run).contains("is not a finite number above 0"),
+        "{}",
+        stderr(&run)
+    );
+    let run = lensbench(&["analyze", "--focus-m", "inf", "--json"]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    assert!(!std::path::Path::new(out).exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

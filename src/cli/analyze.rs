@@ -18,17 +18,17 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub json: bool,
     /// Wavelength in micrometres (default: the lens's design wavelength).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub wavelength_um: Option<f64>,
     /// Field angles for chief rays, degrees, comma separated.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub fields_deg: Option<Vec<f64>>,
     /// Focus distance, object plane to film, in metres (default: the lens
     /// file's, else infinity).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::focus_distance_m, allow_hyphen_values = true)]
     pub focus_m: Option<f64>,
     /// Working f-number (default: the lens file's, else wide open).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub f_stop: Option<f64>,
     /// Circle of confusion for the depth of field, mm (default: the film
     /// diagonal / 1500).

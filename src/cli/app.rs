@@ -13,11 +13,11 @@ pub struct AppArgs {
     /// A lens file or shipped lens id (default: the default lens).
     pub lens: Option<String>,
     /// Working f-number (default: the lens file's, else wide open).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub f_stop: Option<f64>,
     /// Focus distance, object plane to film, m (default: the lens file's,
     /// else 2 m or just beyond the nearest focus, as `render`).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::focus_distance_m, allow_hyphen_values = true)]
     pub focus_m: Option<f64>,
     /// Start on a photo (PNG, JPEG or EXR) on a backdrop instead of the
     /// default scene.
@@ -25,7 +25,7 @@ pub struct AppArgs {
     pub backdrop: Option<std::path::PathBuf>,
     /// The backdrop's distance, object plane to film like --focus-m, m
     /// (default: on the focused object plane, as `render`).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub backdrop_distance_m: Option<f64>,
     /// Start on the flat field (relative illumination) instead.
     #[arg(long, conflicts_with = "backdrop")]

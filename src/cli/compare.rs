@@ -16,7 +16,7 @@ use lensbench::optics::{FilmSize, Lens};
 use lensbench::render::limits;
 use lensbench::render::sampling::strata_side;
 
-use super::render::{Job, RenderArgs, available_memory_bytes, progress_bar, render_on};
+use super::render::{Job, RenderArgs, progress_bar, render_on};
 use super::resolve_lens;
 
 /// Renders A (`lens`, from `source`) and the `--compare` lens side by side.
@@ -42,7 +42,12 @@ pub fn render(args: &RenderArgs, source: &str, lens: &Lens) -> anyhow::Result<()
     let camera_b = shot_b.camera().map_err(|e| anyhow::anyhow!("{source_b}: {e}"))?;
     let scene = scene_of(&shot_a, &camera_a, &mut TextureCache::default())?;
     let render = shot_a.render_settings(&camera_a, strata_side(args.spp));
-    limits::check(2 * render.width, render.height, args.spp, available_memory_bytes())?;
+    limits::check(
+        2 * render.width,
+        render.height,
+        args.spp,
+        lensbench::io::memory::available_bytes(),
+    )?;
     let mut halves = Vec::new();
     for (camera, name) in [(&camera_a, source), (&camera_b, source_b.as_str())] {
         let bar = progress_bar(args.spp);

@@ -21,10 +21,10 @@ pub struct LensModelArgs {
     pub model: Option<LensModel>,
     /// Focus distance, object plane to film, metres (default: the lens
     /// file's, else 2 m or just beyond the nearest focus, as `render`).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::focus_distance_m, allow_hyphen_values = true)]
     pub focus_m: Option<f64>,
     /// Working f-number (default: the lens file's, else wide open).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub f_stop: Option<f64>,
     /// Print JSON: one object for --model, else {lens, models: [...]}.
     #[arg(long)]

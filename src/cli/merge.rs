@@ -20,7 +20,7 @@ pub struct MergeArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Exposure in stops (default: automatic, as `render`).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_parser = super::numbers::exposure_ev, allow_hyphen_values = true)]
     pub exposure_ev: Option<f64>,
 }
 

@@ -8,6 +8,7 @@ mod app;
 mod compare;
 mod lens_model;
 mod merge;
+mod numbers;
 mod optimize;
 mod pupil;
 mod quality;

@@ -34,7 +34,7 @@ pub struct PupilArgs {
     #[arg(long)]
     pub verify: bool,
     /// Working f-number (default: the lens file's, else wide open).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub f_stop: Option<f64>,
     /// Check N film azimuths per radius (0, 360/N, ... degrees), each a
     /// row with its `azimuth_deg`: a blade polygon fixed in the lens is

@@ -17,7 +17,7 @@ pub struct QualityArgs {
     #[arg(long)]
     pub json: bool,
     /// Wavelength in micrometres (default: the lens's design wavelength).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub wavelength_um: Option<f64>,
     /// Field angles, degrees, comma separated (default: 0, 0.5, 0.7 and 1
     /// of the half field).
@@ -28,10 +28,10 @@ pub struct QualityArgs {
     pub frequencies_lpmm: Option<Vec<f64>>,
     /// Object plane to film, m (default: object at infinity, image plane at
     /// the paraxial focus).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::focus_distance_m, allow_hyphen_values = true)]
     pub focus_m: Option<f64>,
     /// Working f-number (default: the lens file's, else wide open).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub f_stop: Option<f64>,
     /// Pupil grid points across the diameter (16 to 1024; 256 is the
     /// library's fine sampling).

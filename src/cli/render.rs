@@ -38,7 +38,7 @@ pub struct RenderArgs {
     pub backdrop: Option<PathBuf>,
     /// Backdrop distance, object plane to film like --focus-m, metres
     /// (default: the focused object plane, so it is sharp).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub backdrop_distance_m: Option<f64>,
     /// Image width, pixels (default: 960).
     #[arg(long)]
@@ -56,10 +56,10 @@ pub struct RenderArgs {
     pub samples: Option<(u32, u32)>,
     /// Focus distance, object plane to film, metres; `inf` for infinity
     /// (default: the lens file's, else 2 m, or just beyond the nearest focus of a lens that cannot focus so close).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::focus_distance_m, allow_hyphen_values = true)]
     pub focus_m: Option<f64>,
     /// Working f-number (default: the lens file's, else wide open).
-    #[arg(long)]
+    #[arg(long, value_parser = super::numbers::positive, allow_hyphen_values = true)]
     pub f_stop: Option<f64>,
     /// Seed of every sample (default: 1).
     #[arg(long)]
@@ -89,7 +89,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub pupil_importance: bool,
     /// Manual exposure compensation in stops (default: auto exposure).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_parser = super::numbers::exposure_ev, allow_hyphen_values = true)]
     pub exposure_ev: Option<f64>,
     /// Where to render: `auto` (a hardware GPU if there is one, else the
     /// CPU), `gpu` (any GPU adapter, software ones too) or `cpu`. A GPU
@@ -168,7 +168,12 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let scene = scene_of(&shot, &camera, &mut TextureCache::default())?;
     let strata = if args.samples.is_some() { 4 } else { strata_side(spp) };
     let mut render = shot.render_settings(&camera, strata);
-    limits::check(render.width, render.height, spp, available_memory_bytes())?;
+    limits::check(
+        render.width,
+        render.height,
+        spp,
+        lensbench::io::memory::available_bytes(),
+    )?;
     render.first_sample = first_sample;
     let bar = progress_bar(spp);
     let job = Job {
@@ -314,14 +319,6 @@ pub(super) struct Rendered {
     pub(super) timings: FrameTimings,
     /// The GPU it ran on, for the stats.
     gpu: Option<Arc<GpuContext>>,
-}
-
-/// Memory the system can give now (Linux: MemAvailable), bytes.
-pub(super) fn available_memory_bytes() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
 }
 
 /// What to render: the shot and how many samples, and where progress goes.

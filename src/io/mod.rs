@@ -10,6 +10,7 @@ pub mod error;
 pub mod glass_csv;
 pub mod image_io;
 pub mod library;
+pub mod memory;
 pub mod merit;
 pub mod outputs;
 pub mod part;
@@ -25,6 +26,10 @@ pub use catalog::GlassCatalog;
 pub use error::FileError;
 
 use crate::optics::Lens;
+
+/// The largest lens file read, bytes: a 256-surface prescription with
+/// every Zemax line is well under 1 MiB.
+pub const MAX_LENS_BYTES: u64 = 16 << 20;
 
 /// Reads a lens file, choosing the format by extension (`.ron`, `.dat`,
 /// `.zmx`); import warnings are dropped (see [`load_lens_with_warnings`]).
@@ -43,10 +48,7 @@ pub fn load_lens_with_warnings(path: &Path) -> Result<(Lens, Vec<String>), FileE
 /// (the built-in catalogs plus the user's AGF files, see
 /// [`GlassCatalog::with_agf_files`]).
 pub fn load_lens_in(path: &Path, catalog: &GlassCatalog) -> Result<(Lens, Vec<String>), FileError> {
-    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let bytes = bounded::read_bounded(path, "a lens file", MAX_LENS_BYTES)?;
     if is_zmx(path) {
         let import = zmx::parse_zmx_bytes_in(&bytes, path, catalog)?;
         return Ok((import.lens, import.warnings));

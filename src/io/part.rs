@@ -179,16 +179,45 @@ pub fn write_part(path: &Path, image: &LinearImage, info: &PartInfo) -> Result<(
     write_atomically(path, bytes.get_ref())
 }
 
+/// Memory a part's pixel takes while read and merged: the decoded f64
+/// RGB, and as much again for the merged frame it is added into.
+const PART_BYTES_PER_PIXEL: u64 = 48;
+
 /// Reads a part: its mean image and description. The size in the header
 /// is checked before any pixel is read.
 pub fn read_part(path: &Path) -> Result<(LinearImage, PartInfo), FileError> {
     use exr::prelude::*;
     let bad = |m: String| FileError::invalid(path, m);
+    super::bounded::regular_file(path, "a render part")?;
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| bad(format!("not a readable EXR: {e}")))?;
-    let header = meta.headers.first().ok_or_else(|| bad("the EXR has no layer".into()))?;
+    if meta.headers.len() != 1 {
+        // Size from one layer and pixels from another scramble the frame.
+        return Err(bad(format!(
+            "the EXR has {} layers; a part has one (its RGB)",
+            meta.headers.len()
+        )));
+    }
+    let header = &meta.headers[0];
     let size = header.layer_size;
     limits::check_side("width", size.width()).map_err(|e| bad(e.to_string()))?;
     limits::check_side("height", size.height()).map_err(|e| bad(e.to_string()))?;
+    // The decoded pixels (f64 RGB) against the memory budget, before any
+    // is allocated: a small file may declare 16384 x 16384.
+    let needed = (size.width() * size.height()) as u64 * PART_BYTES_PER_PIXEL;
+    if let Some(free) = super::memory::available_bytes()
+        && needed > free
+    {
+        return Err(FileError::refused(
+            path,
+            format!(
+                "its {} x {} pixels need {} MiB to read; {} MiB is available",
+                size.width(),
+                size.height(),
+                needed >> 20,
+                free >> 20
+            ),
+        ));
+    }
     // Written as an image attribute; a single-layer file may give it back
     // among the layer's own.
     let key = Text::from(PART_ATTRIBUTE);

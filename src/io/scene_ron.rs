@@ -106,12 +106,13 @@ fn v3(v: V3) -> DVec3 {
     DVec3::new(v.0, v.1, v.2)
 }
 
+/// The largest scene file read, bytes (100 000 objects of a line each
+/// fit in it).
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+
 /// Reads a scene file.
 pub fn load_scene(path: &Path) -> Result<Scene, FileError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FileError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let text = super::bounded::read_bounded_text(path, "a scene file", MAX_SCENE_BYTES)?;
     parse_scene(&text, path)
 }
 
