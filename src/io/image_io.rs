@@ -71,6 +71,29 @@ pub fn encode_frame(image: &LinearImage, exposure: f64, format: FrameFormat) -> 
 /// Writes `image` to `path` (PNG or EXR by extension), atomically.
 pub fn write_frame(path: &Path, image: &LinearImage, exposure: f64) -> Result<(), FileError> {
     let format = FrameFormat::from_path(path)?;
+    // Never a frame of NaN or infinite pixels, whatever made them.
+    if !exposure.is_finite() {
+        return Err(FileError::encode(
+            path,
+            format!("the exposure scale is {exposure}: not written"),
+        ));
+    }
+    // Finite in f64 and in the f32 an EXR stores.
+    let unwritable = |p: &glam::DVec3| {
+        let q = *p * exposure;
+        !(q.is_finite() && q.abs().max_element() <= f64::from(f32::MAX))
+    };
+    let bad = image.pixels.iter().filter(|p| unwritable(p)).count();
+    if let Some(first) = image.pixels.iter().position(unwritable) {
+        return Err(FileError::encode(
+            path,
+            format!(
+                "{bad} pixels are not finite (the first at x {}, y {}): the frame is not written",
+                first % image.width.max(1),
+                first / image.width.max(1)
+            ),
+        ));
+    }
     let bytes = encode_frame(image, exposure, format).map_err(|m| FileError::encode(path, m))?;
     write_atomically(path, &bytes)
 }
@@ -276,5 +299,28 @@ mod tests {
         nan.write_to(&mut bytes, image::ImageFormat::OpenExr).unwrap();
         let err = decode_texture(bytes.get_ref(), Path::new("nan.exr")).unwrap_err();
         assert!(err.to_string().contains("2 pixels are not finite"), "{err}");
+    }
+
+    #[test]
+    fn a_frame_with_non_finite_pixels_is_not_written() {
+        let dir = std::env::temp_dir().join(format!("lensbench-nonfinite-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut image = LinearImage {
+            width: 4,
+            height: 2,
+            pixels: vec![glam::DVec3::splat(0.5); 8],
+        };
+        let path = dir.join("frame.exr");
+        write_frame(&path, &image, 1.0).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        image.pixels[5] = glam::DVec3::new(f64::NAN, 0.0, 0.0);
+        let err = write_frame(&path, &image, 1.0).unwrap_err().to_string();
+        assert!(err.contains("1 pixels are not finite (the first at x 1, y 1)"), "{err}");
+        image.pixels[5] = glam::DVec3::splat(1e300);
+        assert!(write_frame(&path, &image, 1.0).is_err(), "beyond f32");
+        image.pixels[5] = glam::DVec3::splat(0.5);
+        assert!(write_frame(&path, &image, f64::NAN).is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), before, "the last good frame is kept");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

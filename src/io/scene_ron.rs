@@ -106,6 +106,14 @@ fn v3(v: V3) -> DVec3 {
     DVec3::new(v.0, v.1, v.2)
 }
 
+/// The largest colour component (an emitter's colour is multiplied by its
+/// strength): with [`MAX_STRENGTH`] a pixel stays far inside f32 (an
+/// EXR's) and f64 sums, where 1e300 overflowed to infinity and NaN.
+pub const MAX_COLOUR: f64 = 1e4;
+/// The largest light strength (the sun against a 1-strength sky is about
+/// 1e5).
+pub const MAX_STRENGTH: f64 = 1e12;
+
 /// The largest scene file read, bytes (100 000 objects of a line each
 /// fit in it).
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;
@@ -194,19 +202,25 @@ impl SceneReader<'_> {
         Ok(p)
     }
 
-    /// A colour or tint: finite and not negative.
+    /// A colour or tint: finite, not negative, at most [`MAX_COLOUR`].
     fn colour(&self, v: V3, what: &str) -> Result<DVec3, FileError> {
         let c = v3(v);
-        if !c.is_finite() || c.min_element() < 0.0 {
-            return Err(self.bad(what, "colour components must be finite and not negative"));
+        if !c.is_finite() || c.min_element() < 0.0 || c.max_element() > MAX_COLOUR {
+            return Err(self.bad(
+                what,
+                &format!("colour components must be finite, from 0 to {MAX_COLOUR:e}"),
+            ));
         }
         Ok(c)
     }
 
-    /// A light strength: finite and not negative.
+    /// A light strength: finite, 0 or more, at most [`MAX_STRENGTH`].
     fn strength(&self, s: f64, what: &str) -> Result<f64, FileError> {
-        if !(s.is_finite() && s >= 0.0) {
-            return Err(self.bad(what, "the strength must be a finite number, 0 or more"));
+        if !(s.is_finite() && (0.0..=MAX_STRENGTH).contains(&s)) {
+            return Err(self.bad(
+                what,
+                &format!("the strength must be a finite number from 0 to {MAX_STRENGTH:e}"),
+            ));
         }
         Ok(s)
     }
@@ -490,6 +504,9 @@ mod tests {
         check("Mirror((0.9, 0.9, 0.9))", "Mirror((inf, 0.9, 0.9))", "object 3: colour");
         check("strength: 50.0", "strength: -5.0", "object 4: the strength");
         check("strength: 50.0", "strength: NaN", "object 4: the strength");
+        // Finite but past any light: it overflowed the frame to inf/NaN.
+        check("strength: 50.0", "strength: 1e300", "object 4: the strength");
+        check("(0.8, 0.2, 0.1)", "(0.8, 1e300, 0.1)", "object 1: colour");
         check("radius: 0.5", "radius: NaN", "object 1: a sphere's radius");
         check(
             "horizon: (0.9, 0.9, 0.95)",

@@ -51,6 +51,20 @@ pub enum LensError {
         /// The value given.
         semi_aperture_mm: f64,
     },
+    /// A length or index no real lens has (a typo, or a hostile file).
+    #[error("surface {surface}: {field} {value:e} is beyond what a lens can have (at most {limit:e}{unit})")]
+    Implausible {
+        /// Surface number.
+        surface: usize,
+        /// What ("thickness", "clear semi-aperture", "index of the medium after it").
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The largest allowed magnitude.
+        limit: f64,
+        /// Its unit, with a leading space (" mm"), or "".
+        unit: &'static str,
+    },
     /// A medium has an index below 1 (or none) somewhere in the visible.
     #[error(
         "surface {surface}: the medium after it ({medium}) has index {index:.6} at {wavelength_um:.4} um (it must be finite and at least 1 at each design wavelength, and across 0.36-0.83 um for a lens designed in the visible)"

@@ -39,6 +39,16 @@ pub fn validate(lens: &Lens) -> Result<(), LensError> {
     check_crossings(lens)
 }
 
+/// Largest thickness or air space, mm (1 km): a telescope's mirrors are
+/// metres apart; 1e300 is a typo or a hostile file, not a lens.
+pub const MAX_THICKNESS_MM: f64 = 1e6;
+/// Largest clear semi-aperture, mm (100 m: the largest telescopes are
+/// 40 m across).
+pub const MAX_SEMI_APERTURE_MM: f64 = 1e5;
+/// Largest refractive index of any optical material (germanium is about
+/// 4.0 in the infrared).
+pub const MAX_INDEX: f64 = 5.0;
+
 /// Largest decentre, mm: beyond it a group has left any real lens.
 const MAX_DECENTRE_MM: f64 = 1000.0;
 
@@ -246,6 +256,28 @@ fn check_surface(number: usize, s: &Surface) -> Result<(), LensError> {
     finite("conic constant", s.conic)?;
     finite("thickness", s.thickness_mm)?;
     finite("clear semi-aperture", s.semi_aperture_mm)?;
+    for (field, value, limit) in [
+        ("thickness", s.thickness_mm, MAX_THICKNESS_MM),
+        ("clear semi-aperture", s.semi_aperture_mm, MAX_SEMI_APERTURE_MM),
+    ] {
+        if value.abs() > limit {
+            return Err(LensError::Implausible {
+                surface: number,
+                field,
+                value,
+                limit,
+                unit: " mm",
+            });
+        }
+    }
+    if let crate::optics::Medium::Model { nd, vd } = s.medium
+        && !(nd.is_finite() && vd.is_finite() && vd > 0.0)
+    {
+        return Err(LensError::NotFinite {
+            surface: number,
+            field: "model glass nd and Vd (finite, Vd above 0)",
+        });
+    }
     for a in s.asphere {
         finite("asphere coefficient", a)?;
     }
@@ -303,6 +335,15 @@ fn check_indices(lens: &Lens, wavelengths: impl Iterator<Item = f64> + Clone) ->
     for (i, s) in lens.surfaces.iter().enumerate() {
         for wavelength_um in wavelengths.clone() {
             let index = s.medium.index_at(wavelength_um);
+            if index.is_finite() && index > MAX_INDEX {
+                return Err(LensError::Implausible {
+                    surface: i + 1,
+                    field: "the index of the medium after it",
+                    value: index,
+                    limit: MAX_INDEX,
+                    unit: "",
+                });
+            }
             if !index.is_finite() || index < 1.0 {
                 return Err(LensError::IndexBelowOne {
                     surface: i + 1,
@@ -468,5 +509,29 @@ mod tests {
             "must be air",
         );
         check(|l| l.surfaces.clear(), "no surfaces");
+    }
+
+    #[test]
+    fn lengths_and_indices_no_lens_has_are_refused() {
+        check(
+            |l| l.surfaces[1].thickness_mm = 1e300,
+            "surface 2: thickness 1e300 is beyond",
+        );
+        check(
+            |l| l.surfaces[0].medium = Medium::Constant { index: 1e12 },
+            "surface 1: the index of the medium after it 1e12 is beyond",
+        );
+        check(
+            |l| l.surfaces[0].medium = Medium::Model { nd: 1.5, vd: f64::NAN },
+            "surface 1: model glass nd and Vd",
+        );
+        check(
+            |l| l.surfaces[0].medium = Medium::Model { nd: 1.5, vd: -3.0 },
+            "surface 1: model glass nd and Vd",
+        );
+        // A 22 m telescope's spacings are fine.
+        let mut far = singlet();
+        far.surfaces[1].thickness_mm = 22_000.0;
+        validate(&far).unwrap();
     }
 }
