@@ -1261,7 +1261,15 @@ fn a_render_is_refused_within_a_lowered_address_space_limit() {
     let run = Command::new("sh").arg("-c").arg(&script).output().unwrap();
     let e = stderr(&run);
     assert!(!run.status.success(), "{e}");
-    assert!(e.contains("MiB") && e.contains("available"), "{e}");
+    // The budget quoted is the address space's (under 1500000 KiB), not
+    // the system's free memory.
+    let available: u64 = e
+        .split(" MiB is available")
+        .next()
+        .and_then(|head| head.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no budget in {e:?}"));
+    assert!(available < 1465, "{available} MiB: {e}");
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).ok();
 }

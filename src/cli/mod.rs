@@ -137,14 +137,12 @@ fn check_paths(command: &Command, catalogs: &[std::path::PathBuf]) -> anyhow::Re
         }
         Command::Tolerance(a) => {
             if let Some(dir) = &a.keep_copies {
-                // Created when missing: then its parent must take it.
-                let folder = if dir.exists() {
-                    dir.as_path()
-                } else {
-                    dir.parent()
-                        .filter(|p| !p.as_os_str().is_empty())
-                        .unwrap_or(Path::new("."))
-                };
+                // Created (with its parents) when missing: then the nearest
+                // folder that exists must take it.
+                let folder = dir
+                    .ancestors()
+                    .find(|p| !p.as_os_str().is_empty() && p.exists())
+                    .unwrap_or(Path::new("."));
                 lensbench::io::outputs::check_output_folder(folder)
                     .with_context(|| format!("--keep-copies {}", dir.display()))?;
             }

@@ -124,18 +124,30 @@ fn writable(out: &Path) -> Result<(), FileError> {
 /// Creates and removes a temporary file in `folder`: the only check that
 /// holds for every user, file system and mount option.
 fn probe_folder(folder: &Path, named: &Path) -> Result<(), FileError> {
-    let probe = folder.join(format!(".lensbench-probe.{}.tmp", std::process::id()));
-    match OpenOptions::new().write(true).create_new(true).open(&probe) {
-        Ok(file) => {
-            drop(file);
-            std::fs::remove_file(&probe).ok();
-            Ok(())
+    // A probe left by a killed run (containers reuse process ids) takes
+    // its name, not the folder: try the next.
+    let mut last = None;
+    for attempt in 0..16 {
+        let probe = folder.join(format!(".lensbench-probe.{}-{attempt}.tmp", std::process::id()));
+        match OpenOptions::new().write(true).create_new(true).open(&probe) {
+            Ok(file) => {
+                drop(file);
+                std::fs::remove_file(&probe).ok();
+                return Ok(());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(unwritable(folder, named, &e)),
         }
-        Err(e) => Err(FileError::refused(
-            named,
-            format!("nothing can be written in {} ({e})", folder.display()),
-        )),
     }
+    Err(unwritable(
+        folder,
+        named,
+        &last.unwrap_or_else(|| std::io::Error::other("no free probe name")),
+    ))
+}
+
+fn unwritable(folder: &Path, named: &Path, e: &std::io::Error) -> FileError {
+    FileError::refused(named, format!("nothing can be written in {} ({e})", folder.display()))
 }
 
 #[cfg(test)]

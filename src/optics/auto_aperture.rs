@@ -149,15 +149,13 @@ pub fn size_apertures(lens: &mut Lens, aperture: ApertureSpec, field: MaxField) 
     // The stop's own size is the aperture: without one, the widest axial
     // beam the other surfaces' sizes pass, said aloud; else there is none.
     if aperture == ApertureSpec::FloatByStop && lens.surfaces[stop].semi_aperture_mm <= 0.0 {
-        let Some((semi, limit)) = stop_from_other_apertures(lens, stop)? else {
-            return Err(LensError::NotAnalysable {
-                what: "the aperture",
-                reason: format!(
-                    "it floats with the stop's size (Zemax FLOA), but the stop, surface {}, has no size (DIAM), and not every other surface has one to size it by; give the stop a semi-diameter, or the aperture as ENPD or FNUM",
-                    stop + 1
-                ),
-            });
-        };
+        let (semi, limit) = stop_from_other_apertures(lens, stop)?.map_err(|why| LensError::NotAnalysable {
+            what: "the aperture",
+            reason: format!(
+                "it floats with the stop's size (Zemax FLOA), but the stop, surface {}, has no size (DIAM), and {why}; give the stop a semi-diameter, or the aperture as ENPD or FNUM",
+                stop + 1
+            ),
+        })?;
         lens.surfaces[stop].semi_aperture_mm = semi;
         warnings.push(format!(
             "the aperture floats with the stop's size (FLOA) but the stop, surface {}, has no size (DIAM): it is opened to the widest axial beam the other surfaces' clear apertures pass, semi-aperture {semi:.4} mm (surface {limit} limits it); give the stop a DIAM to set the aperture",
@@ -271,12 +269,15 @@ pub fn size_apertures(lens: &mut Lens, aperture: ApertureSpec, field: MaxField) 
 /// The stop semi-aperture, mm, of the widest on-axis beam from infinity
 /// that every other surface's clear aperture passes (real rays aimed at
 /// the stop's edge, bisected on its height), and the surface (1-based)
-/// that limits it; None when another surface has no size either (nothing
-/// to size the stop by) or no ray passes at all.
-fn stop_from_other_apertures(lens: &Lens, stop: usize) -> Result<Option<(f64, usize)>, LensError> {
+/// that limits it; the reason (completing "the stop has no size, and ...")
+/// when another surface has no size either, or no axial ray passes.
+fn stop_from_other_apertures(lens: &Lens, stop: usize) -> Result<Result<(f64, usize), String>, LensError> {
     let others = lens.surfaces.iter().enumerate().filter(|&(i, _)| i != stop);
-    if others.clone().any(|(_, s)| s.semi_aperture_mm <= 0.0) {
-        return Ok(None);
+    if let Some((i, _)) = others.clone().find(|(_, s)| s.semi_aperture_mm <= 0.0) {
+        return Ok(Err(format!(
+            "surface {} has none either, so nothing sizes the stop",
+            i + 1
+        )));
     }
     let widest = others.map(|(_, s)| s.semi_aperture_mm).fold(0.0, f64::max);
     let mut open = lens.clone();
@@ -292,33 +293,36 @@ fn stop_from_other_apertures(lens: &Lens, stop: usize) -> Result<Option<(f64, us
         clip: true,
         fresnel: false,
     };
-    // Where the ray through the stop at height h is blocked (None: it
-    // passes).
-    let blocked_at = |h: f64| -> Option<usize> {
-        let Some(entry) = aimer.aim(axis, DVec2::new(0.0, h), None) else {
-            return Some(stop + 1);
-        };
-        match system.trace(aimer.ray_through(axis, entry), clipped) {
+    // What the ray through the stop at height h meets: Ok(None) it passes,
+    // Ok(Some(surface)) blocked there, Err(()) it cannot be aimed.
+    let blocked_at = |h: f64| -> Result<Option<usize>, ()> {
+        let entry = aimer.aim(axis, DVec2::new(0.0, h), None).ok_or(())?;
+        Ok(match system.trace(aimer.ray_through(axis, entry), clipped) {
             super::trace::Outcome::Passed { .. } => None,
             super::trace::Outcome::Blocked { surface, .. } => Some(surface),
-        }
+        })
     };
     let (mut lo, mut hi) = (1e-6 * ceiling, ceiling);
-    if blocked_at(lo).is_some() {
-        return Ok(None);
+    match blocked_at(lo) {
+        Ok(None) => {}
+        Ok(Some(surface)) => return Ok(Err(format!("even the axial ray is blocked at surface {surface}"))),
+        Err(()) => return Ok(Err("no axial ray can be aimed at its centre".to_owned())),
     }
     let mut limit = match blocked_at(hi) {
-        None => return Ok(Some((hi, stop + 1))),
-        Some(surface) => surface,
+        Ok(None) => return Ok(Ok((hi, stop + 1))),
+        Ok(Some(surface)) => surface,
+        // Past where rays can be aimed: the bisection finds the edge.
+        Err(()) => stop + 1,
     };
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         match blocked_at(mid) {
-            None => lo = mid,
-            Some(surface) => (hi, limit) = (mid, surface),
+            Ok(None) => lo = mid,
+            Ok(Some(surface)) => (hi, limit) = (mid, surface),
+            Err(()) => hi = mid,
         }
     }
-    Ok(Some((lo, limit)))
+    Ok(Ok((lo, limit)))
 }
 
 /// Where neighbouring surfaces cross inside their clear apertures (the

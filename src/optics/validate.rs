@@ -371,6 +371,18 @@ pub fn check_visible_media(lens: &Lens) -> Result<(), LensError> {
             medium,
             wavelength_um,
         },
+        // An infrared material's formula extrapolated into the visible can
+        // run past any real index there: it has none the renderer can use.
+        LensError::Implausible { surface, .. } => {
+            let medium = &lens.surfaces[surface - 1].medium;
+            LensError::OpaqueInVisible {
+                surface,
+                medium: medium.label(),
+                wavelength_um: visible_steps()
+                    .find(|&w| medium.index_at(w) > MAX_INDEX)
+                    .unwrap_or(VISIBLE_RANGE_UM.0),
+            }
+        }
         other => other,
     })
 }

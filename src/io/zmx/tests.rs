@@ -625,6 +625,6 @@ fn a_floating_stop_without_a_size_opens_to_the_beam_the_other_apertures_pass() {
     // With another surface unsized too there is nothing to size it by.
     check_err(
         &text.replace("  DIAM 6\n", ""),
-        "not every other surface has one to size it by",
+        "surface 3 has none either, so nothing sizes the stop",
     );
 }

@@ -203,7 +203,11 @@ pub fn mtf(w: &Wavefront, frequencies_lpmm: &[f64]) -> Option<Mtf> {
     let (mut last_change, mut converged) = (None, false);
     while nodes < MAX_MTF_NODES {
         let finer = (nodes + nodes / 2).min(MAX_MTF_NODES);
-        let next = curves_at(w, frequencies_lpmm, finer)?;
+        // A finer rule can put a node where W cannot be interpolated (by
+        // the rim): the last rule's curves stand, unconverged.
+        let Some(next) = curves_at(w, frequencies_lpmm, finer) else {
+            break;
+        };
         let change = largest_change(&curves, &next);
         (nodes, curves, last_change) = (finer, next, Some(change));
         if change <= MTF_STABLE_TO {
