@@ -1306,3 +1306,70 @@ fn a_number_that_is_not_one_is_refused_by_every_command_alike() {
     assert!(!std::path::Path::new(out).exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_folder_named_like_a_shipped_lens_is_not_read_as_a_file() {
+    let dir = temp_dir("folder-id");
+    std::fs::create_dir_all(dir.join("dgauss-50mm")).unwrap();
+    std::fs::create_dir_all(dir.join("my-lenses")).unwrap();
+    let run = |lens: &str| {
+        Command::new(env!("CARGO_BIN_EXE_lensbench"))
+            .args(["analyze", lens])
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let shipped = run("dgauss-50mm");
+    assert!(shipped.status.success(), "{}", stderr(&shipped));
+    assert!(
+        stderr(&shipped).contains("is a folder here; reading the shipped lens"),
+        "{}",
+        stderr(&shipped)
+    );
+    let folder = run("my-lenses");
+    assert!(!folder.status.success());
+    assert!(
+        stderr(&folder).contains("my-lenses is a folder, not a lens file"),
+        "{}",
+        stderr(&folder)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn converting_to_a_format_that_cannot_hold_everything_says_what_is_left_out() {
+    let dir = temp_dir("convert-losses");
+    // A lens with a stop-down setting, a focus, a 6-blade iris and notes.
+    let ron = dir.join("lens.ron");
+    assert!(
+        lensbench(&["convert", "dgauss-50mm", ron.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let text = std::fs::read_to_string(&ron).unwrap();
+    assert!(!text.contains("f_stop"), "the default lens has no stop-down setting");
+    let text = text.replacen("    surfaces: [", "    f_stop: Some(4.0),\n    surfaces: [", 1);
+    std::fs::write(&ron, &text).unwrap();
+    let zmx = dir.join("lens.zmx");
+    let run = lensbench(&["convert", ron.to_str().unwrap(), zmx.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let e = stderr(&run);
+    assert!(
+        e.contains("cannot hold") && e.contains("the working f-number f/4"),
+        "{e}"
+    );
+    // Notes travel as NOTE lines and come back.
+    let back = lensbench(&["convert", zmx.to_str().unwrap(), dir.join("back.ron").to_str().unwrap()]);
+    assert!(back.status.success(), "{}", stderr(&back));
+    let original = lensbench::io::load_lens(&ron).unwrap();
+    let again = lensbench::io::load_lens(&dir.join("back.ron")).unwrap();
+    assert_eq!(again.notes, original.notes);
+    // RON holds everything: no warning.
+    let run = lensbench(&[
+        "convert",
+        zmx.to_str().unwrap(),
+        dir.join("again.ron").to_str().unwrap(),
+    ]);
+    assert!(!stderr(&run).contains("cannot hold"), "{}", stderr(&run));
+    std::fs::remove_dir_all(&dir).ok();
+}

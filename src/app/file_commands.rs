@@ -76,8 +76,16 @@ impl LensbenchApp {
     /// export: the document keeps its own file and stays as dirty as it
     /// was).
     pub fn export_lens_to(&mut self, path: &Path) {
-        self.file_message = Some(match crate::io::save_lens(&self.doc.state().lens, path) {
-            Ok(()) => format!("exported {}", path.display()),
+        let lens = &self.doc.state().lens;
+        self.file_message = Some(match crate::io::save_lens(lens, path) {
+            Ok(()) => {
+                let lost = crate::io::export_losses(lens, path);
+                if lost.is_empty() {
+                    format!("exported {}", path.display())
+                } else {
+                    format!("exported {} (it cannot hold {})", path.display(), lost.join(", "))
+                }
+            }
             Err(e) => format!("export failed: {e}"),
         });
     }

@@ -175,6 +175,14 @@ fn convert(args: &ConvertArgs) -> anyhow::Result<()> {
     let (label, lens) = resolve_lens(Some(&args.lens))?;
     lensbench::io::save_lens(&lens, &args.out)
         .with_context(|| format!("converting {label} to {}", args.out.display()))?;
+    let lost = lensbench::io::export_losses(&lens, &args.out);
+    if !lost.is_empty() {
+        eprintln!(
+            "lensbench: warning: {} cannot hold {}: they are not written",
+            args.out.display(),
+            lost.join(", ")
+        );
+    }
     println!("wrote {} ({})", args.out.display(), lens.name);
     Ok(())
 }
@@ -184,6 +192,15 @@ fn convert(args: &ConvertArgs) -> anyhow::Result<()> {
 pub fn resolve_lens(arg: Option<&str>) -> anyhow::Result<(String, Lens)> {
     let name = arg.unwrap_or(DEFAULT_LENS_ID);
     let path = Path::new(name);
+    // A folder is never a lens file: a shipped id it shadows is meant.
+    if path.is_dir() {
+        let shipped = find_shipped(name)
+            .with_context(|| format!("{name} is a folder, not a lens file (and not a shipped lens id)"))?;
+        eprintln!(
+            "lensbench: note: {name} is a folder here; reading the shipped lens {name} (give a file inside it by its path)"
+        );
+        return Ok((shipped.file_name(), shipped.load()?));
+    }
     if arg.is_some() && (path.exists() || path.extension().is_some()) {
         let (lens, warnings) = load_lens_in(path, catalog())?;
         for w in warnings {

@@ -54,7 +54,71 @@ pub fn regular_file(path: &Path, what: &str) -> Result<std::fs::Metadata, FileEr
     Ok(meta)
 }
 
-/// [`read_bounded`] as UTF-8 text.
+/// [`read_bounded`] as UTF-8 text, [`normalize_text`]ed.
 pub fn read_bounded_text(path: &Path, what: &str, max_bytes: u64) -> Result<String, FileError> {
-    String::from_utf8(read_bounded(path, what, max_bytes)?).map_err(|_| FileError::invalid(path, "not UTF-8 text"))
+    String::from_utf8(read_bounded(path, what, max_bytes)?)
+        .map(normalize_text)
+        .map_err(|_| FileError::invalid(path, "not UTF-8 text"))
+}
+
+/// Text as every reader expects it, so errors name the right line and
+/// cause: without a leading byte-order mark (an editor's, not the
+/// content), and with old Mac line endings (CR alone) as line feeds
+/// (otherwise the whole file is line 1).
+#[must_use]
+pub fn normalize_text(text: String) -> String {
+    let text = match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_owned(),
+        None => text,
+    };
+    if text.contains('\r') && !text.contains('\n') {
+        text.replace('\r', "\n")
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_byte_order_mark_and_cr_line_endings_read_as_plain_lines() {
+        assert_eq!(normalize_text("\u{feff}(a)\n".into()), "(a)\n");
+        assert_eq!(normalize_text("a\rb\r".into()), "a\nb\n");
+        // CRLF stays: every reader splits it as lines already.
+        assert_eq!(normalize_text("a\r\nb".into()), "a\r\nb");
+    }
+
+    #[test]
+    fn a_ron_lens_with_a_bom_or_cr_lines_loads_and_errors_name_the_line() {
+        let dir = std::env::temp_dir().join(format!("lensbench-bom-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = crate::io::lens_text_for(&crate::io::library::default_lens(), Path::new("x.ron")).unwrap();
+        for (name, variant) in [
+            ("bom.ron", format!("\u{feff}{text}")),
+            ("cr.ron", text.replace('\n', "\r")),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, variant).unwrap();
+            crate::io::load_lens(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        // A mistake on line 3 of a CR-only file is reported on line 3.
+        let broken: String = text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| {
+                if k == 2 {
+                    "    oops\r".to_owned()
+                } else {
+                    format!("{l}\r")
+                }
+            })
+            .collect();
+        let path = dir.join("broken.ron");
+        std::fs::write(&path, broken).unwrap();
+        let err = crate::io::load_lens(&path).unwrap_err().to_string();
+        assert!(err.contains("broken.ron:3"), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -53,7 +53,9 @@ pub fn load_lens_in(path: &Path, catalog: &GlassCatalog) -> Result<(Lens, Vec<St
         let import = zmx::parse_zmx_bytes_in(&bytes, path, catalog)?;
         return Ok((import.lens, import.warnings));
     }
-    let text = String::from_utf8(bytes).map_err(|_| FileError::invalid(path, "not UTF-8 text"))?;
+    let text = String::from_utf8(bytes)
+        .map(bounded::normalize_text)
+        .map_err(|_| FileError::invalid(path, "not UTF-8 text"))?;
     parse_lens_in(&text, path, catalog).map(|lens| (lens, Vec::new()))
 }
 
@@ -101,6 +103,51 @@ pub fn lens_text_for(lens: &Lens, path: &Path) -> Result<String, FileError> {
         Some("dat") => dat::write_dat(lens, lens.design_wavelength_um).map_err(|m| FileError::encode(path, m)),
         _ => Err(FileError::UnknownFormat { path: path.to_owned() }),
     }
+}
+
+/// What writing `lens` in `path`'s format leaves out, one phrase each
+/// ("the focus distance 2 m"), for a warning: a `.zmx` holds no stop-down
+/// setting, focus, iris blades or film; a `.dat` holds only radii,
+/// thicknesses, indices and apertures. Empty for `.ron`, which holds all.
+#[must_use]
+pub fn export_losses(lens: &Lens, path: &Path) -> Vec<String> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let (zmx, dat) = (ext.as_deref() == Some("zmx"), ext.as_deref() == Some("dat"));
+    if !(zmx || dat) {
+        return Vec::new();
+    }
+    let mut lost = Vec::new();
+    if let Some(n) = lens.f_stop {
+        lost.push(format!("the working f-number f/{n}"));
+    }
+    if let Some(d) = lens.focus_distance_m {
+        lost.push(format!("the focus distance {d} m"));
+    }
+    if let crate::optics::StopShape::Polygon { blades, .. } = lens.stop_shape {
+        lost.push(format!("the {blades}-blade iris (the stop is written round)"));
+    }
+    if lens.film != crate::optics::FilmSize::default() {
+        lost.push(format!("the {} x {} mm film", lens.film.width_mm, lens.film.height_mm));
+    }
+    if dat {
+        if !lens.notes.trim().is_empty() {
+            lost.push("the notes".to_owned());
+        }
+        if lens
+            .surfaces
+            .iter()
+            .any(|s| matches!(s.medium, crate::optics::Medium::Glass(_)))
+        {
+            lost.push(format!(
+                "the glasses' dispersion (indices at {} um)",
+                lens.design_wavelength_um
+            ));
+        }
+        if !lens.fields_deg.is_empty() || !lens.wavelengths_um.is_empty() {
+            lost.push("the design fields and wavelengths".to_owned());
+        }
+    }
+    lost
 }
 
 /// Writes `lens` to `path` in the format its extension names, atomically:

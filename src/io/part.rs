@@ -364,6 +364,9 @@ fn mismatch(a: &PartShot, b: &PartShot) -> Option<&'static str> {
         Some("seed")
     } else if a.dispersion != b.dispersion {
         Some("dispersion setting")
+    } else if a.sampler != b.sampler {
+        // Different point sets: their sample ranges are not one sequence.
+        Some("sampler")
     } else {
         None
     }
@@ -430,6 +433,10 @@ mod tests {
             err.contains("b.exr") && err.contains("seed differs from") && err.contains("a.exr"),
             "{err}"
         );
+        let mut stratified = parts[1].clone();
+        stratified.2.shot.sampler = "stratified 4x4".into();
+        let err = merge_parts(&[parts[0].clone(), stratified]).unwrap_err().to_string();
+        assert!(err.contains("its sampler differs from"), "{err}");
         // A plain frame is not a part.
         let frame = dir.join("frame.exr");
         super::super::image_io::write_frame(&frame, &image(1.0), 1.0).unwrap();

@@ -133,13 +133,69 @@ fn number(token: Option<&str>, what: &str, path: &Path, line: usize) -> Result<f
         return Ok(f64::INFINITY);
     }
     t.parse::<f64>()
-        .map_err(|_| FileError::parse(path, line, format!("{what}: {t:?} is not a number")))
+        .ok()
+        .filter(|v| !v.is_nan())
+        .ok_or_else(|| FileError::parse(path, line, format!("{what}: {t:?} is not a number")))
 }
 
 /// Parses `.zmx` text with the built-in glass catalogs; `path` names it in
 /// errors.
 pub fn parse_zmx(text: &str, path: &Path) -> Result<ZmxImport, FileError> {
     parse_zmx_in(text, path, GlassCatalog::builtin())
+}
+
+/// Refuses what a cut-off or damaged file looks like, before it is read as
+/// another lens: two STOP surfaces (named at their lines, before the
+/// aperture sizing that needs one), and a last surface, the image, that
+/// carries a glass other than the one light reaches it in (a file cut
+/// inside a surface block takes that surface for the image). A file whose last line has no line break may be cut
+/// off: a warning says so.
+fn check_complete(
+    text: &str,
+    surfaces: &[RawSurface],
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<(), FileError> {
+    // (SURF number, its block) of each STOP.
+    let stops: Vec<(usize, &RawSurface)> = surfaces.iter().enumerate().filter(|(_, s)| s.stop).collect();
+    if let [(a, first), (b, second), ..] = stops.as_slice() {
+        return Err(FileError::parse(
+            path,
+            second.line,
+            format!(
+                "surfaces {a} (line {}) and {b} are both marked STOP; a lens has one stop",
+                first.line
+            ),
+        ));
+    }
+    // The image may name the medium it sits in (an underwater lens's sea
+    // water), not another: light arrives in the medium after the surface
+    // before it.
+    let arrives_in = surfaces
+        .len()
+        .checked_sub(2)
+        .and_then(|k| surfaces[k].glass.as_ref())
+        .map(|(g, _)| g.as_str());
+    if let Some(image) = surfaces.last()
+        && let Some((glass, _)) = &image.glass
+        && !glass.eq_ignore_ascii_case("MIRROR")
+        && !arrives_in.is_some_and(|g| g.eq_ignore_ascii_case(glass))
+    {
+        return Err(FileError::parse(
+            path,
+            image.line,
+            format!(
+                "the last surface, the image, is in glass {glass}: the file looks cut off inside a surface (a whole file ends with the image surface)"
+            ),
+        ));
+    }
+    if !text.is_empty() && !text.ends_with('\n') && !text.ends_with('\r') {
+        warnings.push(
+            "the file's last line has no line break: it may be cut off (check that its last surface is the image)"
+                .to_owned(),
+        );
+    }
+    Ok(())
 }
 
 /// The design (primary) wavelength, µm: the WAVM/WAVL slot PWAV names
@@ -285,6 +341,7 @@ pub fn parse_zmx_in(text: &str, path: &Path, catalog: &GlassCatalog) -> Result<Z
         ));
     }
     let mut warnings = Vec::new();
+    check_complete(text, &surfaces, path, &mut warnings)?;
     let design_um = design_wavelength_um(&wavelengths, primary, path, &mut warnings)?;
     let lens_surfaces: Vec<RawSurface> = surfaces[1..surfaces.len() - 1].to_vec();
     let resolved =
@@ -399,7 +456,17 @@ fn surface_line<'a>(
         "TYPE" => s.kind = t.next().map(str::to_owned),
         "CURV" => s.curvature = num(t.next(), "CURV")?,
         "DISZ" => s.thickness = Some(num(t.next(), "DISZ")?),
-        "DIAM" => s.semi_diameter = Some(num(t.next(), "DIAM")?),
+        "DIAM" => {
+            let semi = num(t.next(), "DIAM")?;
+            if !(semi.is_finite() && semi >= 0.0) {
+                return Err(FileError::parse(
+                    path,
+                    line,
+                    format!("DIAM {semi}: a semi-diameter is a finite number, 0 (automatic) or more"),
+                ));
+            }
+            s.semi_diameter = Some(semi);
+        }
         "CONI" => s.conic = num(t.next(), "CONI")?,
         "STOP" => s.stop = true,
         "COMM" => s.comment = t.collect::<Vec<_>>().join(" "),

@@ -628,3 +628,34 @@ fn a_floating_stop_without_a_size_opens_to_the_beam_the_other_apertures_pass() {
         "surface 3 has none either, so nothing sizes the stop",
     );
 }
+
+#[test]
+fn a_damaged_file_says_what_is_wrong_where() {
+    // Two stops: named, not "no surface is marked STOP".
+    let two = ZMX.replace("SURF 2\n  CURV -0.02", "SURF 2\n  STOP\n  CURV -0.02");
+    check_err(&two, "surfaces 1 (line 10) and 2 are both marked STOP");
+    // A negative or NaN DIAM is refused at its line, not read as "no DIAM".
+    let negative = ZMX.replace("  DISZ 5\n", "  DISZ 5\n  DIAM -3\n");
+    check_err(&negative, "DIAM -3: a semi-diameter is a finite number");
+    check_err(&ZMX.replace("CURV 0.02", "CURV NaN"), "CURV: \"NaN\" is not a number");
+    // Cut inside a surface: the last block, taken for the image, has glass
+    // (the Heliar cut just after its third element's glass line).
+    let heliar = include_str!("../../../lenses/heliar-135mm.zmx");
+    let at = heliar.match_indices("GLAS").nth(2).unwrap().0;
+    let cut = &heliar[..at + heliar[at..].find('\n').unwrap() + 1];
+    check_err(cut, "the file looks cut off inside a surface");
+    // Cut mid-line at the end: a warning.
+    let z = parse_zmx(ZMX.trim_end(), Path::new("l.zmx")).unwrap();
+    assert!(
+        z.warnings.iter().any(|w| w.contains("may be cut off")),
+        "{:?}",
+        z.warnings
+    );
+    assert!(
+        parse_zmx(ZMX, Path::new("l.zmx"))
+            .unwrap()
+            .warnings
+            .iter()
+            .all(|w| !w.contains("cut off"))
+    );
+}

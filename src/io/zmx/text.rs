@@ -28,12 +28,12 @@ pub fn decode_text(bytes: &[u8], path: &Path) -> Result<(String, bool), FileErro
             Err(_) => {
                 let text: String = bytes.iter().map(|&b| windows_1252(b)).collect();
                 refuse_binary(&text, path)?;
-                return Ok((text, true));
+                return Ok((crate::io::bounded::normalize_text(text), true));
             }
         },
     };
     refuse_binary(&text, path)?;
-    Ok((text, false))
+    Ok((crate::io::bounded::normalize_text(text), false))
 }
 
 /// Refuses text with control characters other than tab, CR, LF and form

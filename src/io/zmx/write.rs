@@ -39,6 +39,10 @@ pub fn write_zmx(lens: &Lens) -> String {
     line("VERS 240000 3 0".into());
     line("MODE SEQ".into());
     line(format!("NAME {}", one_line(&lens.name)));
+    // Notes as Zemax's NOTE lines, one a line of text (read back the same).
+    for note in lens.notes.lines().map(one_line).filter(|n| !n.is_empty()) {
+        line(format!("NOTE 0 {note}"));
+    }
     line("UNIT MM X W X CM MR CPMM".into());
     // The aperture as the lens defines it: its entrance pupil while that
     // definition holds, else the stop's own size.
