@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The optimiser's benchmark beside the established tool's, one after the
-# other on one core (README, "Speed", "Optimisation"): lensbench's criterion
+# other on one core (docs/speed.md, "Optimisation"): lensbench's criterion
 # bench (merit evaluations and time to converge, double Gauss and the
 # shared triplet), then optiland 0.6.3 on the same two problems. Needs
 #   python3 -m venv /work/optiland-venv && /work/optiland-venv/bin/pip install optiland==0.6.3

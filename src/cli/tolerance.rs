@@ -31,7 +31,7 @@ const MAX_TRIALS: usize = 1_000_000;
 pub struct ToleranceArgs {
     /// A lens file or shipped lens id.
     pub lens: String,
-    /// A tolerance file (RON, README "Tolerancing").
+    /// A tolerance file (RON, docs/tolerancing.md).
     #[arg(long, value_name = "FILE.ron", conflicts_with = "grade")]
     pub tolerances: Option<PathBuf>,
     /// A shop grade's defaults: commercial, precision or high (the default

@@ -1,4 +1,4 @@
-//! lensbench's own lens format: RON, versioned, documented in README.md.
+//! lensbench's own lens format: RON, versioned, documented in docs/lens-files.md.
 //!
 //! A radius of 0 means flat. Glasses are named by maker and name and
 //! resolved against the built-in catalogs on load; the file keeps the name,

@@ -1,5 +1,5 @@
 //! Tolerance files: a grade's defaults, kind-wide limits and per-parameter
-//! overrides as RON, version 1 (README, "Tolerancing"). Surfaces are
+//! overrides as RON, version 1 (docs/tolerancing.md). Surfaces are
 //! numbered as the viewer's table numbers them (1 = the front surface).
 
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! Shop grades: the tolerances an optical shop quotes as "commercial",
 //! "precision" and "high precision".
 //!
-//! Sources (README, "Tolerancing"): glass nd and Vd from the Optimax
+//! Sources (docs/tolerancing.md): glass nd and Vd from the Optimax
 //! manufacturing tolerance chart and Burge's glass table (Schwertz and
 //! Burge, *Field Guide to Optomechanical Design and Analysis*, SPIE 2012):
 //! ±0.001 / ±0.0005 / ±0.0002 and ±0.8 / ±0.5 / ±0.2 %; centre thickness
