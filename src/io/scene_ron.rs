@@ -32,7 +32,7 @@ use super::error::FileError;
 use super::image_io::load_texture;
 use crate::render::pose::{CameraPose, WorldFromCamera};
 use crate::render::scene::{Environment, Material, Object, Scene, Shape};
-use crate::render::texture::Texture;
+use crate::render::texture::{ImageTexture, Texture};
 
 /// The scene format version this build reads.
 pub const SCENE_FORMAT_VERSION: u32 = 1;
@@ -154,7 +154,11 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
             ),
         ));
     }
-    let reader = SceneReader { path };
+    let reader = SceneReader {
+        path,
+        images: std::cell::RefCell::default(),
+        budget_bytes: super::memory::available_bytes(),
+    };
     let mut objects = Vec::with_capacity(doc.objects.len());
     for (i, o) in doc.objects.into_iter().enumerate() {
         let what = format!("object {}", i + 1);
@@ -183,6 +187,11 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, FileError> {
 struct SceneReader<'a> {
     /// The scene file.
     path: &'a Path,
+    /// Each image decoded once, however many objects name it (by its
+    /// resolved path), and the bytes decoded so far.
+    images: std::cell::RefCell<(std::collections::HashMap<std::path::PathBuf, Arc<ImageTexture>>, u64)>,
+    /// The memory budget the decoded images must fit.
+    budget_bytes: Option<u64>,
 }
 
 impl SceneReader<'_> {
@@ -282,6 +291,32 @@ impl SceneReader<'_> {
         })
     }
 
+    /// The image `name` names, decoded once per scene, its decoded pixels
+    /// counted against the memory budget.
+    fn image(&self, name: &str) -> Result<Arc<ImageTexture>, FileError> {
+        let path = self.image_path(name)?;
+        let mut images = self.images.borrow_mut();
+        if let Some(image) = images.0.get(&path) {
+            return Ok(Arc::clone(image));
+        }
+        let image = Arc::new(load_texture(&path)?);
+        images.1 += (image.pixels.len() * std::mem::size_of::<[f32; 3]>()) as u64;
+        if let Some(free) = self.budget_bytes
+            && images.1 > free
+        {
+            return Err(FileError::refused(
+                self.path,
+                format!(
+                    "its images need {} MiB decoded (with {name:?}); {} MiB is available",
+                    images.1 >> 20,
+                    free >> 20
+                ),
+            ));
+        }
+        images.0.insert(path, Arc::clone(&image));
+        Ok(image)
+    }
+
     fn texture(&self, texture: TextureDoc, what: &str) -> Result<Texture, FileError> {
         Ok(match texture {
             TextureDoc::Constant(c) => Texture::Constant(self.colour(c, what)?),
@@ -296,7 +331,7 @@ impl SceneReader<'_> {
                 }
             }
             TextureDoc::Chart => Texture::Chart,
-            TextureDoc::Image(p) => Texture::Image(Arc::new(load_texture(&self.image_path(&p)?)?)),
+            TextureDoc::Image(p) => Texture::Image(self.image(&p)?),
         })
     }
 
@@ -309,7 +344,7 @@ impl SceneReader<'_> {
                 zenith: self.colour(zenith, what)?,
             },
             EnvironmentDoc::Image { path: p, strength } => Environment::Image {
-                texture: Texture::Image(Arc::new(load_texture(&self.image_path(&p)?)?)),
+                texture: Texture::Image(self.image(&p)?),
                 strength: self.strength(strength, what)?,
             },
         })
@@ -444,6 +479,30 @@ mod tests {
         png.save(root.join("scene/tex/ok.png")).unwrap();
         png.save(root.join("outside.png")).unwrap();
         root
+    }
+
+    #[test]
+    fn an_image_named_many_times_is_decoded_once() {
+        let root = folder("once");
+        let scene = root.join("scene/s.ron");
+        // Object 2's chart and the environment both name the same PNG.
+        let text = scene_with_image("tex/ok.png").replace(
+            "Gradient(horizon: (0.9, 0.9, 0.95), zenith: (0.3, 0.5, 0.9))",
+            "Image(path: \"tex/ok.png\", strength: 1.0)",
+        );
+        let s = parse_scene(&text, &scene).unwrap();
+        let Material::Diffuse(Texture::Image(a)) = &s.objects[1].material else {
+            panic!("object 2 has the image")
+        };
+        let Environment::Image {
+            texture: Texture::Image(b),
+            ..
+        } = &s.environment
+        else {
+            panic!("the environment has the image: {:?}", s.environment)
+        };
+        assert!(Arc::ptr_eq(a, b), "one decoded copy");
+        std::fs::remove_dir_all(&root).ok();
     }
 
     #[test]
