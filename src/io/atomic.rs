@@ -25,12 +25,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         path: path.to_owned(),
         source,
     };
-    if std::fs::metadata(path).is_ok_and(|m| m.permissions().readonly()) {
-        return Err(FileError::refused(
-            path,
-            "the file is read-only; it is not replaced (make it writable, or write to another file)",
-        ));
-    }
+    refuse_read_only(path)?;
     remove_stale_temps(path);
     let (mut file, temp) = create_temp(path).map_err(io)?;
     let result = (|| {
@@ -46,6 +41,26 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         std::fs::remove_file(&temp).ok();
     }
     result.map_err(io)
+}
+
+/// Refuses a `path` that exists without any write permission (mode 0444:
+/// the user protected it; it is not replaced, whoever writes).
+pub(super) fn refuse_read_only(path: &Path) -> Result<(), FileError> {
+    if std::fs::metadata(path).is_ok_and(|m| m.permissions().readonly()) {
+        return Err(FileError::refused(
+            path,
+            "the file is read-only; it is not replaced (make it writable, or write to another file)",
+        ));
+    }
+    Ok(())
+}
+
+/// The folder `path` lies in ("." for a bare name).
+pub(super) fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
 }
 
 /// The temporary name of `path` for process `pid`, attempt `attempt`:
@@ -66,11 +81,9 @@ fn remove_stale_temps(path: &Path) {
         let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
             return;
         };
-        let folder = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
+        let Ok(entries) = std::fs::read_dir(folder_of(path)) else {
+            return;
         };
-        let Ok(entries) = std::fs::read_dir(folder) else { return };
         let prefix = format!(".{name}.");
         for entry in entries.flatten() {
             let file = entry.file_name().to_string_lossy().into_owned();
@@ -94,7 +107,7 @@ fn remove_stale_temps(path: &Path) {
 }
 
 /// A new, exclusively created temporary file beside `path`.
-fn create_temp(path: &Path) -> std::io::Result<(File, PathBuf)> {
+pub(super) fn create_temp(path: &Path) -> std::io::Result<(File, PathBuf)> {
     let mut last = None;
     for attempt in 0..TEMP_NAME_TRIES {
         let temp = temp_name(path, std::process::id(), attempt);
@@ -121,11 +134,7 @@ fn keep_permissions(path: &Path, file: &File) -> std::io::Result<()> {
 fn sync_folder(path: &Path) -> std::io::Result<()> {
     #[cfg(unix)]
     {
-        let folder = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        File::open(folder)?.sync_all()
+        File::open(folder_of(path))?.sync_all()
     }
     #[cfg(not(unix))]
     {

@@ -83,12 +83,18 @@ pub fn write_frame(path: &Path, image: &LinearImage, exposure: f64) -> Result<()
         let q = *p * exposure;
         !(q.is_finite() && q.abs().max_element() <= f64::from(f32::MAX))
     };
-    let bad = image.pixels.iter().filter(|p| unwritable(p)).count();
-    if let Some(first) = image.pixels.iter().position(unwritable) {
+    let mut bad = image
+        .pixels
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| unwritable(p))
+        .map(|(i, _)| i);
+    if let Some(first) = bad.next() {
         return Err(FileError::encode(
             path,
             format!(
-                "{bad} pixels are not finite (the first at x {}, y {}): the frame is not written",
+                "{} pixels are not finite (the first at x {}, y {}): the frame is not written",
+                1 + bad.count(),
                 first % image.width.max(1),
                 first / image.width.max(1)
             ),

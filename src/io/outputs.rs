@@ -6,9 +6,9 @@
 //! file, as `cp` refuses to copy a file onto itself or over a read-only
 //! target.
 
-use std::fs::OpenOptions;
 use std::path::{Path, PathBuf};
 
+use super::atomic::{create_temp, folder_of, refuse_read_only};
 use super::error::FileError;
 
 /// Refuses, before anything runs:
@@ -90,26 +90,12 @@ fn canonical(path: &Path) -> Option<PathBuf> {
     Some(folder.join(path.file_name()?))
 }
 
-/// The folder `path` lies in ("." for a bare name).
-fn folder_of(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
-
 /// Refuses an output that cannot be written (see [`check_outputs`]).
 fn writable(out: &Path) -> Result<(), FileError> {
-    match std::fs::metadata(out) {
-        Ok(meta) if meta.is_dir() => return Err(FileError::refused(out, "it is a folder, not a file")),
-        Ok(meta) if meta.permissions().readonly() => {
-            return Err(FileError::refused(
-                out,
-                "the file is read-only; it is not replaced (make it writable, or write to another file)",
-            ));
-        }
-        _ => {}
+    if std::fs::metadata(out).is_ok_and(|m| m.is_dir()) {
+        return Err(FileError::refused(out, "it is a folder, not a file"));
     }
+    refuse_read_only(out)?;
     let folder = folder_of(out);
     match std::fs::metadata(folder) {
         Ok(meta) if meta.is_dir() => probe_folder(folder, out),
@@ -121,33 +107,21 @@ fn writable(out: &Path) -> Result<(), FileError> {
     }
 }
 
-/// Creates and removes a temporary file in `folder`: the only check that
-/// holds for every user, file system and mount option.
+/// Creates and removes a temporary file in `folder`, as the write itself
+/// will ([`super::atomic::create_temp`]): the only check that holds for
+/// every user, file system and mount option.
 fn probe_folder(folder: &Path, named: &Path) -> Result<(), FileError> {
-    // A probe left by a killed run (containers reuse process ids) takes
-    // its name, not the folder: try the next.
-    let mut last = None;
-    for attempt in 0..16 {
-        let probe = folder.join(format!(".lensbench-probe.{}-{attempt}.tmp", std::process::id()));
-        match OpenOptions::new().write(true).create_new(true).open(&probe) {
-            Ok(file) => {
-                drop(file);
-                std::fs::remove_file(&probe).ok();
-                return Ok(());
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
-            Err(e) => return Err(unwritable(folder, named, &e)),
+    match create_temp(&folder.join(".lensbench-probe")) {
+        Ok((file, probe)) => {
+            drop(file);
+            std::fs::remove_file(&probe).ok();
+            Ok(())
         }
+        Err(e) => Err(FileError::refused(
+            named,
+            format!("nothing can be written in {} ({e})", folder.display()),
+        )),
     }
-    Err(unwritable(
-        folder,
-        named,
-        &last.unwrap_or_else(|| std::io::Error::other("no free probe name")),
-    ))
-}
-
-fn unwritable(folder: &Path, named: &Path, e: &std::io::Error) -> FileError {
-    FileError::refused(named, format!("nothing can be written in {} ({e})", folder.display()))
 }
 
 #[cfg(test)]
